@@ -1,0 +1,19 @@
+configure_file(version.h.in ${CMAKE_BINARY_DIR}/generated/app/version.h @ONLY)
+
+# The CLI commands are a library: the tests call them directly.
+skeltrack_add_library(commands
+  SOURCES
+    commands/command.cc
+    commands/commands.cc
+  DEPS
+    skeltrack::util
+    CLI11::CLI11
+    fmt::fmt
+    glog::glog)
+target_include_directories(skeltrack_commands PUBLIC ${CMAKE_BINARY_DIR}/generated)
+
+add_executable(skeltrack main.cc)
+target_link_libraries(skeltrack PRIVATE skeltrack::commands)
+skeltrack_target_options(skeltrack)
+install(TARGETS skeltrack RUNTIME DESTINATION bin)
+

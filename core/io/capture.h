@@ -1,0 +1,44 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/geometry/camera.h"
+
+namespace skeltrack {
+
+// The centroids one camera reported in one frame (distorted pixels).
+using CameraCentroids = std::vector<Eigen::Vector2d>;
+
+// A capture directory (capture-format.md section 1) in memory, in mm.
+struct Capture {
+  std::string name;
+  double frame_rate_hz = 100.0;
+  std::vector<Camera> cameras;
+  // frames[f][c]: the centroids of camera c in frame f. Spans 0 .. max(frame).
+  std::vector<std::vector<CameraCentroids>> frames;
+
+  int NumFrames() const { return static_cast<int>(frames.size()); }
+  int NumCameras() const { return static_cast<int>(cameras.size()); }
+  // Index of a camera by name, or -1.
+  int CameraIndex(const std::string& name) const;
+};
+
+// Loads capture.toml and the calibration and centroids it names. Lengths in
+// "m" are converted to mm here, once. Throws InputError naming file, line and
+// field on anything malformed (unknown camera, negative frame, NaN, ...).
+Capture LoadCapture(const std::filesystem::path& dir);
+
+// Writes capture.toml, calibration.toml and centroids.csv (atomically) in mm.
+void WriteCapture(const std::filesystem::path& dir, const Capture& capture);
+
+// calibration.toml (anipose layout, or a raw `projection` per camera).
+// `mm_per_unit` scales translations (1000 for "m").
+std::vector<Camera> LoadCalibration(const std::filesystem::path& path,
+                                    double mm_per_unit = 1.0);
+void WriteCalibration(const std::filesystem::path& path,
+                      const std::vector<Camera>& cameras);
+
+}  // namespace skeltrack

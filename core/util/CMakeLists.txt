@@ -1,0 +1,12 @@
+skeltrack_add_library(util
+  SOURCES
+    atomic_file.cc
+    csv.cc
+    error.cc
+  DEPS fmt::fmt)
+
+skeltrack_add_test(util_test
+  SOURCES
+    atomic_file_test.cc
+    csv_test.cc
+  DEPS skeltrack::util)

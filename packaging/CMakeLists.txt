@@ -1,0 +1,12 @@
+# CPack: a Debian package with both binaries and the resources.
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/resources/ DESTINATION share/skeltrack)
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME skeltrack)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_CONTACT "skeltrack developers <dev@skeltrack.invalid>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Skeleton-based optical motion capture")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+include(CPack)

@@ -1,0 +1,1 @@
+# Google Benchmark programs; results go to tests/bench/RESULTS.md.

@@ -1,0 +1,1 @@
+# Qt + VTK studio (filled in by the studio work)
