@@ -1,0 +1,28 @@
+#include "core/util/resources.h"
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include "core/util/error.h"
+
+namespace skeltrack {
+namespace {
+
+TEST(Resources, EnvironmentOverridesAndMissingFilesAreNamed) {
+  const auto dir = std::filesystem::path(SKELTRACK_TEST_TMP_DIR) / "resources_test";
+  std::filesystem::create_directories(dir / "skeleton");
+  ::setenv("SKELTRACK_RESOURCES", dir.c_str(), 1);
+  EXPECT_EQ(ResourceDir(), dir);
+  EXPECT_EQ(ResourcePath("skeleton"), dir / "skeleton");
+  try {
+    ResourcePath("nope.toml");
+    FAIL() << "missing resource accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("nope.toml"), std::string::npos);
+  }
+  ::unsetenv("SKELTRACK_RESOURCES");
+  EXPECT_TRUE(std::filesystem::is_directory(ResourceDir()));
+}
+
+}  // namespace
+}  // namespace skeltrack
