@@ -4,6 +4,11 @@
 function(skeltrack_target_options target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic
     -Wno-missing-field-initializers)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC 12 reports false -Wrestrict/-Wstringop-overflow on std::string
+    # concatenation at -O2 (GCC PR 105329, 105651).
+    target_compile_options(${target} PRIVATE -Wno-restrict -Wno-stringop-overflow)
+  endif()
   if(SKELTRACK_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
