@@ -46,6 +46,19 @@ struct Camera {
   // Undistorted 3x4 projection matrix K [R | t].
   Eigen::Matrix<double, 3, 4> ProjectionMatrix() const;
   bool HasDistortion() const;
+
+  // Pixel of normalised coordinates (no distortion applied): K * (x, y, 1).
+  Eigen::Vector2d NormalizedToPixel(const Eigen::Vector2d& normalized) const;
+  // Undistorted pixel of a distorted pixel: K * Undistort(K^-1 * pixel). The
+  // coordinates the fundamental matrix (epipolar.h) works on.
+  Eigen::Vector2d UndistortPixel(const Eigen::Vector2d& pixel) const;
+  // Project and the 2x3 Jacobian d(pixel)/d(point_in_world) (analytic, OpenCV
+  // model). Returns false (outputs untouched) when the point is behind or on
+  // the camera plane. Pointer outputs: used in the triangulation hot loop.
+  bool ProjectWithJacobian(const Eigen::Vector3d& point_in_world, Eigen::Vector2d* pixel,
+                           Eigen::Matrix<double, 2, 3>* d_pixel_d_point) const;
+  // The 2x2 Jacobian of Distort at `normalized`.
+  Eigen::Matrix2d DistortJacobian(const Eigen::Vector2d& normalized) const;
 };
 
 // Rodrigues vector (axis * angle, rad) <-> rotation matrix, as cv::Rodrigues.
