@@ -26,8 +26,9 @@ struct TriangulationOptions {
   // A point closer than this to any camera's image plane (depth, mm), or
   // behind it, fails with kBehindCamera. >= 0.
   double min_depth_mm = 1.0;
-  // Rays closer to parallel than this (ratio of the two smallest DLT singular
-  // values, i.e. the system has no unique solution) fail with kDegenerate. In (0, 1).
+  // The DLT system has no unique solution (parallel rays from one centre,
+  // coincident centres) when its second-smallest singular value is below this
+  // fraction of its largest; such views fail with kDegenerate. In (0, 1).
   double degenerate_ratio = 1e-9;
 
   // Empty when valid, else a readable message.
