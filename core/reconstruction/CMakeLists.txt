@@ -1,0 +1,27 @@
+skeltrack_add_library(reconstruction
+  SOURCES
+    epipolar_index.cc
+    frame_observations.cc
+    reconstructed_point.cc
+    reconstructor.cc
+  DEPS
+    skeltrack::geometry
+    skeltrack::util
+    Eigen3::Eigen
+    glog::glog)
+
+# Synthetic rigs and scenes for the tests and benchmarks of reconstruction and
+# tracking (the realistic simulator is core/simulation).
+skeltrack_add_library(synthetic_scene
+  SOURCES
+    synthetic_scene.cc
+  DEPS
+    skeltrack::geometry
+    Eigen3::Eigen
+    glog::glog)
+
+skeltrack_add_test(reconstruction_test
+  SOURCES
+    epipolar_index_test.cc
+    reconstructor_test.cc
+  DEPS skeltrack::reconstruction skeltrack::synthetic_scene)

@@ -1,0 +1,410 @@
+#include "core/reconstruction/reconstructor.h"
+
+#include <glog/logging.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <queue>
+
+namespace skeltrack {
+namespace {
+
+// Depth reweighting rounds of the linear triangulation (HZ 12.2 "iterative
+// linear"); two are enough for marker-scale noise.
+constexpr int kReweightRounds = 2;
+
+void SortByCamera(std::vector<CentroidRef>* refs) {
+  std::sort(refs->begin(), refs->end(), [](const CentroidRef& x, const CentroidRef& y) {
+    return x.camera < y.camera;
+  });
+}
+
+bool HasCamera(const std::vector<CentroidRef>& refs, int camera) {
+  for (const CentroidRef& r : refs) {
+    if (r.camera == camera) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::string ReconstructionOptions::Check() const { return Registry().Check(*this); }
+
+const OptionRegistry<ReconstructionOptions>& ReconstructionOptions::Registry() {
+  using O = ReconstructionOptions;
+  static const OptionRegistry<O> registry{{
+      {"epipolar-band", "Half-width of the epipolar band for stereo matches", "px",
+       &O::epipolar_band_px, 0.01, 100.0},
+      {"reprojection-tolerance",
+       "Radius around a re-projected 3-D point in which a further camera's centroid is "
+       "collected",
+       "px", &O::reprojection_tolerance_px, 0.01, 100.0},
+      {"max-residual", "Largest mean reprojection residual of an accepted 3-D point",
+       "px", &O::max_residual_px, 0.01, 100.0},
+      {"merge-distance", "3-D points closer than this are one marker and merge", "mm",
+       &O::merge_distance_mm, 0.0, 100.0},
+      {"min-depth", "Smallest depth in front of a camera of a reconstructed point", "mm",
+       &O::min_depth_mm, 0.0, 1e6},
+  }};
+  return registry;
+}
+
+Reconstructor::Reconstructor(std::vector<Camera> cameras,
+                             const ReconstructionOptions& options)
+    : cameras_(std::move(cameras)), options_(options) {
+  const std::string problem = options_.Check();
+  CHECK(problem.empty()) << problem;
+  for (const Camera& camera : cameras_) {
+    focal_px_.push_back(0.5 * (camera.K(0, 0) + camera.K(1, 1)));
+  }
+  for (int a = 0; a < NumCameras(); ++a) {
+    for (int b = a + 1; b < NumCameras(); ++b) {
+      pairs_.push_back(CameraPairGeometry::Make(cameras_[a], cameras_[b], a, b,
+                                                options_.epipolar_band_px));
+    }
+  }
+}
+
+std::optional<ReconstructedPoint> Reconstructor::Triangulate(
+    const FrameObservations& obs, const std::vector<CentroidRef>& refs) const {
+  if (refs.size() < 2) return std::nullopt;
+  std::vector<double> weights(refs.size(), 1.0);
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  for (int round = 0; round <= kReweightRounds; ++round) {
+    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+    for (size_t k = 0; k < refs.size(); ++k) {
+      const Camera& camera = cameras_[refs[k].camera];
+      const Eigen::Vector2d& uv = obs.normalized[refs[k].camera][refs[k].index];
+      const Eigen::Matrix3d& r = camera.cam_from_world_rotation;
+      const Eigen::Vector3d& t = camera.cam_from_world_translation_mm;
+      const double w_sq = weights[k] * weights[k];
+      for (int axis = 0; axis < 2; ++axis) {
+        const Eigen::Vector3d row =
+            r.row(axis).transpose() - uv[axis] * r.row(2).transpose();
+        const double rhs = uv[axis] * t.z() - t[axis];
+        ata += w_sq * row * row.transpose();
+        atb += w_sq * rhs * row;
+      }
+    }
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
+    if (ldlt.info() != Eigen::Success) return std::nullopt;
+    point = ldlt.solve(atb);
+    if (!point.allFinite()) return std::nullopt;
+    for (size_t k = 0; k < refs.size(); ++k) {
+      const double depth = cameras_[refs[k].camera].WorldToCamera(point).z();
+      if (!(depth >= options_.min_depth_mm)) return std::nullopt;
+      weights[k] = focal_px_[refs[k].camera] / depth;
+    }
+  }
+  ReconstructedPoint result;
+  result.position_in_world_mm = point;
+  result.centroids = refs;
+  SortByCamera(&result.centroids);
+  double sum_px = 0.0;
+  for (const CentroidRef& ref : result.centroids) {
+    const std::optional<Eigen::Vector2d> pixel = cameras_[ref.camera].Project(point);
+    if (!pixel) return std::nullopt;
+    sum_px += (*pixel - obs.pixels[ref.camera][ref.index]).norm();
+  }
+  result.residual_px = sum_px / static_cast<double>(result.centroids.size());
+  result.origin =
+      result.centroids.size() >= 3 ? PointOrigin::kTrinocular : PointOrigin::kBinocular;
+  return result;
+}
+
+std::optional<ReconstructedPoint> Reconstructor::Prune(
+    const FrameObservations& obs, std::optional<ReconstructedPoint> point) const {
+  // Drop the worst camera while the mean residual is too high or one camera
+  // is farther off than a re-projection would have collected.
+  while (point && point->centroids.size() > 2) {
+    size_t worst = 0;
+    double worst_px = -1.0;
+    for (size_t k = 0; k < point->centroids.size(); ++k) {
+      const CentroidRef& ref = point->centroids[k];
+      const std::optional<Eigen::Vector2d> pixel =
+          cameras_[ref.camera].Project(point->position_in_world_mm);
+      const double error_px = pixel ? (*pixel - obs.pixels[ref.camera][ref.index]).norm()
+                                    : std::numeric_limits<double>::infinity();
+      if (error_px > worst_px) {
+        worst_px = error_px;
+        worst = k;
+      }
+    }
+    if (point->residual_px <= options_.max_residual_px &&
+        worst_px <= options_.reprojection_tolerance_px) {
+      break;
+    }
+    std::vector<CentroidRef> rest = point->centroids;
+    rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(worst));
+    point = Triangulate(obs, rest);
+  }
+  if (point && point->residual_px > options_.max_residual_px) return std::nullopt;
+  return point;
+}
+
+std::optional<ReconstructedPoint> Reconstructor::SwapToNearest(
+    const FrameObservations& obs, const CentroidOwners& owners,
+    ReconstructedPoint point) const {
+  bool changed = false;
+  for (CentroidRef& ref : point.centroids) {
+    const std::optional<Eigen::Vector2d> pixel =
+        cameras_[ref.camera].Project(point.position_in_world_mm);
+    if (!pixel) continue;
+    const std::vector<int>& owner = owners[ref.camera];
+    const double current_px = (*pixel - obs.pixels[ref.camera][ref.index]).norm();
+    const int j = obs.pixel_index[ref.camera].Nearest(
+        *pixel, current_px, [&](int i) { return owner[i] < 0 && i != ref.index; });
+    if (j >= 0 && (obs.pixels[ref.camera][j] - *pixel).norm() < current_px) {
+      ref.index = j;
+      changed = true;
+    }
+  }
+  if (!changed) return point;
+  return Prune(obs, Triangulate(obs, point.centroids));
+}
+
+void Reconstructor::CollectFurther(const FrameObservations& obs,
+                                   const CentroidOwners& owners,
+                                   ReconstructedPoint* point) const {
+  const double tolerance_px = options_.reprojection_tolerance_px;
+  const size_t before = point->centroids.size();
+  for (int c = 0; c < NumCameras(); ++c) {
+    if (HasCamera(point->centroids, c) || obs.pixels[c].empty()) continue;
+    const std::optional<Eigen::Vector2d> pixel =
+        cameras_[c].Project(point->position_in_world_mm);
+    if (!pixel || !cameras_[c].InImage(*pixel, -tolerance_px)) continue;
+    const std::vector<int>& owner = owners[c];
+    const int j = obs.pixel_index[c].Nearest(*pixel, tolerance_px,
+                                             [&](int i) { return owner[i] < 0; });
+    if (j >= 0) point->centroids.push_back({c, j});
+  }
+  if (point->centroids.size() != before) SortByCamera(&point->centroids);
+}
+
+std::optional<ReconstructedPoint> Reconstructor::BuildPoint(
+    const FrameObservations& obs, std::vector<CentroidRef> refs,
+    const CentroidOwners& owners) const {
+  std::optional<ReconstructedPoint> point = Prune(obs, Triangulate(obs, refs));
+  if (!point) return std::nullopt;
+  if (point->centroids.size() >= 3) point = SwapToNearest(obs, owners, std::move(*point));
+  if (!point) return std::nullopt;
+  ReconstructedPoint extended = *point;
+  CollectFurther(obs, owners, &extended);
+  if (extended.centroids.size() == point->centroids.size()) return point;
+  std::optional<ReconstructedPoint> refined =
+      Prune(obs, Triangulate(obs, extended.centroids));
+  if (refined && refined->centroids.size() >= point->centroids.size()) return refined;
+  return point;
+}
+
+std::optional<ReconstructedPoint> Reconstructor::ReconstructNear(
+    const FrameObservations& obs, const Eigen::Vector3d& predicted_in_world_mm,
+    double radius_mm, const CentroidOwners& owners) const {
+  std::vector<CentroidRef> refs;
+  for (int c = 0; c < NumCameras(); ++c) {
+    if (obs.pixels[c].empty()) continue;
+    const double depth_mm = cameras_[c].WorldToCamera(predicted_in_world_mm).z();
+    if (!(depth_mm >= options_.min_depth_mm)) continue;
+    const std::optional<Eigen::Vector2d> pixel =
+        cameras_[c].Project(predicted_in_world_mm);
+    if (!pixel) continue;
+    const double radius_px =
+        focal_px_[c] * radius_mm / depth_mm + options_.reprojection_tolerance_px;
+    if (!cameras_[c].InImage(*pixel, -radius_px)) continue;
+    const std::vector<int>& owner = owners[c];
+    const int j = obs.pixel_index[c].Nearest(*pixel, radius_px,
+                                             [&](int i) { return owner[i] < 0; });
+    if (j >= 0) refs.push_back({c, j});
+  }
+  if (refs.size() < 2) return std::nullopt;
+  std::optional<ReconstructedPoint> point = Prune(obs, Triangulate(obs, refs));
+  if (!point) return std::nullopt;
+  if ((point->position_in_world_mm - predicted_in_world_mm).norm() > radius_mm) {
+    return std::nullopt;
+  }
+  point->origin = PointOrigin::kTracked;
+  return point;
+}
+
+int Reconstructor::AddPoint(ReconstructedPoint point,
+                            std::vector<ReconstructedPoint>* points,
+                            CentroidOwners* owners) {
+  const int index = static_cast<int>(points->size());
+  for (const CentroidRef& ref : point.centroids) {
+    CHECK_LT((*owners)[ref.camera][ref.index], 0) << "centroid used twice";
+    (*owners)[ref.camera][ref.index] = index;
+  }
+  points->push_back(std::move(point));
+  return index;
+}
+
+StereoStats Reconstructor::MatchStereo(const FrameObservations& obs, bool binocular,
+                                       std::vector<ReconstructedPoint>* points,
+                                       CentroidOwners* owners) const {
+  StereoStats stats;
+  const size_t min_cameras = binocular ? 2 : 3;
+  const PointOrigin origin =
+      binocular ? PointOrigin::kBinocular : PointOrigin::kTrinocular;
+  std::vector<ReconstructedPoint> deferred;
+  std::vector<int> matches;
+  std::vector<bool> free_b;
+  for (const CameraPairGeometry& pair : pairs_) {
+    const int a = pair.camera_a, b = pair.camera_b;
+    const std::vector<int>& owner_a = (*owners)[a];
+    const std::vector<int>& owner_b = (*owners)[b];
+    const bool any_a =
+        std::any_of(owner_a.begin(), owner_a.end(), [](int o) { return o < 0; });
+    free_b.assign(owner_b.size(), false);
+    bool any_b = false;
+    for (size_t j = 0; j < owner_b.size(); ++j) {
+      free_b[j] = owner_b[j] < 0;
+      any_b = any_b || free_b[j];
+    }
+    if (!any_a || !any_b) continue;
+    const EpipolarIndex index(pair, obs.normalized[b], free_b);
+    for (int i = 0; i < obs.NumCentroids(a); ++i) {
+      if (owner_a[i] >= 0) continue;
+      ++stats.pair_queries;
+      matches.clear();
+      index.ForEachInBand(obs.normalized[a][i], [&](int j) {
+        if (owner_b[j] < 0) matches.push_back(j);
+      });
+      stats.band_candidates += static_cast<int>(matches.size());
+      std::vector<ReconstructedPoint> valid;
+      for (int j : matches) {
+        std::optional<ReconstructedPoint> point =
+            BuildPoint(obs, {{a, i}, {b, j}}, *owners);
+        if (point && point->centroids.size() >= min_cameras) valid.push_back(*point);
+      }
+      if (!binocular && matches.size() == 1 && valid.size() == 1) {
+        valid[0].origin = origin;
+        AddPoint(std::move(valid[0]), points, owners);
+        ++stats.immediate;
+        continue;
+      }
+      for (ReconstructedPoint& point : valid) deferred.push_back(std::move(point));
+    }
+  }
+  // Ambiguity resolution: more cameras first, then the smaller residual; a
+  // candidate that lost some centroids to a better one is re-built from the
+  // rest and competes again.
+  auto worse = [](const ReconstructedPoint& x, const ReconstructedPoint& y) {
+    if (x.centroids.size() != y.centroids.size()) {
+      return x.centroids.size() < y.centroids.size();
+    }
+    return x.residual_px > y.residual_px;
+  };
+  std::priority_queue<ReconstructedPoint, std::vector<ReconstructedPoint>,
+                      decltype(worse)>
+      queue(worse, std::move(deferred));
+  while (!queue.empty()) {
+    ReconstructedPoint point = queue.top();
+    queue.pop();
+    std::vector<CentroidRef> free_refs;
+    for (const CentroidRef& ref : point.centroids) {
+      if ((*owners)[ref.camera][ref.index] < 0) free_refs.push_back(ref);
+    }
+    if (free_refs.size() == point.centroids.size()) {
+      point.origin = origin;
+      AddPoint(std::move(point), points, owners);
+      ++stats.resolved;
+      continue;
+    }
+    ++stats.dropped;
+    if (free_refs.size() < min_cameras) continue;
+    std::optional<ReconstructedPoint> rebuilt = Prune(obs, Triangulate(obs, free_refs));
+    if (rebuilt && rebuilt->centroids.size() >= min_cameras)
+      queue.push(std::move(*rebuilt));
+  }
+  return stats;
+}
+
+std::vector<int> Reconstructor::MergeDuplicates(const FrameObservations& obs,
+                                                std::vector<ReconstructedPoint>* points,
+                                                CentroidOwners* owners,
+                                                int* merged_count) const {
+  const int n = static_cast<int>(points->size());
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  const double limit_sq = options_.merge_distance_mm * options_.merge_distance_mm;
+  // Sweep along x so that only neighbours are compared.
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int x, int y) {
+    return (*points)[x].position_in_world_mm.x() < (*points)[y].position_in_world_mm.x();
+  });
+  bool any = false;
+  for (int u = 0; u < n; ++u) {
+    const Eigen::Vector3d& pu = (*points)[order[u]].position_in_world_mm;
+    for (int v = u + 1; v < n; ++v) {
+      const Eigen::Vector3d& pv = (*points)[order[v]].position_in_world_mm;
+      if (pv.x() - pu.x() > options_.merge_distance_mm) break;
+      if ((pu - pv).squaredNorm() <= limit_sq) {
+        parent[find(order[u])] = find(order[v]);
+        any = true;
+      }
+    }
+  }
+  std::vector<int> old_to_new(n);
+  if (merged_count != nullptr) *merged_count = 0;
+  if (!any) {
+    std::iota(old_to_new.begin(), old_to_new.end(), 0);
+    return old_to_new;
+  }
+  std::vector<std::vector<int>> groups(n);
+  for (int i = 0; i < n; ++i) groups[find(i)].push_back(i);
+  std::vector<ReconstructedPoint> merged_points;
+  std::vector<int> new_of_root(n, -1);
+  for (int root = 0; root < n; ++root) {
+    const std::vector<int>& group = groups[root];
+    if (group.empty()) continue;
+    // The member with most cameras (then smallest residual) leads.
+    int lead = group[0];
+    for (int m : group) {
+      const ReconstructedPoint& pm = (*points)[m];
+      const ReconstructedPoint& pl = (*points)[lead];
+      if (pm.centroids.size() > pl.centroids.size() ||
+          (pm.centroids.size() == pl.centroids.size() &&
+           pm.residual_px < pl.residual_px)) {
+        lead = m;
+      }
+    }
+    ReconstructedPoint result = (*points)[lead];
+    if (group.size() > 1) {
+      // Union, one centroid per camera: the one nearest the lead's projection.
+      std::vector<CentroidRef> refs = result.centroids;
+      for (int m : group) {
+        if (m == lead) continue;
+        for (const CentroidRef& ref : (*points)[m].centroids) {
+          if (!HasCamera(refs, ref.camera)) refs.push_back(ref);
+        }
+      }
+      std::optional<ReconstructedPoint> combined = Prune(obs, Triangulate(obs, refs));
+      if (combined && combined->centroids.size() >= result.centroids.size()) {
+        combined->origin = result.origin;
+        result = std::move(*combined);
+      }
+      if (merged_count != nullptr) *merged_count += static_cast<int>(group.size()) - 1;
+    }
+    new_of_root[root] = static_cast<int>(merged_points.size());
+    merged_points.push_back(std::move(result));
+  }
+  for (int i = 0; i < n; ++i) old_to_new[i] = new_of_root[find(i)];
+  for (std::vector<int>& owner : *owners) std::fill(owner.begin(), owner.end(), -1);
+  for (size_t p = 0; p < merged_points.size(); ++p) {
+    for (const CentroidRef& ref : merged_points[p].centroids) {
+      (*owners)[ref.camera][ref.index] = static_cast<int>(p);
+    }
+  }
+  *points = std::move(merged_points);
+  return old_to_new;
+}
+
+}  // namespace skeltrack

@@ -1,0 +1,133 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/geometry/camera.h"
+#include "core/reconstruction/epipolar_index.h"
+#include "core/reconstruction/frame_observations.h"
+#include "core/reconstruction/reconstructed_point.h"
+#include "core/util/option_registry.h"
+
+namespace skeltrack {
+
+// Thresholds of 3-D reconstruction from 2-D centroids (Herda et al. 2.2).
+struct ReconstructionOptions {
+  // Half-width of the epipolar band: a centroid of camera b farther than this
+  // from the epipolar line of a centroid of camera a is not a match. px, > 0.
+  double epipolar_band_px = 2.0;
+  // A point re-projected into a further camera collects the nearest free
+  // centroid within this distance. px, > 0.
+  double reprojection_tolerance_px = 3.0;
+  // Largest accepted mean reprojection residual of a 3-D point. px, > 0.
+  double max_residual_px = 1.5;
+  // Two points closer than this are the same marker found twice and merge
+  // (marker centres are at least a diameter, ~14 mm, apart). mm.
+  double merge_distance_mm = 8.0;
+  // A triangulated point must lie at least this far in front of every camera
+  // that sees it. mm.
+  double min_depth_mm = 100.0;
+
+  // Readable message naming the first bad field, or "" when valid.
+  std::string Check() const;
+  // The fields, for the CLI and the option panels.
+  static const OptionRegistry<ReconstructionOptions>& Registry();
+};
+
+// What one stereo-matching pass did (for report.json and the benchmark).
+struct StereoStats {
+  int pair_queries = 0;     // centroids of a tested against an epipolar index
+  int band_candidates = 0;  // (a, b) centroid pairs found inside a band
+  int immediate = 0;        // points from a non-ambiguous match
+  int resolved = 0;         // points from the ambiguity resolution
+  int dropped = 0;          // candidates lost to a better one
+  int merged = 0;           // duplicates merged
+};
+
+// Triangulation, stereo matching, re-projection and the prediction-driven
+// shortcuts of reconstruction, over a fixed rig. Plain object, no state per
+// frame: every call takes the frame's observations and centroid owners.
+class Reconstructor {
+ public:
+  Reconstructor(std::vector<Camera> cameras, const ReconstructionOptions& options);
+
+  const std::vector<Camera>& cameras() const { return cameras_; }
+  const ReconstructionOptions& options() const { return options_; }
+  int NumCameras() const { return static_cast<int>(cameras_.size()); }
+
+  // N-view linear triangulation of the given centroids (>= 2, one per camera)
+  // in normalised coordinates, reweighted by depth so that it minimises
+  // image-plane error (HZ 12.2); residual = mean distorted-pixel reprojection
+  // error. nullopt when the point is not in front of every camera.
+  std::optional<ReconstructedPoint> Triangulate(
+      const FrameObservations& obs, const std::vector<CentroidRef>& refs) const;
+
+  // Triangulates `refs`, drops the worst camera while the residual exceeds the
+  // limit (never below two), swaps a camera's centroid for a free one nearer
+  // the re-projection, then re-projects into every other camera and
+  // takes the nearest free centroid within the tolerance (Herda 2.2: "the
+  // point is re-projected to collect its further 2-D centroids").
+  std::optional<ReconstructedPoint> BuildPoint(const FrameObservations& obs,
+                                               std::vector<CentroidRef> refs,
+                                               const CentroidOwners& owners) const;
+
+  // Reconstruction from a 3-D prediction (used by tracking and its f+2
+  // look-ahead): projects `predicted_in_world_mm` into every camera, takes the
+  // nearest free centroid within the image of `radius_mm`, and builds a point
+  // from them. nullopt when fewer than two cameras have a centroid there or
+  // the point lands farther than radius_mm from the prediction.
+  std::optional<ReconstructedPoint> ReconstructNear(
+      const FrameObservations& obs, const Eigen::Vector3d& predicted_in_world_mm,
+      double radius_mm, const CentroidOwners& owners) const;
+
+  // Pairwise stereo matching over all camera pairs on the free centroids,
+  // bucketed along epipolar lines (EpipolarIndex). Trinocular pass
+  // (binocular = false): a match must re-project onto >= 1 more camera.
+  // Binocular pass: matches of two cameras are accepted too, marked
+  // kBinocular. A non-ambiguous match is accepted at once; ambiguous ones are
+  // ranked by camera count then residual and accepted greedily, each centroid
+  // used once. New points are appended to `points` and own their centroids
+  // in `owners` (hot-loop buffers, hence pointers).
+  StereoStats MatchStereo(const FrameObservations& obs, bool binocular,
+                          std::vector<ReconstructedPoint>* points,
+                          CentroidOwners* owners) const;
+
+  // Merges points closer than merge_distance_mm (the same marker found by
+  // several pairs): union of their centroids, one per camera, re-triangulated,
+  // and rewrites `owners`. Returns the old-to-new index map (every old index
+  // maps to the point it ended in); `merged_count` gets the number merged away.
+  std::vector<int> MergeDuplicates(const FrameObservations& obs,
+                                   std::vector<ReconstructedPoint>* points,
+                                   CentroidOwners* owners, int* merged_count) const;
+
+  // Appends a point and marks its centroids as owned by it; returns its index.
+  static int AddPoint(ReconstructedPoint point, std::vector<ReconstructedPoint>* points,
+                      CentroidOwners* owners);
+
+  // Focal length of a camera (mean of fx, fy), px.
+  double FocalPx(int camera) const { return focal_px_[camera]; }
+
+ private:
+  // Adds the nearest free centroid of every camera not yet in `point`.
+  void CollectFurther(const FrameObservations& obs, const CentroidOwners& owners,
+                      ReconstructedPoint* point) const;
+  // In each camera of the point, takes the free centroid nearest its
+  // re-projection when nearer than the one it has (undoes a 2-D link swap
+  // where two marker images cross), then re-triangulates.
+  std::optional<ReconstructedPoint> SwapToNearest(const FrameObservations& obs,
+                                                  const CentroidOwners& owners,
+                                                  ReconstructedPoint point) const;
+  // Drops the worst camera until the mean residual is within max_residual_px
+  // and every camera within reprojection_tolerance_px, or two remain.
+  std::optional<ReconstructedPoint> Prune(const FrameObservations& obs,
+                                          std::optional<ReconstructedPoint> point) const;
+
+  std::vector<Camera> cameras_;
+  ReconstructionOptions options_;
+  std::vector<double> focal_px_;
+  std::vector<CameraPairGeometry> pairs_;  // a < b
+};
+
+}  // namespace skeltrack

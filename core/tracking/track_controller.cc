@@ -1,0 +1,240 @@
+#include "core/tracking/track_controller.h"
+
+#include <glog/logging.h>
+
+#include <fmt/format.h>
+#include <chrono>
+
+#include "core/tracking/track_steps.h"
+
+namespace skeltrack {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// name = value of every field of a registry, for the report's settings.
+template <typename Options>
+void AppendSettings(const OptionRegistry<Options>& registry, const Options& options,
+                    std::vector<std::pair<std::string, std::string>>* settings) {
+  for (const auto& field : registry.fields) {
+    std::string value;
+    if (auto* d = std::get_if<double Options::*>(&field.member)) {
+      value = fmt::format("{}", options.*(*d));
+    } else if (auto* i = std::get_if<int Options::*>(&field.member)) {
+      value = fmt::format("{}", options.*(*i));
+    } else if (auto* b = std::get_if<bool Options::*>(&field.member)) {
+      value = options.*(*b) ? "true" : "false";
+    }
+    settings->emplace_back(field.name,
+                           value + (field.unit.empty() ? "" : " " + field.unit));
+  }
+}
+
+}  // namespace
+
+std::string TrackControllerOptions::Check() const {
+  for (const std::string& problem : {Registry().Check(*this), reconstruction.Check(),
+                                     tracking_2d.Check(), tracking_3d.Check()}) {
+    if (!problem.empty()) return problem;
+  }
+  return "";
+}
+
+const OptionRegistry<TrackControllerOptions>& TrackControllerOptions::Registry() {
+  using O = TrackControllerOptions;
+  static const OptionRegistry<O> registry{{
+      {"seed-tolerance",
+       "A seed marker attaches to the nearest reconstructed marker within this distance",
+       "mm", &O::seed_tolerance_mm, 0.01, 10000.0},
+      {"use-2d-links", "Build 3-D points directly from 2-D links into the frame", "",
+       &O::use_2d_links, 0.0, 1.0},
+      {"use-prediction", "Build 3-D points near the tracking prediction before matching",
+       "", &O::use_prediction, 0.0, 1.0},
+      {"binocular-fallback",
+       "Binocular reconstruction when 3-D points are fewer than the markers worn", "",
+       &O::binocular_fallback, 0.0, 1.0},
+  }};
+  return registry;
+}
+
+int FrameState::AddPoint(ReconstructedPoint point, int hint) {
+  const int index = Reconstructor::AddPoint(std::move(point), &points, &owners);
+  hint_label.resize(points.size(), -1);
+  hint_label[index] = hint;
+  label_of_point.resize(points.size(), -1);
+  return index;
+}
+
+void FrameState::SyncSizes() {
+  hint_label.resize(points.size(), -1);
+  label_of_point.resize(points.size(), -1);
+}
+
+void FrameState::RemapPoints(const std::vector<int>& old_to_new) {
+  const size_t n = points.size();
+  std::vector<int> new_hint(n, -1), new_label(n, -1);
+  for (size_t old = 0; old < old_to_new.size(); ++old) {
+    const int p = old_to_new[old];
+    if (old < hint_label.size() && hint_label[old] >= 0) {
+      // Two hints merged into one point cancel: neither is certain.
+      new_hint[p] =
+          (new_hint[p] < 0 || new_hint[p] == hint_label[old]) ? hint_label[old] : -1;
+    }
+    if (old < label_of_point.size() && label_of_point[old] >= 0) {
+      new_label[p] = label_of_point[old];
+    }
+  }
+  hint_label = std::move(new_hint);
+  label_of_point = std::move(new_label);
+  for (int& p : point_of_label) {
+    if (p >= 0) p = old_to_new[p];
+  }
+}
+
+TrackController::TrackController(const Capture& capture, std::vector<std::string> labels,
+                                 const TrackControllerOptions& options)
+    : capture_(capture),
+      labels_(std::move(labels)),
+      options_(options),
+      reconstructor_(capture.cameras, options.reconstruction),
+      tracker_2d_(options.tracking_2d),
+      steps_(MakeBaselineSteps()) {
+  const std::string problem = options_.Check();
+  CHECK(problem.empty()) << problem;
+}
+
+void TrackController::SetSteps(std::vector<std::unique_ptr<TrackStep>> steps) {
+  steps_ = std::move(steps);
+}
+
+FrameState TrackController::MakeFrameState(int frame,
+                                           FrameObservations observations) const {
+  FrameState state;
+  state.frame = frame;
+  state.observations = std::move(observations);
+  state.owners = state.observations.EmptyOwners();
+  state.point_of_label.assign(labels_.size(), -1);
+  state.flagged.assign(labels_.size(), false);
+  return state;
+}
+
+void TrackController::WriteFrame(const FrameState& state, TrackResult* result) const {
+  for (int label = 0; label < static_cast<int>(labels_.size()); ++label) {
+    LabelledPoint& out = result->At(state.frame, label);
+    const int p = state.point_of_label[label];
+    if (p < 0) continue;  // missing
+    const ReconstructedPoint& point = state.points[p];
+    out.position_mm = point.position_in_world_mm;
+    out.residual_px = point.residual_px;
+    // Source: >= 3 cameras is trinocular however the point was found; two
+    // cameras are binocular (stereo fallback, to confirm) or tracked.
+    if (point.NumCameras() >= 3) {
+      out.source = MarkerSource::kTrinocular;
+    } else if (point.origin == PointOrigin::kBinocular) {
+      out.source = MarkerSource::kBinocular;
+    } else {
+      out.source = MarkerSource::kTracked;
+    }
+    out.flagged = state.flagged[label] || point.NumCameras() < 3;
+    for (const CentroidRef& ref : point.centroids) {
+      out.cameras.push_back(ref.camera);
+      out.centroids.emplace_back(ref.camera, ref.index);
+    }
+  }
+}
+
+TrackResult TrackController::Run(const std::vector<SeedMarker>& seed,
+                                 const TrackProgressCallback& progress,
+                                 const std::atomic<bool>* stop) {
+  const Clock::time_point start = Clock::now();
+  const int num_frames = capture_.NumFrames();
+  const int num_labels = static_cast<int>(labels_.size());
+  Tracker3d tracker_3d(num_labels, options_.tracking_3d);
+
+  report_ = TrackReport{};
+  report_.mode = "no-skeleton";
+  report_.num_frames = num_frames;
+  for (const auto& step : steps_) report_.step_names.emplace_back(step->Name());
+  report_.step_seconds.assign(steps_.size(), 0.0);
+  AppendSettings(TrackControllerOptions::Registry(), options_, &report_.settings);
+  AppendSettings(ReconstructionOptions::Registry(), options_.reconstruction,
+                 &report_.settings);
+  AppendSettings(Tracking2dOptions::Registry(), options_.tracking_2d, &report_.settings);
+  AppendSettings(Tracking3dOptions::Registry(), options_.tracking_3d, &report_.settings);
+  for (const std::string& label : labels_) {
+    bool seeded = false;
+    for (const SeedMarker& s : seed) seeded = seeded || s.label == label;
+    if (!seeded) report_.labels_not_seeded.push_back(label);
+  }
+
+  TrackResult result;
+  result.labels = labels_;
+  for (const Camera& camera : capture_.cameras)
+    result.camera_names.push_back(camera.name);
+  result.frame_rate_hz = capture_.frame_rate_hz;
+  result.Resize(num_frames);
+
+  // The window: f-2, f-1, f and the look-ahead f+1 (observations only).
+  std::unique_ptr<FrameState> before_previous, previous;
+  std::unique_ptr<FrameObservations> next;
+  int done = 0;
+  for (int f = 0; f < num_frames; ++f) {
+    if (stop != nullptr && stop->load()) {
+      report_.stopped = true;
+      break;
+    }
+    // The look-ahead prepared in the previous iteration becomes the frame.
+    auto current = std::make_unique<FrameState>(MakeFrameState(
+        f, next != nullptr
+               ? std::move(*next)
+               : MakeFrameObservations(capture_.cameras, capture_.frames[f], f)));
+    next.reset();
+    if (f + 1 < num_frames) {
+      next = std::make_unique<FrameObservations>(
+          MakeFrameObservations(capture_.cameras, capture_.frames[f + 1], f + 1));
+    }
+    TrackContext context{reconstructor_, tracker_2d_, tracker_3d, options_,
+                         num_labels,     labels_,     seed,       before_previous.get(),
+                         previous.get(), *current,    next.get(), report_};
+    std::vector<int> counts(steps_.size(), 0);
+    for (size_t s = 0; s < steps_.size(); ++s) {
+      const Clock::time_point step_start = Clock::now();
+      counts[s] = steps_[s]->Run(context);
+      current->SyncSizes();
+      report_.step_seconds[s] += SecondsSince(step_start);
+    }
+    int identified = 0, flagged = 0;
+    for (int label = 0; label < num_labels; ++label) {
+      const int p = current->point_of_label[label];
+      if (p < 0) continue;
+      ++identified;
+      tracker_3d.Record(label, f, current->points[p].position_in_world_mm);
+      if (current->flagged[label] || current->points[p].NumCameras() < 3) ++flagged;
+    }
+    for (int label : tracker_3d.EndFrame(f)) report_.lost.emplace_back(labels_[label], f);
+    report_.counts.push_back(std::move(counts));
+    report_.centroids.push_back(current->observations.TotalCentroids());
+    report_.points.push_back(static_cast<int>(current->points.size()));
+    report_.identified.push_back(identified);
+    report_.flagged.push_back(flagged);
+    WriteFrame(*current, &result);
+    before_previous = std::move(previous);
+    previous = std::move(current);
+    ++done;
+    if (progress) progress(done, num_frames);
+  }
+  report_.frames_processed = done;
+  if (done < num_frames) {
+    // Keep only what was done.
+    result.num_frames = done;
+    result.points.resize(static_cast<size_t>(done) * labels_.size());
+  }
+  report_.total_seconds = SecondsSince(start);
+  return result;
+}
+
+}  // namespace skeltrack

@@ -1,0 +1,41 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace skeltrack {
+
+// Statistics of a track run, written to report.json (capture-format.md 3):
+// per-frame counts of every step of the loop (the paper's Fig. 11), the
+// seeds that found nothing, markers lost, timings and the settings used.
+struct TrackReport {
+  std::string mode;                     // "no-skeleton" for the baseline
+  std::vector<std::string> step_names;  // in loop order
+  // counts[f][s]: what step s reported in frame f.
+  std::vector<std::vector<int>> counts;
+  std::vector<double> step_seconds;          // total wall time per step, s
+  std::vector<int> centroids;                // per frame: centroids in all cameras
+  std::vector<int> points;                   // per frame: 3-D points after reconstruction
+  std::vector<int> identified;               // per frame: labels with a position
+  std::vector<int> flagged;                  // per frame: labels flagged
+  std::vector<std::string> seeds_not_found;  // seed labels with no point near
+  std::vector<std::string> labels_not_seeded;  // marker-set labels absent from the seed
+  std::vector<std::pair<std::string, int>> lost;  // label, frame it was lost for good
+  std::vector<std::pair<std::string, std::string>> settings;  // option name, value
+  int num_frames = 0;                                         // frames of the trial
+  int frames_processed = 0;  // frames done (fewer when stopped)
+  bool stopped = false;      // the stop flag ended the run early
+  double total_seconds = 0.0;
+
+  // Index of a step by name, or -1.
+  int StepIndex(const std::string& name) const;
+  // Sum of a step's counts over all frames (0 for an unknown step).
+  long long Total(const std::string& name) const;
+};
+
+// Writes report.json (atomically).
+void WriteTrackReportJson(const std::filesystem::path& path, const TrackReport& report);
+
+}  // namespace skeltrack
