@@ -1,0 +1,23 @@
+skeltrack_add_library(io
+  SOURCES
+    c3d.cc
+    marker_trajectories.cc
+    track_result.cc
+    trajectory_io.cc
+    trc.cc
+  DEPS
+    skeltrack::util
+    skeltrack::geometry
+    Eigen3::Eigen
+    PkgConfig::TOMLPLUSPLUS
+    fmt::fmt
+    nlohmann_json::nlohmann_json
+    glog::glog)
+
+skeltrack_add_test(io_test
+  SOURCES
+    c3d_test.cc
+    track_result_test.cc
+    trajectory_io_test.cc
+    trc_test.cc
+  DEPS skeltrack::io)
