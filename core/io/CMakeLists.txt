@@ -5,6 +5,7 @@ skeltrack_add_library(io
     track_result.cc
     trajectory_io.cc
     trc.cc
+    truth.cc
   DEPS
     skeltrack::util
     skeltrack::geometry
