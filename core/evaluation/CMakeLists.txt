@@ -1,0 +1,16 @@
+# Scoring of track results and calibration models against simulator truth (issue 3).
+skeltrack_add_library(evaluation
+  SOURCES
+    evaluation.cc
+  DEPS
+    skeltrack::io
+    skeltrack::geometry
+    skeltrack::util
+    Eigen3::Eigen
+    fmt::fmt
+    nlohmann_json::nlohmann_json)
+
+skeltrack_add_test(evaluation_test
+  SOURCES
+    evaluation_test.cc
+  DEPS skeltrack::evaluation skeltrack::simulation)

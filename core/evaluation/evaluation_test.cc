@@ -1,0 +1,204 @@
+#include "core/evaluation/evaluation.h"
+
+#include <gtest/gtest.h>
+
+#include "core/simulation/motion_generator.h"
+#include "core/simulation/procedural_subject.h"
+#include "core/simulation/rig.h"
+#include "core/simulation/simulator.h"
+
+namespace skeltrack {
+namespace {
+
+// A short procedural capture with static ghosts seen by every camera.
+struct Fixture {
+  ProceduralSubject subject;
+  SubjectMotion motion;
+  Simulation sim;
+};
+
+Fixture MakeFixture() {
+  Fixture fx;
+  fx.subject = MakeDefaultSubject(SubjectOptions{});
+  MotionOptions mo;
+  mo.duration_s = 1.0;
+  fx.motion = AnimateSubject(fx.subject,
+                             GenerateMotion(fx.subject, MotionKind::kWalk, mo), 100.0);
+  // A gap: LTOE has no truth in frames 10..14.
+  const int ltoe = fx.motion.markers.Find("LTOE");
+  for (int f = 10; f < 15; ++f)
+    fx.motion.markers.valid[fx.motion.markers.Index(f, ltoe)] = 0;
+  RigOptions rig;
+  const std::vector<Camera> cameras =
+      GenerateRig(ComputeMotionVolume(fx.motion.markers, Eigen::Vector3d::UnitZ()), rig);
+  SimulatorOptions options;
+  options.centroid_noise_px = 0.0;
+  options.random_ghosts_per_frame = 0.0;
+  options.static_ghosts = 2;
+  options.static_ghost_visibility = 1.0;
+  options.static_ghost_flicker = 0.0;
+  fx.sim = Simulate(fx.motion.markers, fx.subject.ToMarkerSet(), cameras, options,
+                    &fx.motion.joints);
+  return fx;
+}
+
+// The truth itself as a track result, with the centroids each marker made.
+TrackResult ResultFromTruth(const Simulation& sim) {
+  const MarkerTrajectories& truth = sim.truth_markers;
+  TrackResult result;
+  result.labels = truth.labels;
+  for (const Camera& c : sim.capture.cameras) result.camera_names.push_back(c.name);
+  result.Resize(truth.num_frames);
+  for (int f = 0; f < truth.num_frames; ++f) {
+    for (int m = 0; m < truth.NumMarkers(); ++m) {
+      if (!truth.Valid(f, m)) continue;
+      LabelledPoint& p = result.At(f, m);
+      p.position_mm = truth.Position(f, m);
+      p.source = MarkerSource::kTrinocular;
+      p.residual_px = 0.0;
+    }
+  }
+  std::map<std::pair<int, int>, int> next;
+  for (const TruthCentroid& row : sim.truth_centroids.rows) {
+    const int k = next[{row.frame, row.camera}]++;
+    const int m = truth.Find(row.label);
+    if (m >= 0) result.At(row.frame, m).centroids.push_back({row.camera, k});
+  }
+  return result;
+}
+
+TEST(Evaluation, TruthItselfScoresOneHundredPercent) {
+  const Fixture fx = MakeFixture();
+  const TrackResult result = ResultFromTruth(fx.sim);
+  const Evaluation e = Evaluate(result, fx.sim.truth_markers, &fx.sim.truth_centroids,
+                                &fx.sim.capture, EvaluationOptions{});
+  EXPECT_DOUBLE_EQ(e.accuracy, 1.0);
+  EXPECT_EQ(e.overall.correct, 100 * 41 - 5);
+  EXPECT_EQ(e.overall.absent, 5);
+  EXPECT_EQ(e.overall.missing + e.overall.wrong + e.overall.swap + e.overall.ghost, 0);
+  EXPECT_EQ(e.by_source[static_cast<size_t>(MarkerSource::kTrinocular)].correct,
+            100 * 41 - 5);
+  for (const LabelEvaluation& l : e.labels) EXPECT_EQ(l.unbroken_frames, 100) << l.label;
+  ASSERT_EQ(e.unbroken_curve.size(), 100u);
+  EXPECT_DOUBLE_EQ(e.unbroken_curve.back(), 1.0);
+  EXPECT_DOUBLE_EQ(e.mean_unbroken_fraction, 1.0);
+  ASSERT_TRUE(e.stereo.has_value());
+  EXPECT_GT(e.stereo->points, 3000);
+  // Merged blobs are the only inconsistent matches truth itself can make.
+  EXPECT_EQ(e.stereo->consistent + e.stereo->with_merged, e.stereo->points);
+  EXPECT_EQ(e.stereo->right_marker, e.stereo->consistent);
+  EXPECT_EQ(e.stereo->mixed, 0);
+  EXPECT_TRUE(e.truth_labels_not_in_result.empty());
+  const nlohmann::json json = ToJson(e);
+  EXPECT_DOUBLE_EQ(json["accuracy"].get<double>(), 1.0);
+  EXPECT_NE(FormatEvaluationTable(e).find("100.00%"), std::string::npos);
+}
+
+TEST(Evaluation, CountsPlantedSwapsGapsGhostsAndWrongPositionsExactly) {
+  const Fixture fx = MakeFixture();
+  TrackResult result = ResultFromTruth(fx.sim);
+  const MarkerTrajectories& truth = fx.sim.truth_markers;
+  const int lfhd = truth.Find("LFHD"), rfhd = truth.Find("RFHD");
+  // 10 frames of a left/right head swap: 20 swapped rows.
+  for (int f = 30; f < 40; ++f) std::swap(result.At(f, lfhd), result.At(f, rfhd));
+  // 7 frames lost.
+  const int lkne = truth.Find("LKNE");
+  for (int f = 60; f < 67; ++f) result.At(f, lkne) = LabelledPoint{};
+  // 3 rows on a static ghost (seen by every camera).
+  const int strn = truth.Find("STRN");
+  for (int f = 70; f < 73; ++f) {
+    result.At(f, strn).position_mm = fx.sim.static_ghosts_in_world[0];
+    result.At(f, strn).centroids.clear();
+    result.At(f, strn).source = MarkerSource::kPredicted;
+  }
+  // 4 rows placed far from anything.
+  const int rank = truth.Find("RANK");
+  for (int f = 80; f < 84; ++f) {
+    result.At(f, rank).position_mm += Eigen::Vector3d(0, 0, 400);
+    result.At(f, rank).source = MarkerSource::kPredicted;
+  }
+  // 2 rows placed inside the LTOE gap (no truth there).
+  const int ltoe = truth.Find("LTOE");
+  for (int f = 10; f < 12; ++f) {
+    result.At(f, ltoe).position_mm = Eigen::Vector3d(0, 0, 0);
+    result.At(f, ltoe).source = MarkerSource::kPredicted;
+  }
+  // One stereo match mixed with another marker's centroid.
+  const int lsho = truth.Find("LSHO");
+  result.At(5, lsho).centroids.front() =
+      result.At(5, truth.Find("RSHO")).centroids.front();
+
+  const Evaluation e = Evaluate(result, truth, &fx.sim.truth_centroids, &fx.sim.capture,
+                                EvaluationOptions{});
+  EXPECT_EQ(e.overall.swap, 20);
+  EXPECT_EQ(e.overall.missing, 7);
+  EXPECT_EQ(e.overall.ghost, 3);
+  EXPECT_EQ(e.overall.wrong, 4);
+  EXPECT_EQ(e.overall.no_truth, 2);
+  EXPECT_EQ(e.overall.absent, 3);
+  EXPECT_EQ(e.overall.Scored(), 100 * 41 - 5);
+  EXPECT_EQ(e.overall.correct, 100 * 41 - 5 - 20 - 7 - 3 - 4);
+  EXPECT_NEAR(e.accuracy, static_cast<double>(e.overall.correct) / (100 * 41 - 5), 1e-12);
+  const OutcomeCounts& predicted =
+      e.by_source[static_cast<size_t>(MarkerSource::kPredicted)];
+  EXPECT_EQ(predicted.ghost, 3);
+  EXPECT_EQ(predicted.wrong, 4);
+  EXPECT_EQ(predicted.no_truth, 2);
+  EXPECT_EQ(e.by_source[static_cast<size_t>(MarkerSource::kMissing)].missing, 7);
+  // Unbroken from frame 0 until the first bad frame; the LTOE gap does not break.
+  EXPECT_EQ(e.labels[lfhd].unbroken_frames, 30);
+  EXPECT_EQ(e.labels[rfhd].unbroken_frames, 30);
+  EXPECT_EQ(e.labels[lkne].unbroken_frames, 60);
+  EXPECT_EQ(e.labels[strn].unbroken_frames, 70);
+  EXPECT_EQ(e.labels[rank].unbroken_frames, 80);
+  EXPECT_EQ(e.labels[ltoe].unbroken_frames, 100);
+  EXPECT_EQ(e.labels[lsho].unbroken_frames, 100);
+  EXPECT_DOUBLE_EQ(e.unbroken_curve[29], 1.0);
+  EXPECT_DOUBLE_EQ(e.unbroken_curve[30], 39.0 / 41.0);
+  EXPECT_DOUBLE_EQ(e.unbroken_curve[99], 36.0 / 41.0);
+  EXPECT_EQ(e.labels[lfhd].counts.swap, 10);
+  ASSERT_TRUE(e.stereo.has_value());
+  EXPECT_EQ(e.stereo->mixed, 1);
+  // A tighter tolerance does not change what is a swap here, a looser one
+  // still separates the head markers (about 90 mm apart).
+  EvaluationOptions loose;
+  loose.tolerance_mm = 40.0;
+  EXPECT_EQ(Evaluate(result, truth, nullptr, nullptr, loose).overall.swap, 20);
+  // Without centroids or cameras, ghost rows cannot be told from wrong ones.
+  const Evaluation blind = Evaluate(result, truth, nullptr, nullptr, EvaluationOptions{});
+  EXPECT_EQ(blind.overall.ghost, 0);
+  EXPECT_EQ(blind.overall.wrong, 7);
+  EXPECT_FALSE(blind.stereo.has_value());
+}
+
+TEST(Evaluation, ScoresACalibrationModelAgainstSubjectTruth) {
+  const nlohmann::json truth = {
+      {"bones",
+       {{{"name", "pelvis->lumbar"}, {"length_mm", 157.5}},
+        {{"name", "l_hip->l_knee"}, {"length_mm", 428.75}}}},
+      {"markers",
+       {{{"label", "LKNE"},
+         {"joint", "l_knee"},
+         {"distance_to_joint_mm", 52.24},
+         {"offset_from_joint_in_segment_mm", {0.0, 52.0, 5.0}}}}}};
+  const nlohmann::json model = {
+      {"format", "skeltrack-model"},
+      {"skeleton",
+       {{"bone_lengths_mm", {{"pelvis->lumbar", 160.5}, {"l_hip->l_knee", 427.75}}}}},
+      {"markers",
+       {{{"label", "male:LKNE"},
+         {"distance_median_mm", 50.24},
+         {"offset_in_segment_mm", {3.0, 48.0, 5.0}}}}}};
+  const ModelEvaluation m = EvaluateModel(model, truth);
+  ASSERT_TRUE(m.available) << m.note;
+  ASSERT_EQ(m.bones.size(), 2u);
+  EXPECT_NEAR(m.bone_max_mm, 3.0, 1e-9);
+  EXPECT_NEAR(m.bone_rms_mm, std::sqrt((9.0 + 1.0) / 2.0), 1e-9);
+  EXPECT_NEAR(m.marker_distance_max_mm, 2.0, 1e-9);
+  EXPECT_EQ(m.joint_centre_samples, 1);
+  EXPECT_NEAR(m.joint_centre_rms_mm, 5.0, 1e-9);
+  EXPECT_FALSE(EvaluateModel(nlohmann::json::object(), truth).available);
+}
+
+}  // namespace
+}  // namespace skeltrack
