@@ -32,9 +32,14 @@ struct Capture {
 Capture LoadCapture(const std::filesystem::path& dir);
 
 // Writes capture.toml, calibration.toml and centroids.csv (atomically) in mm.
+// capture.toml also gets `num_frames` (a skeltrack extension that LoadCapture
+// honours) so that trailing frames without centroids survive a round trip.
+// Throws InputError on values the format cannot hold (NaN, names with commas).
 void WriteCapture(const std::filesystem::path& dir, const Capture& capture);
 
-// calibration.toml (anipose layout, or a raw `projection` per camera).
+// calibration.toml (anipose layout, or a raw `projection` per camera,
+// decomposed by CameraFromProjection with zero distortion). Cameras in file
+// order; a [metadata] table is ignored; `rotation` may also be a 3x3 matrix.
 // `mm_per_unit` scales translations (1000 for "m").
 std::vector<Camera> LoadCalibration(const std::filesystem::path& path,
                                     double mm_per_unit = 1.0);

@@ -1,1 +1,8 @@
 # Google Benchmark programs; results go to tests/bench/RESULTS.md.
+skeltrack_add_benchmark(geometry_bench
+  SOURCES geometry_bench.cc
+  DEPS skeltrack::geometry)
+
+skeltrack_add_benchmark(c3d_bench
+  SOURCES c3d_bench.cc
+  DEPS skeltrack::io)
