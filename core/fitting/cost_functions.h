@@ -1,0 +1,98 @@
+#pragma once
+
+#include <ceres/cost_function.h>
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "core/skeleton/skeleton.h"
+
+namespace skeltrack {
+
+// The parameter blocks a chain cost reads, in this order:
+//   0: root translation in world (3, mm)
+//   1: world_from_root rotation as a unit quaternion (4, w x y z, on
+//      ceres::QuaternionManifold)
+//   then the DOF block (rad) of every chain joint that has DOF, root first,
+//   then, when bone lengths are fitted, one block (1, mm) per chain bone.
+// A chain runs from the root to `joints.back()`; an observation depends only
+// on the DOF and bones along it, which keeps Jacobians sparse and autodiff cheap.
+struct ChainLayout {
+  std::vector<int> joints;             // root .. last joint
+  std::vector<int> dof_block;          // per chain joint: block index, -1 without DOF
+  std::vector<int> bone_block;         // per chain joint: block of the bone ending
+                                       // there, -1 when constant (and for the root)
+  std::vector<double> bone_length_mm;  // per chain joint: the constant length
+  std::vector<int> block_sizes;
+};
+
+// Layout of the chain root .. last_joint. `last_joint_rotates`: whether the
+// last joint's own DOF matter (a marker offset in its frame) or not (its
+// position only).
+ChainLayout MakeChainLayout(const SkeletonDefinition& skeleton, int last_joint,
+                            bool last_joint_rotates, bool fit_bone_lengths,
+                            const Eigen::VectorXd& bone_lengths_mm);
+
+// The parameter block pointers of a layout, into the fitter's storage:
+// root_translation (3), root_quaternion (4), joint_dofs (NumJointDofs(), the
+// DOF vector from index kNumRootDofs), bone_lengths (NumBones()).
+std::vector<double*> ChainBlocks(const SkeletonDefinition& skeleton,
+                                 const ChainLayout& layout, double* root_translation,
+                                 double* root_quaternion, double* joint_dofs,
+                                 double* bone_lengths);
+
+// Residual scale * (joint_in_world - observed), 3-D, mm (Herda et al. 3.3
+// step 3: the skeleton fitted to the estimated joint centres).
+struct JointCentreCost {
+  static ceres::CostFunction* Create(const SkeletonDefinition& skeleton,
+                                     const ChainLayout& layout,
+                                     const Eigen::Vector3d& observed_in_world_mm,
+                                     double scale);
+  template <typename T>
+  bool operator()(T const* const* parameters, T* residuals) const;
+
+  const SkeletonDefinition* skeleton = nullptr;
+  ChainLayout layout;
+  Eigen::Vector3d observed_in_world_mm;
+  double scale = 1.0;
+};
+
+// Residual scale * (segment origin + world_from_segment * offset - observed),
+// 3-D, mm: a marker placed by its local offset (VSK-style). The layout's last
+// joint is the joint the marker's segment moves with.
+struct MarkerOffsetCost {
+  static ceres::CostFunction* Create(const SkeletonDefinition& skeleton,
+                                     const ChainLayout& layout,
+                                     const Eigen::Vector3d& offset_in_segment_mm,
+                                     const Eigen::Vector3d& observed_in_world_mm,
+                                     double scale);
+  template <typename T>
+  bool operator()(T const* const* parameters, T* residuals) const;
+
+  const SkeletonDefinition* skeleton = nullptr;
+  ChainLayout layout;
+  Eigen::Vector3d offset_in_segment_mm;
+  Eigen::Vector3d observed_in_world_mm;
+  double scale = 1.0;
+};
+
+// Residual scale * (|observed - joint| - distance), 1-D, mm: the paper's
+// sphere of marker-to-joint distance (Herda et al. 2.1, 3.3 step 4). The
+// layout's last joint is the marker's joint.
+struct MarkerSphereCost {
+  static ceres::CostFunction* Create(const SkeletonDefinition& skeleton,
+                                     const ChainLayout& layout,
+                                     double distance_to_joint_mm,
+                                     const Eigen::Vector3d& observed_in_world_mm,
+                                     double scale);
+  template <typename T>
+  bool operator()(T const* const* parameters, T* residuals) const;
+
+  const SkeletonDefinition* skeleton = nullptr;
+  ChainLayout layout;
+  double distance_to_joint_mm = 0.0;
+  Eigen::Vector3d observed_in_world_mm;
+  double scale = 1.0;
+};
+
+}  // namespace skeltrack

@@ -1,0 +1,170 @@
+#include "core/fitting/cost_functions.h"
+
+#include <ceres/manifold.h>
+#include <ceres/rotation.h>
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "core/fitting/synthetic_markers.h"
+#include "core/skeleton/forward_kinematics.h"
+
+namespace skeltrack {
+namespace {
+
+// Parameter storage of a DOF vector as the costs read it.
+struct Storage {
+  explicit Storage(const SkeletonDefinition& s, const Eigen::VectorXd& dofs,
+                   const Eigen::VectorXd& lengths)
+      : joint_dofs(dofs.data() + kNumRootDofs, dofs.data() + s.NumDofs()),
+        bone_lengths(lengths.data(), lengths.data() + lengths.size()) {
+    for (int c = 0; c < 3; ++c) translation[c] = dofs[c];
+    ceres::AngleAxisToQuaternion(dofs.data() + 3, quaternion);
+  }
+  double translation[3];
+  double quaternion[4];
+  std::vector<double> joint_dofs;
+  std::vector<double> bone_lengths;
+};
+
+// Compares the autodiff Jacobian, taken to each block's tangent space (the
+// quaternion through QuaternionManifold::PlusJacobian), with central finite
+// differences along the tangent directions (Plus(x, +-h e_k)).
+void ExpectGradientsMatch(const ceres::CostFunction& cost, const ChainLayout& layout,
+                          const std::vector<double*>& blocks) {
+  const int num_residuals = cost.num_residuals();
+  const size_t num_blocks = layout.block_sizes.size();
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+      jacobians(num_blocks);
+  std::vector<double*> jacobian_ptrs(num_blocks);
+  for (size_t b = 0; b < num_blocks; ++b) {
+    jacobians[b].resize(num_residuals, layout.block_sizes[b]);
+    jacobian_ptrs[b] = jacobians[b].data();
+  }
+  Eigen::VectorXd residuals(num_residuals);
+  ASSERT_TRUE(cost.Evaluate(blocks.data(), residuals.data(), jacobian_ptrs.data()));
+  const ceres::QuaternionManifold quaternion_manifold;
+  for (size_t b = 0; b < num_blocks; ++b) {
+    const int ambient = layout.block_sizes[b];
+    const bool is_quaternion = b == 1;
+    const int tangent = is_quaternion ? 3 : ambient;
+    Eigen::MatrixXd analytic = jacobians[b];
+    if (is_quaternion) {
+      Eigen::Matrix<double, 4, 3, Eigen::RowMajor> plus_jacobian;
+      quaternion_manifold.PlusJacobian(blocks[b], plus_jacobian.data());
+      analytic = jacobians[b] * plus_jacobian;
+    }
+    Eigen::MatrixXd numeric(num_residuals, tangent);
+    const std::vector<double> saved(blocks[b], blocks[b] + ambient);
+    for (int k = 0; k < tangent; ++k) {
+      const double h = 1e-5;
+      Eigen::VectorXd r_plus(num_residuals);
+      Eigen::VectorXd r_minus(num_residuals);
+      for (const double sign : {1.0, -1.0}) {
+        std::vector<double> delta(tangent, 0.0);
+        delta[k] = sign * h;
+        if (is_quaternion) {
+          quaternion_manifold.Plus(saved.data(), delta.data(), blocks[b]);
+        } else {
+          for (int c = 0; c < ambient; ++c) blocks[b][c] = saved[c] + delta[c];
+        }
+        ASSERT_TRUE(
+            cost.Evaluate(blocks.data(), (sign > 0 ? r_plus : r_minus).data(), nullptr));
+      }
+      std::copy(saved.begin(), saved.end(), blocks[b]);
+      numeric.col(k) = (r_plus - r_minus) / (2.0 * h);
+    }
+    const double scale = std::max(1.0, numeric.cwiseAbs().maxCoeff());
+    EXPECT_LT((analytic - numeric).cwiseAbs().maxCoeff(), 1e-6 * scale)
+        << "block " << b << "\nanalytic\n"
+        << analytic << "\nnumeric\n"
+        << numeric;
+  }
+}
+
+class CostFunctionsTest : public ::testing::Test {
+ protected:
+  CostFunctionsTest()
+      : s_(DefaultSkeleton()),
+        lengths_(s_.DefaultBoneLengths(1750.0)),
+        dofs_(RandomPosture(s_, Eigen::Vector3d(200.0, -300.0, 950.0), 0.6, 5)),
+        pose_(ComputePose(s_, dofs_, lengths_)) {}
+  const SkeletonDefinition& s_;
+  Eigen::VectorXd lengths_;
+  Eigen::VectorXd dofs_;
+  Pose pose_;
+};
+
+TEST_F(CostFunctionsTest, ChainLayoutReadsOnlyTheChain) {
+  const int wrist = s_.FindJoint("l_wrist");
+  const ChainLayout position_only = MakeChainLayout(s_, wrist, false, false, lengths_);
+  // pelvis, lumbar, l_shoulder, l_elbow, l_wrist; pelvis has no DOF, the
+  // wrist's own DOF do not move the wrist.
+  ASSERT_EQ(position_only.joints.size(), 5u);
+  EXPECT_EQ(position_only.block_sizes, (std::vector<int>{3, 4, 3, 3, 2}));
+  const ChainLayout with_lengths = MakeChainLayout(s_, wrist, true, true, lengths_);
+  EXPECT_EQ(with_lengths.block_sizes, (std::vector<int>{3, 4, 3, 3, 2, 2, 1, 1, 1, 1}));
+}
+
+TEST_F(CostFunctionsTest, JointCentreCostResidualAndGradients) {
+  Storage storage(s_, dofs_, lengths_);
+  for (const char* name : {"r_ankle", "l_wrist", "neck", "pelvis"}) {
+    for (const bool fit_lengths : {false, true}) {
+      const int joint = s_.FindJoint(name);
+      const ChainLayout layout = MakeChainLayout(s_, joint, false, fit_lengths, lengths_);
+      const Eigen::Vector3d observed =
+          pose_.joint_in_world_mm[joint] + Eigen::Vector3d(1, 2, 3);
+      std::unique_ptr<ceres::CostFunction> cost(
+          JointCentreCost::Create(s_, layout, observed, 0.5));
+      const std::vector<double*> blocks =
+          ChainBlocks(s_, layout, storage.translation, storage.quaternion,
+                      storage.joint_dofs.data(), storage.bone_lengths.data());
+      double residuals[3];
+      ASSERT_TRUE(cost->Evaluate(blocks.data(), residuals, nullptr));
+      EXPECT_NEAR(residuals[0], -0.5, 1e-9) << name;
+      EXPECT_NEAR(residuals[1], -1.0, 1e-9) << name;
+      EXPECT_NEAR(residuals[2], -1.5, 1e-9) << name;
+      ExpectGradientsMatch(*cost, layout, blocks);
+    }
+  }
+}
+
+TEST_F(CostFunctionsTest, MarkerOffsetCostResidualAndGradients) {
+  Storage storage(s_, dofs_, lengths_);
+  const MarkerModel model = SyntheticMarkerModel(s_, lengths_, 30, 9);
+  for (const MarkerAttachment& m : model.markers) {
+    const int frame_joint = s_.segments()[m.segment].joint;
+    const ChainLayout layout = MakeChainLayout(s_, frame_joint, true, true, lengths_);
+    const Eigen::Vector3d predicted = PredictMarker(s_, pose_, m);
+    std::unique_ptr<ceres::CostFunction> cost(MarkerOffsetCost::Create(
+        s_, layout, m.offset_in_segment_mm, predicted + Eigen::Vector3d(0, 0, 4), 1.0));
+    const std::vector<double*> blocks =
+        ChainBlocks(s_, layout, storage.translation, storage.quaternion,
+                    storage.joint_dofs.data(), storage.bone_lengths.data());
+    double residuals[3];
+    ASSERT_TRUE(cost->Evaluate(blocks.data(), residuals, nullptr));
+    EXPECT_NEAR(residuals[0], 0.0, 1e-9) << m.label;
+    EXPECT_NEAR(residuals[2], -4.0, 1e-9) << m.label;
+    ExpectGradientsMatch(*cost, layout, blocks);
+  }
+}
+
+TEST_F(CostFunctionsTest, MarkerSphereCostResidualAndGradients) {
+  Storage storage(s_, dofs_, lengths_);
+  const int knee = s_.FindJoint("l_knee");
+  const ChainLayout layout = MakeChainLayout(s_, knee, false, true, lengths_);
+  const Eigen::Vector3d observed =
+      pose_.joint_in_world_mm[knee] + Eigen::Vector3d(0, 60, 80);
+  std::unique_ptr<ceres::CostFunction> cost(
+      MarkerSphereCost::Create(s_, layout, 90.0, observed, 2.0));
+  const std::vector<double*> blocks =
+      ChainBlocks(s_, layout, storage.translation, storage.quaternion,
+                  storage.joint_dofs.data(), storage.bone_lengths.data());
+  double residual = 0.0;
+  ASSERT_TRUE(cost->Evaluate(blocks.data(), &residual, nullptr));
+  EXPECT_NEAR(residual, 2.0 * (100.0 - 90.0), 1e-6);
+  ExpectGradientsMatch(*cost, layout, blocks);
+}
+
+}  // namespace
+}  // namespace skeltrack
