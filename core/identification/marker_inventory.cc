@@ -1,0 +1,379 @@
+#include "core/identification/marker_inventory.h"
+
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/identification/inventory_geometry.h"
+
+namespace skeltrack {
+namespace {
+
+// A (label, something) pairing with a cost; greedy assignment sorts these.
+struct Candidate {
+  double cost = 0.0;
+  int label = -1;
+  int camera = -1;
+  int index = -1;  // centroid index (monocular) or point index (closest limb)
+  Eigen::Vector3d point_in_world_mm = Eigen::Vector3d::Zero();
+};
+
+void SortCandidates(std::vector<Candidate>* candidates) {
+  std::sort(candidates->begin(), candidates->end(),
+            [](const Candidate& a, const Candidate& b) {
+              if (a.cost != b.cost) return a.cost < b.cost;
+              if (a.label != b.label) return a.label < b.label;
+              if (a.camera != b.camera) return a.camera < b.camera;
+              return a.index < b.index;
+            });
+}
+
+bool HasAnchor(const BodyState& body, int label) {
+  return body.valid && label < body.NumLabels() && body.anchors[label].joint >= 0;
+}
+
+}  // namespace
+
+std::string InventoryOptions::Check() const { return Registry().Check(*this); }
+
+const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
+  using O = InventoryOptions;
+  static const OptionRegistry<O> registry{{
+      {"monocular", "Monocular reconstruction: a camera ray against a joint sphere", "",
+       &O::monocular, 0.0, 1.0},
+      {"monocular-search",
+       "Free centroids this close to the image of a missing marker's expected position "
+       "are monocular candidates",
+       "px", &O::monocular_search_px, 0.1, 200.0},
+      {"monocular-gate",
+       "A monocular point must lie this close to the marker's expected position", "mm",
+       &O::monocular_gate_mm, 0.1, 1000.0},
+      {"monocular-near-miss", "A ray missing the joint sphere by this much still counts",
+       "mm", &O::monocular_near_miss_mm, 0.0, 100.0},
+      {"closest-limb", "Identify anonymous points by the closest limb", "",
+       &O::closest_limb, 0.0, 1.0},
+      {"closest-limb-tolerance",
+       "Allowed difference between a point's distance to a joint and the model distance",
+       "mm", &O::closest_limb_tolerance_mm, 0.1, 500.0},
+      {"closest-limb-gate",
+       "A closest-limb point must lie this close to the marker's expected position", "mm",
+       &O::closest_limb_gate_mm, 0.1, 2000.0},
+      {"rigidity-tolerance", "Slack of the segment rigidity test", "mm",
+       &O::rigidity_tolerance_mm, 0.0, 500.0},
+      {"binding", "Bind markers straying beyond their joint sphere back onto it", "",
+       &O::binding, 0.0, 1.0},
+      {"binding-tolerance",
+       "A marker farther than its distance plus this from its joint is bound", "mm",
+       &O::binding_tolerance_mm, 0.0, 500.0},
+      {"prediction", "Predict markers no camera found", "", &O::prediction, 0.0, 1.0},
+      {"prediction-joint-factor",
+       "A predicted marker stays within this factor of its distance from its joint", "",
+       &O::prediction_joint_factor, 1.0, 100.0},
+      {"model-placement-after",
+       "Gaps longer than this are placed by the fitted skeleton (reliable local offsets)",
+       "frames", &O::model_placement_after_frames, 0.0, 1e6},
+      {"envelope-tolerance",
+       "A point farther than this off its label's joint sphere never carries the label",
+       "mm", &O::envelope_tolerance_mm, 0.1, 1000.0},
+      {"spread-factor", "Spreads of the marker model added to the tolerances", "",
+       &O::spread_factor, 0.0, 100.0},
+  }};
+  return registry;
+}
+
+InventoryStepStats& InventoryStepStats::operator+=(const InventoryStepStats& o) {
+  envelope_rejected += o.envelope_rejected;
+  monocular += o.monocular;
+  closest_limb += o.closest_limb;
+  rigidity_failures += o.rigidity_failures;
+  agreement_failures += o.agreement_failures;
+  bound += o.bound;
+  predicted += o.predicted;
+  model_placed += o.model_placed;
+  still_missing += o.still_missing;
+  return *this;
+}
+
+MarkerInventory::MarkerInventory(std::vector<Camera> cameras,
+                                 const InventoryOptions& options)
+    : cameras_(std::move(cameras)), options_(options) {
+  const std::string problem = options_.Check();
+  CHECK(problem.empty()) << problem;
+}
+
+bool MarkerInventory::Reliable(const LabelEstimate& estimate) {
+  return estimate.found && estimate.centroids.size() >= 3 &&
+         (estimate.source == MarkerSource::kTrinocular ||
+          estimate.source == MarkerSource::kTracked);
+}
+
+std::optional<Eigen::Vector3d> MarkerInventory::Reference(
+    int label, const BodyState& body, const LabelHistory& history) const {
+  if (std::optional<Eigen::Vector3d> predicted = history.Predict(label)) {
+    if (HasAnchor(body, label)) {
+      const MarkerAnchor& anchor = body.anchors[label];
+      return ClampToJointDistance(*predicted, anchor.joint_in_world_mm,
+                                  options_.prediction_joint_factor * anchor.distance_mm);
+    }
+    return predicted;
+  }
+  if (HasAnchor(body, label) && body.anchors[label].offset_reliable) {
+    return body.anchors[label].model_in_world_mm;
+  }
+  return std::nullopt;
+}
+
+int MarkerInventory::RejectOffBody(const BodyState& body,
+                                   std::vector<LabelEstimate>* labels,
+                                   std::vector<int>* point_label) const {
+  if (!body.valid) return 0;
+  int rejected = 0;
+  for (int l = 0; l < static_cast<int>(labels->size()); ++l) {
+    LabelEstimate& estimate = (*labels)[l];
+    if (!estimate.found || !HasAnchor(body, l)) continue;
+    const MarkerAnchor& anchor = body.anchors[l];
+    const double off =
+        std::abs((estimate.position_in_world_mm - anchor.joint_in_world_mm).norm() -
+                 anchor.distance_mm);
+    const double limit = options_.envelope_tolerance_mm +
+                         options_.spread_factor * anchor.distance_spread_mm;
+    if (off <= limit) continue;
+    if (estimate.point >= 0 && point_label != nullptr &&
+        estimate.point < static_cast<int>(point_label->size())) {
+      (*point_label)[estimate.point] = -1;
+    }
+    estimate.Clear();
+    estimate.flags |= kFlagEnvelope;
+    ++rejected;
+  }
+  return rejected;
+}
+
+int MarkerInventory::Monocular(const FrameObservations& obs, const BodyState& body,
+                               const LabelHistory& history, CentroidOwners* owners,
+                               std::vector<LabelEstimate>* labels) const {
+  if (!options_.monocular || !body.valid) return 0;
+  std::vector<Candidate> candidates;
+  for (int l = 0; l < static_cast<int>(labels->size()); ++l) {
+    if ((*labels)[l].found || !HasAnchor(body, l)) continue;
+    const std::optional<Eigen::Vector3d> reference = Reference(l, body, history);
+    if (!reference) continue;
+    const MarkerAnchor& anchor = body.anchors[l];
+    const double near_miss = options_.monocular_near_miss_mm +
+                             options_.spread_factor * anchor.distance_spread_mm;
+    for (int c = 0; c < obs.NumCameras() && c < static_cast<int>(cameras_.size()); ++c) {
+      const std::optional<Eigen::Vector2d> pixel = cameras_[c].Project(*reference);
+      if (!pixel) continue;
+      obs.pixel_index[c].ForEachWithin(
+          *pixel, options_.monocular_search_px, [&](int index, double) {
+            if ((*owners)[c][index] != -1) return;
+            const Ray3 ray = cameras_[c].BackProject(obs.pixels[c][index]);
+            const MonocularHit hit = MonocularOnSphere(
+                ray, anchor.joint_in_world_mm, anchor.distance_mm, *reference, near_miss);
+            if (!hit.ok || hit.distance_to_reference_mm > options_.monocular_gate_mm) {
+              return;
+            }
+            candidates.push_back(
+                {hit.distance_to_reference_mm, l, c, index, hit.point_in_world_mm});
+          });
+    }
+  }
+  SortCandidates(&candidates);
+  int accepted = 0;
+  for (const Candidate& k : candidates) {
+    LabelEstimate& estimate = (*labels)[k.label];
+    if (estimate.found || (*owners)[k.camera][k.index] != -1) continue;
+    (*owners)[k.camera][k.index] = kMonocularOwner;
+    estimate.found = true;
+    estimate.position_in_world_mm = k.point_in_world_mm;
+    estimate.source = MarkerSource::kMonocular;
+    estimate.point = -1;
+    estimate.centroids = {CentroidRef{k.camera, k.index}};
+    const std::optional<Eigen::Vector2d> reprojected =
+        cameras_[k.camera].Project(k.point_in_world_mm);
+    estimate.residual_px = reprojected
+                               ? (*reprojected - obs.pixels[k.camera][k.index]).norm()
+                               : std::numeric_limits<double>::quiet_NaN();
+    ++accepted;
+  }
+  return accepted;
+}
+
+int MarkerInventory::ClosestLimb(const std::vector<ReconstructedPoint>& points,
+                                 const BodyState& body, const LabelHistory& history,
+                                 const CentroidLabels* linked_labels,
+                                 std::vector<int>* point_label,
+                                 std::vector<LabelEstimate>* labels,
+                                 InventoryStepStats* stats) const {
+  if (!options_.closest_limb || !body.valid) return 0;
+  const int num_labels = static_cast<int>(labels->size());
+  std::vector<std::optional<Eigen::Vector3d>> references(num_labels);
+  for (int l = 0; l < num_labels; ++l) {
+    if (!(*labels)[l].found && HasAnchor(body, l))
+      references[l] = Reference(l, body, history);
+  }
+  std::vector<Candidate> candidates;
+  for (int i = 0; i < static_cast<int>(points.size()); ++i) {
+    if ((*point_label)[i] != -1) continue;
+    const Eigen::Vector3d& p = points[i].position_in_world_mm;
+    for (int l = 0; l < num_labels; ++l) {
+      if ((*labels)[l].found || !references[l]) continue;
+      const MarkerAnchor& anchor = body.anchors[l];
+      const double sphere_off =
+          std::abs((p - anchor.joint_in_world_mm).norm() - anchor.distance_mm);
+      if (sphere_off > options_.closest_limb_tolerance_mm +
+                           options_.spread_factor * anchor.distance_spread_mm) {
+        continue;
+      }
+      const double distance = (p - *references[l]).norm();
+      if (distance > options_.closest_limb_gate_mm) continue;
+      if (linked_labels != nullptr) {
+        bool contradicted = false;
+        for (const CentroidRef& ref : points[i].centroids) {
+          const int linked = (*linked_labels)[ref.camera][ref.index];
+          if (linked >= 0 && linked != l) contradicted = true;
+        }
+        if (contradicted) {
+          if (stats != nullptr) ++stats->agreement_failures;
+          continue;
+        }
+      }
+      candidates.push_back({distance + sphere_off, l, -1, i, p});
+    }
+  }
+  SortCandidates(&candidates);
+  int accepted = 0;
+  for (const Candidate& k : candidates) {
+    LabelEstimate& estimate = (*labels)[k.label];
+    if (estimate.found || (*point_label)[k.index] != -1) continue;
+    const MarkerAnchor& anchor = body.anchors[k.label];
+    bool rigid = true;
+    for (int n = 0; n < num_labels && rigid; ++n) {
+      const LabelEstimate& other = (*labels)[n];
+      if (n == k.label || !other.found || other.source == MarkerSource::kPredicted)
+        continue;
+      if (!HasAnchor(body, n) || !body.Related(k.label, n)) continue;
+      const MarkerAnchor& other_anchor = body.anchors[n];
+      if (!SegmentRigidityHolds(k.point_in_world_mm, anchor.distance_mm,
+                                other.position_in_world_mm, other_anchor.distance_mm,
+                                body.JointDistanceMm(k.label, n),
+                                options_.rigidity_tolerance_mm)) {
+        rigid = false;
+      }
+      // Beyond the paper: with reliable local offsets on one segment, the
+      // two markers keep their model distance.
+      if (rigid && anchor.offset_reliable && other_anchor.offset_reliable &&
+          anchor.segment == other_anchor.segment && anchor.segment >= 0) {
+        const double model_distance =
+            (anchor.model_in_world_mm - other_anchor.model_in_world_mm).norm();
+        const double distance = (k.point_in_world_mm - other.position_in_world_mm).norm();
+        const double slack = options_.rigidity_tolerance_mm +
+                             options_.spread_factor * (anchor.offset_spread_mm +
+                                                       other_anchor.offset_spread_mm);
+        if (std::abs(distance - model_distance) > slack) rigid = false;
+      }
+    }
+    if (!rigid) {
+      estimate.flags |= kFlagRigidityFailure;
+      if (stats != nullptr) ++stats->rigidity_failures;
+      continue;
+    }
+    estimate.SetFromPoint(points[k.index], k.index, MarkerSource::kClosestLimb);
+    (*point_label)[k.index] = k.label;
+    ++accepted;
+  }
+  return accepted;
+}
+
+int MarkerInventory::Bind(const BodyState& body,
+                          std::vector<LabelEstimate>* labels) const {
+  if (!options_.binding || !body.valid) return 0;
+  int bound = 0;
+  for (int l = 0; l < static_cast<int>(labels->size()); ++l) {
+    LabelEstimate& estimate = (*labels)[l];
+    if (!estimate.found || Reliable(estimate) || !HasAnchor(body, l)) continue;
+    if (estimate.source == MarkerSource::kPredicted) continue;
+    const MarkerAnchor& anchor = body.anchors[l];
+    const BindResult result = BindToJointSphere(
+        estimate.position_in_world_mm, anchor.joint_in_world_mm, anchor.distance_mm,
+        options_.binding_tolerance_mm +
+            options_.spread_factor * anchor.distance_spread_mm);
+    if (!result.moved) continue;
+    estimate.position_in_world_mm = result.position_in_world_mm;
+    estimate.source = MarkerSource::kBound;
+    estimate.flags |= kFlagBound;
+    ++bound;
+  }
+  return bound;
+}
+
+int MarkerInventory::Predict(const BodyState& body, const LabelHistory& history,
+                             std::vector<LabelEstimate>* labels,
+                             std::vector<int>* deferred) const {
+  if (!options_.prediction) return 0;
+  int predicted = 0;
+  for (int l = 0; l < static_cast<int>(labels->size()); ++l) {
+    LabelEstimate& estimate = (*labels)[l];
+    if (estimate.found) continue;
+    const bool anchored = HasAnchor(body, l);
+    const bool model_ok = anchored && body.anchors[l].offset_reliable;
+    // Frames unseen including this one.
+    const int gap = std::min(history.GapFrames(l), 1 << 20) + 1;
+    if (model_ok && gap > options_.model_placement_after_frames) {
+      if (deferred != nullptr) deferred->push_back(l);
+      continue;
+    }
+    std::optional<Eigen::Vector3d> position;
+    if (anchored && gap > LabelHistory::kDepth && history.Depth(l) >= 1) {
+      // Extrapolating predictions compounds the acceleration: past a few
+      // frames the marker moves rigidly with its joint instead.
+      position = history.Position(l, 1) +
+                 (body.anchors[l].joint_in_world_mm - history.Joint(l, 1));
+    } else {
+      position = history.Predict(l);
+    }
+    if (!position) {
+      if (model_ok && deferred != nullptr) deferred->push_back(l);
+      continue;
+    }
+    if (anchored) {
+      const MarkerAnchor& anchor = body.anchors[l];
+      *position =
+          ClampToJointDistance(*position, anchor.joint_in_world_mm,
+                               options_.prediction_joint_factor * anchor.distance_mm);
+    }
+    estimate.found = true;
+    estimate.position_in_world_mm = *position;
+    estimate.source = MarkerSource::kPredicted;
+    estimate.point = -1;
+    estimate.centroids.clear();
+    estimate.residual_px = std::numeric_limits<double>::quiet_NaN();
+    estimate.flags |= kFlagPredicted;
+    ++predicted;
+  }
+  return predicted;
+}
+
+int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
+                                    const std::vector<int>& deferred,
+                                    std::vector<LabelEstimate>* labels) const {
+  int placed = 0;
+  for (int l : deferred) {
+    LabelEstimate& estimate = (*labels)[l];
+    if (estimate.found || !HasAnchor(fitted_body, l)) continue;
+    const MarkerAnchor& anchor = fitted_body.anchors[l];
+    if (!anchor.offset_reliable) continue;
+    estimate.found = true;
+    estimate.position_in_world_mm = anchor.model_in_world_mm;
+    estimate.source = MarkerSource::kPredicted;
+    estimate.point = -1;
+    estimate.centroids.clear();
+    estimate.residual_px = std::numeric_limits<double>::quiet_NaN();
+    estimate.flags |= kFlagPredicted;
+    ++placed;
+  }
+  return placed;
+}
+
+}  // namespace skeltrack

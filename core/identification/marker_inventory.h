@@ -1,0 +1,165 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/geometry/camera.h"
+#include "core/identification/body_state.h"
+#include "core/identification/label_state.h"
+#include "core/reconstruction/frame_observations.h"
+#include "core/reconstruction/reconstructed_point.h"
+#include "core/util/option_registry.h"
+
+namespace skeltrack {
+
+// Owner value of a centroid taken by a monocular reconstruction (CentroidOwners
+// otherwise holds -1 for free or a 3-D point index).
+inline constexpr int kMonocularOwner = -2;
+
+// Thresholds of the skeleton-based marker inventory (Herda et al. 2.4,
+// steps 3-6; steps 1-2 are reconstruction's and tracking's).
+struct InventoryOptions {
+  // Step 3, monocular reconstruction.
+  bool monocular = true;
+  // A free centroid within this distance of the image of a missing marker's
+  // reference position is a monocular candidate. px, > 0.
+  double monocular_search_px = 6.0;
+  // The ray/sphere point must lie within this of the reference position. mm.
+  double monocular_gate_mm = 25.0;
+  // A ray missing the joint sphere by at most this still gives a point. mm.
+  double monocular_near_miss_mm = 3.0;
+
+  // Step 4, identification by closest limb.
+  bool closest_limb = true;
+  // An anonymous point fits a marker when its distance to the marker's joint
+  // differs from the model distance by at most this plus spread_factor
+  // spreads. mm, > 0.
+  double closest_limb_tolerance_mm = 8.0;
+  // 3-D tracking must agree: the point within this of the marker's
+  // kinematic prediction (or of its model position without history). mm.
+  double closest_limb_gate_mm = 40.0;
+  // Slack of the segment rigidity test (bone length +- both distances). mm.
+  double rigidity_tolerance_mm = 10.0;
+
+  // Step 5, position correction (binding to the joint sphere); switchable.
+  bool binding = true;
+  // A marker not reliably reconstructed is bound when it lies farther than
+  // its distance plus this plus spread_factor spreads from its joint. mm.
+  double binding_tolerance_mm = 12.0;
+
+  // Step 6, prediction of still-missing markers.
+  bool prediction = true;
+  // A predicted marker stays within this factor of its marker-to-joint
+  // distance from the joint. >= 1.
+  double prediction_joint_factor = 1.5;
+  // Gaps longer than this many frames are placed by the fitted skeleton
+  // through the marker's local offset, where that offset is reliable
+  // (fit first, then place). frames, >= 0.
+  int model_placement_after_frames = 2;
+
+  // Ghost guard: a point farther than its label's joint sphere by more than
+  // this (plus spread_factor spreads) never carries the label. mm, > 0.
+  double envelope_tolerance_mm = 35.0;
+  // Spreads of the marker model added to the tolerances above, >= 0.
+  double spread_factor = 3.0;
+
+  // "" when valid, else a readable message naming the first bad field.
+  std::string Check() const;
+  // The numeric fields, for the CLI and the option panels.
+  static const OptionRegistry<InventoryOptions>& Registry();
+};
+
+// 2-D tracking's word on this frame: for each camera and centroid, the label
+// whose centroid of f-1 its 2-D link leads to, or -1. [camera][centroid].
+using CentroidLabels = std::vector<std::vector<int>>;
+
+// What the inventory did in one frame (the paper's Fig. 11 counts come from
+// the labels' final sources; these are the decisions behind them).
+struct InventoryStepStats {
+  int envelope_rejected = 0;   // tracked points dropped as off the body
+  int monocular = 0;           // step 3 successes
+  int closest_limb = 0;        // step 4 successes
+  int rigidity_failures = 0;   // step 4 candidates the rigidity test rejected
+  int agreement_failures = 0;  // step 4 candidates 2-D tracking contradicted
+  int bound = 0;               // step 5 corrections
+  int predicted = 0;           // step 6 kinematic predictions
+  int model_placed = 0;        // step 6 placements by the fitted skeleton
+  int still_missing = 0;       // labels left missing at the end
+
+  InventoryStepStats& operator+=(const InventoryStepStats& other);
+};
+
+// The skeleton-based marker inventory of Herda et al. 2.4, steps 3-6, and a
+// guard that keeps ghosts off the labels. Plain object without per-frame
+// state: the caller (core/pipeline/skeleton_tracker.h) owns the frame's
+// points, centroid owners, label estimates and history, and runs
+// reconstruction (step 1), tracking (step 2) and the skeleton fit between
+// these calls.
+class MarkerInventory {
+ public:
+  MarkerInventory(std::vector<Camera> cameras, const InventoryOptions& options);
+
+  const InventoryOptions& options() const { return options_; }
+
+  // Where a label is expected in this frame: its kinematic prediction from
+  // the history, else its model position (reliable offset), else nullopt.
+  std::optional<Eigen::Vector3d> Reference(int label, const BodyState& body,
+                                           const LabelHistory& history) const;
+
+  // Ghost guard: a found label whose point lies off its joint sphere by more
+  // than the envelope tolerance is dropped (flag kFlagEnvelope; its point
+  // becomes anonymous again in `point_label`). Returns the count.
+  int RejectOffBody(const BodyState& body, std::vector<LabelEstimate>* labels,
+                    std::vector<int>* point_label) const;
+
+  // Step 3: for each still-missing label, the free centroids near the image
+  // of its reference position; each one's camera ray against the label's
+  // joint sphere (MonocularOnSphere); the hits nearest their references are
+  // accepted greedily, one centroid and one label each. Taken centroids get
+  // kMonocularOwner in `owners`. Returns the count.
+  int Monocular(const FrameObservations& obs, const BodyState& body,
+                const LabelHistory& history, CentroidOwners* owners,
+                std::vector<LabelEstimate>* labels) const;
+
+  // Step 4: anonymous points (point_label[i] == -1) matched to still-missing
+  // labels by distance to their joints against the marker model; accepted
+  // when 3-D tracking agrees (within the gate of the reference), 2-D
+  // tracking does not contradict (`linked_labels` may be null) and the
+  // segment rigidity test holds against every found label of the same
+  // segment. Returns the count; failures are counted in `stats`.
+  int ClosestLimb(const std::vector<ReconstructedPoint>& points, const BodyState& body,
+                  const LabelHistory& history, const CentroidLabels* linked_labels,
+                  std::vector<int>* point_label, std::vector<LabelEstimate>* labels,
+                  InventoryStepStats* stats) const;
+
+  // Step 5: binds found labels that are not reliably reconstructed (fewer
+  // than three cameras, or monocular / closest-limb) and stray beyond their
+  // joint sphere back onto it (source kBound, flag kFlagBound). No-op when
+  // binding is off. Returns the count.
+  int Bind(const BodyState& body, std::vector<LabelEstimate>* labels) const;
+
+  // Step 6, first part: kinematic prediction (constant acceleration, bound to
+  // the joint within prediction_joint_factor of the distance) for still-
+  // missing labels with a short gap; labels whose gap is long and whose
+  // offset is reliable are returned in `deferred` for PlaceFromModel after
+  // the skeleton fit. Returns the number predicted.
+  int Predict(const BodyState& body, const LabelHistory& history,
+              std::vector<LabelEstimate>* labels, std::vector<int>* deferred) const;
+
+  // Step 6, second part: places deferred labels at their model position in
+  // the skeleton fitted to this frame's found markers. Returns the count.
+  int PlaceFromModel(const BodyState& fitted_body, const std::vector<int>& deferred,
+                     std::vector<LabelEstimate>* labels) const;
+
+  // True when a label's estimate is reliable enough to stay untouched by
+  // binding and to anchor the rigidity test: >= 3 cameras, trinocular or tracked.
+  static bool Reliable(const LabelEstimate& estimate);
+
+ private:
+  std::vector<Camera> cameras_;
+  InventoryOptions options_;
+};
+
+}  // namespace skeltrack

@@ -1,0 +1,329 @@
+#include "core/identification/marker_inventory.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "core/identification/inventory_geometry.h"
+#include "core/identification/test_rig.h"
+#include "core/reconstruction/reconstructor.h"
+
+namespace skeltrack {
+namespace {
+
+MarkerAnchor Anchor(int joint, const Eigen::Vector3d& joint_in_world,
+                    double distance_mm) {
+  MarkerAnchor anchor;
+  anchor.joint = joint;
+  anchor.segment = joint;
+  anchor.joint_in_world_mm = joint_in_world;
+  anchor.distance_mm = distance_mm;
+  anchor.distance_spread_mm = 0.0;
+  return anchor;
+}
+
+LabelEstimate Observed(const Eigen::Vector3d& position, MarkerSource source,
+                       int cameras) {
+  LabelEstimate estimate;
+  estimate.found = true;
+  estimate.position_in_world_mm = position;
+  estimate.source = source;
+  for (int c = 0; c < cameras; ++c) estimate.centroids.push_back({c, 0});
+  return estimate;
+}
+
+// Pushes `frames` copies of the given label positions into a history.
+void PushFrames(const std::vector<std::vector<Eigen::Vector3d>>& frames,
+                const std::vector<Eigen::Vector3d>& joints, LabelHistory* history) {
+  for (const auto& positions : frames) {
+    std::vector<LabelEstimate> labels;
+    for (const auto& p : positions)
+      labels.push_back(Observed(p, MarkerSource::kTrinocular, 3));
+    history->Push(labels, joints);
+  }
+}
+
+TEST(MarkerInventoryTest, MonocularPicksTheRayPointOnTheJointSphere) {
+  const std::vector<Camera> cameras = testing::RingRig(4);
+  const Eigen::Vector3d joint(0.0, 0.0, 1000.0);
+  // Two markers 60 mm from one joint, turning about it; each seen by one camera.
+  auto marker = [&](int label, int frame) {
+    const double a = (label == 0 ? 0.0 : M_PI) + 0.02 * frame;
+    return Eigen::Vector3d(joint + 60.0 * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0));
+  };
+  BodyState body;
+  body.valid = true;
+  body.anchors = {Anchor(0, joint, 60.0), Anchor(0, joint, 60.0)};
+  body.joint_in_world_mm = {joint};
+  body.joint_parent = {-1};
+  LabelHistory history(2);
+  PushFrames({{marker(0, 0), marker(1, 0)},
+              {marker(0, 1), marker(1, 1)},
+              {marker(0, 2), marker(1, 2)}},
+             {joint, joint}, &history);
+  // Frame 3: marker 0 only in cam_0, marker 1 only in cam_2, plus a ghost in
+  // cam_0 well away from marker 0's image.
+  auto frame = testing::Centroids(cameras, {marker(0, 3), marker(1, 3)}, {{0}, {2}});
+  frame[0].push_back(frame[0][0] + Eigen::Vector2d(40.0, 25.0));
+  const FrameObservations obs = MakeFrameObservations(cameras, frame, 3);
+  CentroidOwners owners = obs.EmptyOwners();
+  std::vector<LabelEstimate> labels(2);
+
+  const MarkerInventory inventory(cameras, InventoryOptions{});
+  EXPECT_EQ(inventory.Monocular(obs, body, history, &owners, &labels), 2);
+  for (int l = 0; l < 2; ++l) {
+    ASSERT_TRUE(labels[l].found);
+    EXPECT_EQ(labels[l].source, MarkerSource::kMonocular);
+    EXPECT_NEAR((labels[l].position_in_world_mm - marker(l, 3)).norm(), 0.0, 0.05);
+    EXPECT_NEAR(labels[l].residual_px, 0.0, 1e-3);
+    ASSERT_EQ(labels[l].centroids.size(), 1u);
+  }
+  EXPECT_EQ(labels[0].centroids[0].camera, 0);
+  EXPECT_EQ(labels[1].centroids[0].camera, 2);
+  EXPECT_EQ(owners[0][0], kMonocularOwner);
+  EXPECT_EQ(owners[0][1], -1);  // the ghost stays free
+  EXPECT_EQ(owners[2][0], kMonocularOwner);
+
+  // Without a posture, nothing is reconstructed monocularly.
+  BodyState no_body;
+  std::vector<LabelEstimate> none(2);
+  CentroidOwners fresh = obs.EmptyOwners();
+  EXPECT_EQ(inventory.Monocular(obs, no_body, history, &fresh, &none), 0);
+}
+
+// Shoulder (joint 0) and elbow (joint 1, 300 mm below); label 0 on the
+// shoulder (50 mm), label 1 on the elbow (40 mm).
+class ClosestLimbTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    shoulder_ = Eigen::Vector3d(0, 0, 1400);
+    elbow_ = Eigen::Vector3d(0, 0, 1100);
+    body_.valid = true;
+    body_.anchors = {Anchor(0, shoulder_, 50.0), Anchor(1, elbow_, 40.0)};
+    body_.joint_in_world_mm = {shoulder_, elbow_};
+    body_.joint_parent = {-1, 0};
+    history_ = LabelHistory(2);
+    const Eigen::Vector3d elbow_marker(20, 0, 1080);  // 28 mm from the elbow
+    PushFrames({{shoulder_ + Eigen::Vector3d(50, 0, 0), elbow_marker},
+                {shoulder_ + Eigen::Vector3d(50, 0, 0), elbow_marker},
+                {shoulder_ + Eigen::Vector3d(50, 0, 0), elbow_marker}},
+               {shoulder_, elbow_}, &history_);
+  }
+
+  ReconstructedPoint Point(const Eigen::Vector3d& p) const {
+    ReconstructedPoint point;
+    point.position_in_world_mm = p;
+    point.centroids = {{0, 0}, {1, 0}};
+    point.residual_px = 0.2;
+    point.origin = PointOrigin::kBinocular;
+    return point;
+  }
+
+  Eigen::Vector3d shoulder_;
+  Eigen::Vector3d elbow_;
+  BodyState body_;
+  LabelHistory history_;
+};
+
+TEST_F(ClosestLimbTest, AcceptsAPointOnTheJointSphereNearTheTrack) {
+  const MarkerInventory inventory({}, InventoryOptions{});
+  std::vector<ReconstructedPoint> points = {Point(Eigen::Vector3d(38, 0, 1090))};
+  std::vector<int> point_label = {-1};
+  std::vector<LabelEstimate> labels(2);
+  labels[0] =
+      Observed(shoulder_ + Eigen::Vector3d(50, 0, 0), MarkerSource::kTrinocular, 3);
+  InventoryStepStats stats;
+  EXPECT_EQ(inventory.ClosestLimb(points, body_, history_, nullptr, &point_label, &labels,
+                                  &stats),
+            1);
+  EXPECT_EQ(point_label[0], 1);
+  EXPECT_EQ(labels[1].source, MarkerSource::kClosestLimb);
+  EXPECT_EQ(labels[1].point, 0);
+  EXPECT_TRUE(labels[1].flags & kFlagBinocularOnly);
+  EXPECT_EQ(stats.rigidity_failures, 0);
+}
+
+TEST_F(ClosestLimbTest, RigidityTestRejectsAWrongCandidate) {
+  const MarkerInventory inventory({}, InventoryOptions{});
+  // The shoulder marker really sits 80 mm above its joint (the posture is
+  // off); a reflection 40 mm below the elbow fits the elbow sphere and the
+  // track, but is 420 mm from the shoulder marker: more than 300 + 50 + 40 + 10.
+  std::vector<ReconstructedPoint> points = {Point(Eigen::Vector3d(0, 0, 1060))};
+  std::vector<int> point_label = {-1};
+  std::vector<LabelEstimate> labels(2);
+  labels[0] = Observed(Eigen::Vector3d(0, 0, 1480), MarkerSource::kTrinocular, 3);
+  InventoryStepStats stats;
+  EXPECT_EQ(inventory.ClosestLimb(points, body_, history_, nullptr, &point_label, &labels,
+                                  &stats),
+            0);
+  EXPECT_EQ(stats.rigidity_failures, 1);
+  EXPECT_FALSE(labels[1].found);
+  EXPECT_TRUE(labels[1].flags & kFlagRigidityFailure);
+  EXPECT_EQ(point_label[0], -1);
+  // Without the shoulder marker nothing contradicts it.
+  std::vector<LabelEstimate> alone(2);
+  EXPECT_EQ(inventory.ClosestLimb(points, body_, history_, nullptr, &point_label, &alone,
+                                  &stats),
+            1);
+}
+
+TEST_F(ClosestLimbTest, TwoDimensionalTrackingMustNotContradict) {
+  const MarkerInventory inventory({}, InventoryOptions{});
+  std::vector<ReconstructedPoint> points = {Point(Eigen::Vector3d(38, 0, 1090))};
+  std::vector<int> point_label = {-1};
+  std::vector<LabelEstimate> labels(2);
+  // cam_1's centroid continues a centroid label 0 had in the frame before.
+  CentroidLabels linked = {{-1}, {0}};
+  InventoryStepStats stats;
+  EXPECT_EQ(inventory.ClosestLimb(points, body_, history_, &linked, &point_label, &labels,
+                                  &stats),
+            0);
+  EXPECT_EQ(stats.agreement_failures, 1);
+  linked = {{1}, {-1}};  // agrees
+  EXPECT_EQ(inventory.ClosestLimb(points, body_, history_, &linked, &point_label, &labels,
+                                  &stats),
+            1);
+}
+
+TEST_F(ClosestLimbTest, FarPointsAndOffSphereTracksNeverGetALabel) {
+  const MarkerInventory inventory({}, InventoryOptions{});
+  // A point 200 mm from the elbow: off every sphere.
+  std::vector<ReconstructedPoint> points = {Point(Eigen::Vector3d(200, 0, 1100))};
+  std::vector<int> point_label = {-1};
+  std::vector<LabelEstimate> labels(2);
+  EXPECT_EQ(inventory.ClosestLimb(points, body_, history_, nullptr, &point_label, &labels,
+                                  nullptr),
+            0);
+  // Tracking handed label 1 that point: the guard takes it away.
+  labels[1].SetFromPoint(points[0], 0, MarkerSource::kTracked);
+  point_label[0] = 1;
+  EXPECT_EQ(inventory.RejectOffBody(body_, &labels, &point_label), 1);
+  EXPECT_FALSE(labels[1].found);
+  EXPECT_TRUE(labels[1].flags & kFlagEnvelope);
+  EXPECT_EQ(point_label[0], -1);
+}
+
+TEST(MarkerInventoryTest, BindingPullsAStrayMarkerAndLeavesReliableOnes) {
+  const Eigen::Vector3d joint(0, 0, 1000);
+  BodyState body;
+  body.valid = true;
+  body.anchors = {Anchor(0, joint, 60.0), Anchor(0, joint, 60.0), Anchor(0, joint, 60.0)};
+  body.joint_in_world_mm = {joint};
+  body.joint_parent = {-1};
+  std::vector<LabelEstimate> labels = {
+      Observed(joint + Eigen::Vector3d(90, 0, 0), MarkerSource::kBinocular, 2),
+      Observed(joint + Eigen::Vector3d(0, 90, 0), MarkerSource::kTrinocular, 3),
+      Observed(joint + Eigen::Vector3d(0, 0, 65), MarkerSource::kBinocular, 2)};
+  const MarkerInventory inventory({}, InventoryOptions{});
+  EXPECT_EQ(inventory.Bind(body, &labels), 1);
+  EXPECT_EQ(labels[0].source, MarkerSource::kBound);
+  EXPECT_TRUE(labels[0].flags & kFlagBound);
+  EXPECT_NEAR(
+      (labels[0].position_in_world_mm - (joint + Eigen::Vector3d(60, 0, 0))).norm(), 0.0,
+      1e-9);
+  EXPECT_EQ(labels[1].source, MarkerSource::kTrinocular);
+  EXPECT_NEAR(labels[1].position_in_world_mm.y(), 90.0, 1e-12);
+  EXPECT_EQ(labels[2].source, MarkerSource::kBinocular);
+  InventoryOptions off;
+  off.binding = false;
+  labels[0] = Observed(joint + Eigen::Vector3d(90, 0, 0), MarkerSource::kBinocular, 2);
+  EXPECT_EQ(MarkerInventory({}, off).Bind(body, &labels), 0);
+  EXPECT_EQ(labels[0].source, MarkerSource::kBinocular);
+}
+
+// A joint walking and bobbing; a marker 60 mm from it turning slowly about it.
+struct Walk {
+  static Eigen::Vector3d Joint(int f) {
+    return Eigen::Vector3d(8.0 * f, 300.0 * std::sin(0.05 * f),
+                           1000.0 + 40.0 * std::sin(0.15 * f));
+  }
+  static Eigen::Vector3d Marker(int f) {
+    const double a = 0.003 * f;
+    return Joint(f) + 60.0 * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
+  }
+};
+
+// Runs frames 0..39 with the marker observed in 0..9 only; returns the worst
+// error over the occluded frames.
+double RunOcclusion(bool offset_reliable, std::vector<LabelEstimate>* last) {
+  const MarkerInventory inventory({}, InventoryOptions{});
+  LabelHistory history(1);
+  double worst_mm = 0.0;
+  for (int f = 0; f < 40; ++f) {
+    BodyState body;
+    body.valid = true;
+    body.anchors = {Anchor(0, Walk::Joint(f), 60.0)};
+    body.anchors[0].offset_reliable = offset_reliable;
+    body.anchors[0].offset_spread_mm = 1.0;
+    body.anchors[0].model_in_world_mm = Walk::Marker(f);
+    body.joint_in_world_mm = {Walk::Joint(f)};
+    body.joint_parent = {-1};
+    std::vector<LabelEstimate> labels(1);
+    if (f < 10) {
+      labels[0] = Observed(Walk::Marker(f), MarkerSource::kTrinocular, 3);
+    } else {
+      std::vector<int> deferred;
+      inventory.Predict(body, history, &labels, &deferred);
+      inventory.PlaceFromModel(body, deferred, &labels);
+      EXPECT_TRUE(labels[0].found);
+      EXPECT_EQ(labels[0].source, MarkerSource::kPredicted);
+      EXPECT_TRUE(labels[0].flags & kFlagPredicted);
+      EXPECT_LE((labels[0].position_in_world_mm - Walk::Joint(f)).norm(),
+                1.5 * 60.0 + 1e-9);
+      worst_mm =
+          std::max(worst_mm, (labels[0].position_in_world_mm - Walk::Marker(f)).norm());
+    }
+    history.Push(labels, {Walk::Joint(f)});
+    *last = labels;
+  }
+  return worst_mm;
+}
+
+TEST(MarkerInventoryTest, PredictionKeepsAMarkerThroughALongOcclusion) {
+  std::vector<LabelEstimate> last;
+  // With a reliable local offset the fitted skeleton places it (exactly here).
+  EXPECT_LT(RunOcclusion(true, &last), 0.5);
+  // Without one it rides along with its joint: the slow turn (0.09 rad over
+  // the gap) is what it misses.
+  const double worst = RunOcclusion(false, &last);
+  EXPECT_LT(worst, 6.0);
+  // Plain constant-acceleration extrapolation over the same gap goes astray.
+  Eigen::Vector3d p3 = Walk::Marker(7), p2 = Walk::Marker(8), p1 = Walk::Marker(9);
+  double naive_worst = 0.0;
+  for (int f = 10; f < 40; ++f) {
+    const Eigen::Vector3d p = PredictConstantAcceleration(p3, p2, p1);
+    naive_worst = std::max(naive_worst, (p - Walk::Marker(f)).norm());
+    p3 = p2;
+    p2 = p1;
+    p1 = p;
+  }
+  EXPECT_GT(naive_worst, 3.0 * worst);
+}
+
+TEST(MarkerInventoryTest, HistoryPredictsFromUpToThreeFrames) {
+  LabelHistory history(1);
+  EXPECT_FALSE(history.Predict(0).has_value());
+  const Eigen::Vector3d j = Eigen::Vector3d::Zero();
+  auto push = [&](const Eigen::Vector3d& p) {
+    history.Push({Observed(p, MarkerSource::kTrinocular, 3)}, {j});
+  };
+  push(Eigen::Vector3d(0, 0, 0));
+  EXPECT_NEAR((*history.Predict(0) - Eigen::Vector3d(0, 0, 0)).norm(), 0.0, 1e-12);
+  push(Eigen::Vector3d(1, 0, 0));
+  EXPECT_NEAR((*history.Predict(0) - Eigen::Vector3d(2, 0, 0)).norm(), 0.0, 1e-12);
+  push(Eigen::Vector3d(3, 0, 0));  // accelerating: 0, 1, 3 -> 6
+  EXPECT_NEAR((*history.Predict(0) - Eigen::Vector3d(6, 0, 0)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(history.GapFrames(0), 0);
+  history.Push({LabelEstimate{}}, {j});
+  EXPECT_EQ(history.Depth(0), 0);
+  EXPECT_EQ(history.GapFrames(0), 1);
+}
+
+TEST(MarkerInventoryTest, FlagsToStringNamesEachBit) {
+  EXPECT_EQ(FlagsToString(kFlagNone), "");
+  EXPECT_EQ(FlagsToString(kFlagBinocularOnly | kFlagBound), "binocular_only;bound");
+}
+
+}  // namespace
+}  // namespace skeltrack
