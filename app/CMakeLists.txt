@@ -5,8 +5,11 @@ skeltrack_add_library(commands
   SOURCES
     commands/command.cc
     commands/commands.cc
+    commands/track.cc
   DEPS
     skeltrack::util
+    skeltrack::io
+    skeltrack::tracking
     CLI11::CLI11
     fmt::fmt
     glog::glog)
@@ -17,3 +20,7 @@ target_link_libraries(skeltrack PRIVATE skeltrack::commands)
 skeltrack_target_options(skeltrack)
 install(TARGETS skeltrack RUNTIME DESTINATION bin)
 
+skeltrack_add_test(track_command_test
+  SOURCES
+    commands/track_test.cc
+  DEPS skeltrack::commands skeltrack::synthetic_scene nlohmann_json::nlohmann_json)
