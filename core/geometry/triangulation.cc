@@ -101,16 +101,16 @@ TriangulationResult TriangulatePoint(std::span<const TriangulationView> views,
   }
 
   // Conditioning (HZ 4.4.4 applied to the world side): X = centre + scale * X'.
+  std::array<Eigen::Vector3d, kMaxTriangulationViews> centers;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (const TriangulationView& view : views) {
-    DCHECK(view.camera != nullptr);
-    centre += view.camera->CenterInWorld();
+  for (int i = 0; i < num_views; ++i) {
+    DCHECK(views[i].camera != nullptr);
+    centers[i] = views[i].camera->CenterInWorld();
+    centre += centers[i];
   }
   centre /= num_views;
   double scale = 0.0;
-  for (const TriangulationView& view : views) {
-    scale += (view.camera->CenterInWorld() - centre).norm();
-  }
+  for (int i = 0; i < num_views; ++i) scale += (centers[i] - centre).norm();
   scale /= num_views;
   if (!(scale > 1e-9)) scale = 1.0;
 
