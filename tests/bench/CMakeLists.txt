@@ -6,3 +6,7 @@ skeltrack_add_benchmark(geometry_bench
 skeltrack_add_benchmark(c3d_bench
   SOURCES c3d_bench.cc
   DEPS skeltrack::io)
+
+skeltrack_add_benchmark(tracking_bench
+  SOURCES tracking_bench.cc
+  DEPS skeltrack::tracking skeltrack::synthetic_scene)
