@@ -5,10 +5,14 @@ skeltrack_add_library(commands
   SOURCES
     commands/command.cc
     commands/commands.cc
+    commands/evaluate.cc
+    commands/simulate.cc
     commands/track.cc
   DEPS
     skeltrack::util
     skeltrack::io
+    skeltrack::simulation
+    skeltrack::evaluation
     skeltrack::tracking
     CLI11::CLI11
     fmt::fmt
@@ -19,6 +23,11 @@ add_executable(skeltrack main.cc)
 target_link_libraries(skeltrack PRIVATE skeltrack::commands)
 skeltrack_target_options(skeltrack)
 install(TARGETS skeltrack RUNTIME DESTINATION bin)
+
+skeltrack_add_test(simulate_command_test
+  SOURCES
+    commands/simulate_test.cc
+  DEPS skeltrack::commands)
 
 skeltrack_add_test(track_command_test
   SOURCES

@@ -1,5 +1,7 @@
 #include "app/commands/commands.h"
 
+#include "app/commands/evaluate.h"
+#include "app/commands/simulate.h"
 #include "app/commands/track.h"
 
 namespace skeltrack {
@@ -7,6 +9,8 @@ namespace skeltrack {
 const std::vector<AddCommandFn>& AllCommands() {
   static const std::vector<AddCommandFn> commands = {
       AddTrackCommand,
+      AddSimulateCommand,
+      AddEvaluateCommand,
   };
   return commands;
 }

@@ -50,7 +50,7 @@ struct SimulatorOptions {
   bool facing = true;
   // Largest angle between a marker's normal and the direction to the camera
   // at which it is still seen, deg.
-  double max_view_angle_deg = 85.0;
+  double max_view_angle_deg = 90.0;
   // Scale of the body solids' default radii.
   double body_radius_scale = 1.0;
   // A marker enters seed.csv when at least this many cameras see it alone
