@@ -44,6 +44,7 @@ enum class CylinderCaps {
   kRound,  // capsule: the cylinder closed by half-balls at p and q
   kNone,   // open tube: only the lateral surface between p and q
 };
+// Stable name of a cap style ("flat", "round", "none").
 const char* ToString(CylinderCaps caps);
 
 // Segment / cylinder of `radius_mm` around axis segment p .. q (Ericson

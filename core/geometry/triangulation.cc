@@ -67,6 +67,24 @@ std::string TriangulationOptions::Check() const {
   return {};
 }
 
+const OptionRegistry<TriangulationOptions>& TriangulationOptions::Registry() {
+  using O = TriangulationOptions;
+  static const OptionRegistry<O> registry{{
+      {"triangulation-refine", "Gauss-Newton refinement of the DLT point", "", &O::refine,
+       0.0, 1.0},
+      {"triangulation-refine-iterations", "most Gauss-Newton iterations", "",
+       &O::max_refine_iterations, 1.0, 1000.0},
+      {"triangulation-step-tolerance", "refinement stops below this step", "mm",
+       &O::refine_step_tolerance_mm, 1e-12, 1e3},
+      {"triangulation-min-depth", "points closer to a camera plane fail", "mm",
+       &O::min_depth_mm, 0.0, 1e6},
+      {"triangulation-degenerate-ratio",
+       "second-smallest over largest DLT singular value below which views are degenerate",
+       "", &O::degenerate_ratio, 1e-300, 0.999},
+  }};
+  return registry;
+}
+
 const char* ToString(TriangulationStatus status) {
   switch (status) {
     case TriangulationStatus::kOk:

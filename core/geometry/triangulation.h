@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/geometry/camera.h"
+#include "core/util/option_registry.h"
 
 namespace skeltrack {
 
@@ -33,6 +34,8 @@ struct TriangulationOptions {
 
   // Empty when valid, else a readable message.
   std::string Check() const;
+  // The fields for the CLI, config files and option panels.
+  static const OptionRegistry<TriangulationOptions>& Registry();
 };
 
 // Why a triangulation failed (expected failures, not exceptions).
@@ -43,6 +46,7 @@ enum class TriangulationStatus {
   kDegenerate,    // parallel rays, coincident centres, point at infinity
   kBehindCamera,  // the point lies behind (or too close to) some camera
 };
+// Stable snake_case name of a status, for logs and reports.
 const char* ToString(TriangulationStatus status);
 
 // One observation: a camera and the centroid it reported. `normalized` is

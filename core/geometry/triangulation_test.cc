@@ -211,6 +211,8 @@ TEST(TriangulationTest, ReprojectionErrorBehindIsInfinite) {
 
 TEST(TriangulationTest, OptionsCheck) {
   EXPECT_EQ(TriangulationOptions().Check(), "");
+  EXPECT_EQ(TriangulationOptions::Registry().Check(TriangulationOptions()), "");
+  EXPECT_EQ(TriangulationOptions::Registry().fields.size(), 5u);
   TriangulationOptions options;
   options.max_refine_iterations = 0;
   EXPECT_NE(options.Check().find("max_refine_iterations"), std::string::npos);
