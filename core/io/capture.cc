@@ -17,9 +17,13 @@
 namespace skeltrack {
 namespace {
 
-// A frame index above this is taken for a typo rather than a capture
-// (10 hours at 1 kHz); it would otherwise allocate without bound.
-constexpr long long kMaxFrameIndex = 36'000'000;
+// A frame index above this is taken for a typo rather than a capture (33
+// minutes at 1 kHz, 5.5 hours at 100 Hz): the capture is dense in frames, so
+// one stray row would otherwise allocate without bound.
+constexpr long long kMaxFrameIndex = 2'000'000;
+
+// Translations beyond this (mm, 1000 km) are junk, and would overflow later.
+constexpr double kMaxTranslationMm = 1e9;
 
 double MmPerUnit(const TomlReader& toml, const toml::node& node) {
   const std::string units = toml.String(node, "units");
@@ -83,7 +87,19 @@ Camera ReadCamera(const TomlReader& toml, const std::string& key, const toml::no
     }
     // Scaling the translation column scales t (P = K [R | t]) from units to mm.
     p.col(3) *= mm_per_unit;
+    if (!p.allFinite()) {
+      toml.Fail(*projection, prefix + "projection",
+                "projection matrix values are too large");
+    }
     const Camera decomposed = CameraFromProjection(p);
+    if (!decomposed.cam_from_world_translation_mm.allFinite() ||
+        decomposed.cam_from_world_translation_mm.norm() > kMaxTranslationMm ||
+        !decomposed.K.allFinite()) {
+      toml.Fail(
+          *projection, prefix + "projection",
+          "projection matrix decomposes into an unusable camera (translation beyond "
+          "1000 km or non-finite intrinsics)");
+    }
     camera.K = decomposed.K;
     camera.cam_from_world_rotation = decomposed.cam_from_world_rotation;
     camera.cam_from_world_translation_mm = decomposed.cam_from_world_translation_mm;
@@ -135,14 +151,20 @@ Camera ReadCamera(const TomlReader& toml, const std::string& key, const toml::no
     camera.cam_from_world_rotation = RotationFromRodrigues(RodriguesFromRotation(r));
   } else {
     const std::vector<double> r = toml.NumberArray(rotation, prefix + "rotation", 3);
-    camera.cam_from_world_rotation =
-        RotationFromRodrigues(Eigen::Vector3d(r[0], r[1], r[2]));
+    const Eigen::Vector3d rodrigues(r[0], r[1], r[2]);
+    if (!(rodrigues.norm() < 1e6)) {
+      toml.Fail(rotation, prefix + "rotation", "Rodrigues vector is too large (rad)");
+    }
+    camera.cam_from_world_rotation = RotationFromRodrigues(rodrigues);
   }
 
   const toml::node& translation =
       toml.Require(table, "translation", prefix + "translation");
   const std::vector<double> t = toml.NumberArray(translation, prefix + "translation", 3);
   camera.cam_from_world_translation_mm = Eigen::Vector3d(t[0], t[1], t[2]) * mm_per_unit;
+  if (!(camera.cam_from_world_translation_mm.norm() <= kMaxTranslationMm)) {
+    toml.Fail(translation, prefix + "translation", "translation is beyond 1000 km");
+  }
   return camera;
 }
 

@@ -488,6 +488,22 @@ TEST(CaptureErrorTest, BadValues) {
             }).field(),
             "cam_3.distortions");
 
+  capture_toml = kCaptureToml;
+  capture_toml.replace(capture_toml.find("\"mm\""), 4, "\"m\"");
+  calibration = kCalibrationToml;
+  calibration.replace(calibration.find("[120.0, 900.0, 5200.0]"), 22, "[1e306, 0, 0]");
+  const InputError huge = ExpectInputError(
+      [&] { LoadCapture(MakeCapture("huge_translation", capture_toml, calibration)); });
+  EXPECT_EQ(huge.field(), "cam_0.translation");
+  EXPECT_EQ(huge.line(), 7);
+
+  calibration = kCalibrationToml;
+  calibration.replace(calibration.find("[0.1, -2.3, 0.05]"), 17, "[1e300, 1e300, 0]");
+  EXPECT_EQ(ExpectInputError([&] {
+              LoadCapture(MakeCapture("huge_rotation", kCaptureToml, calibration));
+            }).field(),
+            "cam_0.rotation");
+
   const InputError no_cameras = ExpectInputError([&] {
     LoadCapture(MakeCapture("no_cameras", kCaptureToml, "[metadata]\nx = 1\n"));
   });
