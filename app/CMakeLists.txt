@@ -24,6 +24,22 @@ target_link_libraries(skeltrack PRIVATE skeltrack::commands)
 skeltrack_target_options(skeltrack)
 install(TARGETS skeltrack RUNTIME DESTINATION bin)
 
+# The bundled demo (recipe and seeds: resources/demo/generate.sh): captures of
+# the procedural subject made by this build's own simulator, in
+# build/demo/{calibration,karate}, so `dev.sh run` needs nothing outside the project.
+set(SKELTRACK_DEMO_DIR ${CMAKE_BINARY_DIR}/demo)
+add_custom_command(
+  OUTPUT ${SKELTRACK_DEMO_DIR}/calibration/capture.toml ${SKELTRACK_DEMO_DIR}/karate/capture.toml
+  COMMAND ${CMAKE_SOURCE_DIR}/resources/demo/generate.sh $<TARGET_FILE:skeltrack>
+    ${SKELTRACK_DEMO_DIR}
+  DEPENDS skeltrack ${CMAKE_SOURCE_DIR}/resources/demo/generate.sh
+    ${CMAKE_SOURCE_DIR}/resources/subject/default_markerset.toml
+    ${CMAKE_SOURCE_DIR}/resources/skeleton/default_skeleton.toml
+  COMMENT "Generating the demo captures in ${SKELTRACK_DEMO_DIR}"
+  VERBATIM)
+add_custom_target(demo ALL DEPENDS ${SKELTRACK_DEMO_DIR}/calibration/capture.toml
+  ${SKELTRACK_DEMO_DIR}/karate/capture.toml)
+
 skeltrack_add_test(simulate_command_test
   SOURCES
     commands/simulate_test.cc

@@ -10,3 +10,11 @@ skeltrack_add_benchmark(c3d_bench
 skeltrack_add_benchmark(tracking_bench
   SOURCES tracking_bench.cc
   DEPS skeltrack::tracking skeltrack::synthetic_scene)
+
+skeltrack_add_benchmark(simulator_bench
+  SOURCES simulator_bench.cc
+  DEPS skeltrack::simulation)
+if(TARGET simulator_bench)
+  target_compile_definitions(simulator_bench PRIVATE
+    SKELTRACK_SHARED_DATA_DIR="${SKELTRACK_SHARED_DATA_DIR}")
+endif()
