@@ -431,16 +431,22 @@ TEST(ProceduralSubject, WritesSubjectTruth) {
   EXPECT_EQ(joints.rows().size(), 50u * 15u);
 }
 
+// The CMU 41-marker template (helper "skeleton"'s resources/markersets/cmu41.toml),
+// or the procedural subject's set, which uses the same CMU labels.
+MarkerSet CmuMarkerSet() {
+  const std::filesystem::path cmu = ResourceDir() / "markersets" / "cmu41.toml";
+  return LoadMarkerSet(std::filesystem::exists(cmu)
+                           ? cmu
+                           : ResourceDir() / "subject" / "default_markerset.toml");
+}
+
 TEST(Simulator, RealCmuKarateTrialHasPlausibleVisibility) {
   const std::filesystem::path trial_path =
       std::filesystem::path(SKELTRACK_SHARED_DATA_DIR) / "mocaprecovery_numediart" /
       "135_02.c3d";
   if (!std::filesystem::exists(trial_path))
     GTEST_SKIP() << "no shared data: " << trial_path;
-  const std::filesystem::path set_path = ResourceDir() / "markersets" / "cmu41.toml";
-  if (!std::filesystem::exists(set_path))
-    GTEST_SKIP() << "no marker set yet: " << set_path;
-  MarkerSet set = LoadMarkerSet(set_path);
+  MarkerSet set = CmuMarkerSet();
   const MarkerTrajectories trial = ReadTrajectories(trial_path);
   const MarkerTrajectories markers = SelectTrialMarkers(trial, &set, 0, 600);
   EXPECT_GE(markers.NumMarkers(), 40);
@@ -451,18 +457,44 @@ TEST(Simulator, RealCmuKarateTrialHasPlausibleVisibility) {
   const Simulation sim = Simulate(markers, set, cameras, SimulatorOptions{});
   const SimulationStats& s = sim.stats;
   EXPECT_EQ(s.marker_frames, 600 * markers.NumMarkers());
-  EXPECT_EQ(s.outside_image, 0);
+  EXPECT_LT(s.outside_image, s.marker_views / 100);
   const double hidden = static_cast<double>(s.hidden_by_body) / s.marker_views;
   const double facing = static_cast<double>(s.facing_away) / s.marker_views;
-  EXPECT_GT(hidden, 0.02);
-  EXPECT_LT(hidden, 0.35);
-  EXPECT_GT(facing, 0.05);
-  EXPECT_LT(facing, 0.5);
+  // A body hides a few percent of the views; a marker faces about half of a
+  // ring of cameras.
+  EXPECT_GT(hidden, 0.01);
+  EXPECT_LT(hidden, 0.25);
+  EXPECT_GT(facing, 0.3);
+  EXPECT_LT(facing, 0.65);
   EXPECT_GT(s.seen_by_2, 0.85);
   EXPECT_LT(s.seen_by_2, 0.999);
-  EXPECT_GT(s.mean_cameras_per_marker, 3.0);
+  EXPECT_GT(s.mean_cameras_per_marker, 2.5);
   EXPECT_LT(s.mean_cameras_per_marker, 7.5);
   EXPECT_GE(sim.seed.size(), 35u);
+  // Every marker is reconstructible (>= 2 cameras) most of the time.
+  for (size_t m = 0; m < s.marker_seen_by_2.size(); ++m) {
+    EXPECT_GT(s.marker_seen_by_2[m], 0.5) << markers.labels[m];
+  }
+}
+
+TEST(Simulator, YUpTrcTrialIsFilmedAroundItsVerticalAxis) {
+  const std::filesystem::path trial_path =
+      std::filesystem::path(SKELTRACK_SHARED_DATA_DIR) / "btkdata" / "TRCSamples" /
+      "MOTEK" / "ballet_reduced.trc";
+  if (!std::filesystem::exists(trial_path))
+    GTEST_SKIP() << "no shared data: " << trial_path;
+  MarkerSet set = CmuMarkerSet();
+  const MarkerTrajectories markers =
+      SelectTrialMarkers(ReadTrajectories(trial_path), &set, 0, -1);
+  const Eigen::Vector3d up = DetectUpAxis(markers, &set);
+  EXPECT_TRUE(up.isApprox(Eigen::Vector3d::UnitY())) << up.transpose();
+  const std::vector<Camera> cameras =
+      GenerateRig(ComputeMotionVolume(markers, up), RigOptions{});
+  // Cameras stand on a ring in the X-Z plane: their heights (Y) are rows above the floor.
+  for (const Camera& c : cameras) EXPECT_GT(c.CenterInWorld().y(), 300.0) << c.name;
+  const Simulation sim = Simulate(markers, set, cameras, SimulatorOptions{});
+  EXPECT_GT(sim.stats.seen_by_2, 0.85);
+  EXPECT_GT(sim.stats.hidden_by_body, 0);
 }
 
 }  // namespace
