@@ -4,7 +4,10 @@
 #include <ceres/rotation.h>
 #include <glog/logging.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
+#include <cmath>
 
 #include "core/skeleton/forward_kinematics.h"
 
@@ -179,6 +182,137 @@ ceres::CostFunction* MarkerSphereCost::Create(const SkeletonDefinition& skeleton
   functor->observed_in_world_mm = observed_in_world_mm;
   functor->scale = scale;
   return MakeDynamic(functor, 1);
+}
+
+}  // namespace skeltrack
+
+namespace skeltrack {
+
+AnalyticChainCost::AnalyticChainCost(const SkeletonDefinition& skeleton,
+                                     const ChainLayout& layout, Kind kind)
+    : skeleton_(&skeleton), layout_(layout), kind_(kind) {
+  for (const int size : layout_.block_sizes)
+    mutable_parameter_block_sizes()->push_back(size);
+  set_num_residuals(kind == Kind::kMarkerSphere ? 1 : 3);
+}
+
+AnalyticChainCost* AnalyticChainCost::CreateJointCentre(
+    const SkeletonDefinition& skeleton, const ChainLayout& layout,
+    const Eigen::Vector3d& observed_in_world_mm, double scale) {
+  auto* cost = new AnalyticChainCost(skeleton, layout, Kind::kJointCentre);
+  cost->observed_in_world_mm_ = observed_in_world_mm;
+  cost->scale_ = scale;
+  return cost;
+}
+
+AnalyticChainCost* AnalyticChainCost::CreateMarkerOffset(
+    const SkeletonDefinition& skeleton, const ChainLayout& layout,
+    const Eigen::Vector3d& offset_in_segment_mm,
+    const Eigen::Vector3d& observed_in_world_mm, double scale) {
+  auto* cost = new AnalyticChainCost(skeleton, layout, Kind::kMarkerOffset);
+  cost->offset_in_segment_mm_ = offset_in_segment_mm;
+  cost->observed_in_world_mm_ = observed_in_world_mm;
+  cost->scale_ = scale;
+  return cost;
+}
+
+AnalyticChainCost* AnalyticChainCost::CreateMarkerSphere(
+    const SkeletonDefinition& skeleton, const ChainLayout& layout,
+    double distance_to_joint_mm, const Eigen::Vector3d& observed_in_world_mm,
+    double scale) {
+  auto* cost = new AnalyticChainCost(skeleton, layout, Kind::kMarkerSphere);
+  cost->distance_to_joint_mm_ = distance_to_joint_mm;
+  cost->observed_in_world_mm_ = observed_in_world_mm;
+  cost->scale_ = scale;
+  return cost;
+}
+
+bool AnalyticChainCost::Evaluate(double const* const* parameters, double* residuals,
+                                 double** jacobians) const {
+  const size_t n = layout_.joints.size();
+  const bool rotates_last = kind_ == Kind::kMarkerOffset;
+  // Forward pass: joint positions, and for each DOF its world axis.
+  constexpr int kMaxChainDofs = 3 * kMaxJoints;
+  std::array<Eigen::Vector3d, kMaxJoints> joint_in_world;
+  std::array<Eigen::Vector3d, kMaxJoints> bone_direction_in_world;
+  std::array<Eigen::Vector3d, kMaxChainDofs> axis_in_world;
+  Eigen::Matrix3d rotation;
+  ceres::QuaternionToRotation(parameters[1],
+                              ceres::ColumnMajorAdapter3x3(rotation.data()));
+  const Eigen::Vector3d root(parameters[0][0], parameters[0][1], parameters[0][2]);
+  Eigen::Vector3d position = root;
+  int dof_count = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const JointDefinition& joint = skeleton_->joint(layout_.joints[i]);
+    if (i > 0) {
+      const double length = layout_.bone_block[i] >= 0
+                                ? parameters[layout_.bone_block[i]][0]
+                                : layout_.bone_length_mm[i];
+      bone_direction_in_world[i] = rotation * joint.direction_in_parent;
+      position += bone_direction_in_world[i] * length;
+    }
+    joint_in_world[i] = position;
+    if ((i + 1 < n || rotates_last) && layout_.dof_block[i] >= 0) {
+      const double* dofs = parameters[layout_.dof_block[i]];
+      for (size_t k = 0; k < joint.dofs.size(); ++k) {
+        const DofDefinition& dof = joint.dofs[k];
+        axis_in_world[dof_count++] = dof.sign * rotation.col(dof.axis);
+        rotation = rotation * PrincipalAxisRotation<double>(dof.axis, dof.sign * dofs[k]);
+      }
+    }
+  }
+  Eigen::Vector3d point = position;
+  if (kind_ == Kind::kMarkerOffset) point += rotation * offset_in_segment_mm_;
+
+  // Residual and d residual / d point (1x3 or 3x3, times scale).
+  Eigen::Matrix3d d_residual = scale_ * Eigen::Matrix3d::Identity();
+  if (kind_ == Kind::kMarkerSphere) {
+    const Eigen::Vector3d d = observed_in_world_mm_ - point;
+    const double distance = std::sqrt(d.squaredNorm() + 1e-6);
+    residuals[0] = scale_ * (distance - distance_to_joint_mm_);
+    d_residual.setZero();
+    d_residual.row(0) = -scale_ * d.transpose() / distance;
+  } else {
+    for (int c = 0; c < 3; ++c)
+      residuals[c] = scale_ * (point[c] - observed_in_world_mm_[c]);
+  }
+  if (jacobians == nullptr) return true;
+  const int rows = num_residuals();
+  auto block = [&](int b) {
+    return Eigen::Map<
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        jacobians[b], rows, layout_.block_sizes[b]);
+  };
+  const auto dr = d_residual.topRows(rows);
+  if (jacobians[0] != nullptr) block(0) = dr;
+  if (jacobians[1] != nullptr) {
+    // Tangent Jacobian of a left update Exp(delta) * q (rotation by 2 delta).
+    const Eigen::Vector3d arm = point - root;
+    Eigen::Matrix3d tangent;
+    tangent << 0.0, 2.0 * arm.z(), -2.0 * arm.y(), -2.0 * arm.z(), 0.0, 2.0 * arm.x(),
+        2.0 * arm.y(), -2.0 * arm.x(), 0.0;
+    const double* q = parameters[1];
+    Eigen::Matrix<double, 4, 3, Eigen::RowMajor> plus;
+    plus << -q[1], -q[2], -q[3], q[0], q[3], -q[2], -q[3], q[0], q[1], q[2], -q[1], q[0];
+    const double norm2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+    block(1) = dr * tangent * plus.transpose() / norm2;
+  }
+  dof_count = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const JointDefinition& joint = skeleton_->joint(layout_.joints[i]);
+    if (layout_.dof_block[i] >= 0) {
+      const int b = layout_.dof_block[i];
+      for (size_t k = 0; k < joint.dofs.size(); ++k) {
+        const Eigen::Vector3d d_point =
+            axis_in_world[dof_count++].cross(point - joint_in_world[i]);
+        if (jacobians[b] != nullptr) block(b).col(static_cast<int>(k)) = dr * d_point;
+      }
+    }
+    if (layout_.bone_block[i] >= 0 && jacobians[layout_.bone_block[i]] != nullptr) {
+      block(layout_.bone_block[i]).col(0) = dr * bone_direction_in_world[i];
+    }
+  }
+  return true;
 }
 
 }  // namespace skeltrack

@@ -95,4 +95,45 @@ struct MarkerSphereCost {
   double scale = 1.0;
 };
 
+// The three residuals above with analytic Jacobians (the fitter's default;
+// the autodiff functors are the reference the tests compare them with). The
+// derivative of a chain point p by a joint DOF is sign * axis_in_world x
+// (p - joint), by a bone length the bone's direction in world, by the root
+// translation the identity. The quaternion block's Jacobian is valid only
+// with ceres::QuaternionManifold (Ceres multiplies it by PlusJacobian): it is
+// the tangent Jacobian -2 [p - root]x times PlusJacobian^T (whose columns are
+// orthonormal for a unit quaternion).
+class AnalyticChainCost : public ceres::CostFunction {
+ public:
+  enum class Kind { kJointCentre, kMarkerOffset, kMarkerSphere };
+
+  static AnalyticChainCost* CreateJointCentre(const SkeletonDefinition& skeleton,
+                                              const ChainLayout& layout,
+                                              const Eigen::Vector3d& observed_in_world_mm,
+                                              double scale);
+  static AnalyticChainCost* CreateMarkerOffset(
+      const SkeletonDefinition& skeleton, const ChainLayout& layout,
+      const Eigen::Vector3d& offset_in_segment_mm,
+      const Eigen::Vector3d& observed_in_world_mm, double scale);
+  static AnalyticChainCost* CreateMarkerSphere(
+      const SkeletonDefinition& skeleton, const ChainLayout& layout,
+      double distance_to_joint_mm, const Eigen::Vector3d& observed_in_world_mm,
+      double scale);
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  AnalyticChainCost(const SkeletonDefinition& skeleton, const ChainLayout& layout,
+                    Kind kind);
+
+  const SkeletonDefinition* skeleton_;
+  ChainLayout layout_;
+  Kind kind_;
+  Eigen::Vector3d offset_in_segment_mm_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d observed_in_world_mm_ = Eigen::Vector3d::Zero();
+  double distance_to_joint_mm_ = 0.0;
+  double scale_ = 1.0;
+};
+
 }  // namespace skeltrack

@@ -166,5 +166,84 @@ TEST_F(CostFunctionsTest, MarkerSphereCostResidualAndGradients) {
   ExpectGradientsMatch(*cost, layout, blocks);
 }
 
+// The analytic Jacobians equal autodiff's (in the tangent space) and finite
+// differences, for every joint of the skeleton and all three residual kinds.
+TEST_F(CostFunctionsTest, AnalyticJacobiansMatchAutodiffAndFiniteDifferences) {
+  Storage storage(s_, dofs_, lengths_);
+  const Eigen::Vector3d offset(30.0, -50.0, -120.0);
+  for (int joint = 0; joint < s_.NumJoints(); ++joint) {
+    for (const bool fit_lengths : {false, true}) {
+      const Eigen::Vector3d observed =
+          pose_.joint_in_world_mm[joint] + Eigen::Vector3d(20.0, -35.0, 50.0);
+      const ChainLayout position =
+          MakeChainLayout(s_, joint, false, fit_lengths, lengths_);
+      const ChainLayout rotating =
+          MakeChainLayout(s_, joint, true, fit_lengths, lengths_);
+      struct Pair {
+        std::unique_ptr<ceres::CostFunction> analytic;
+        std::unique_ptr<ceres::CostFunction> autodiff;
+        const ChainLayout* layout;
+      };
+      std::vector<Pair> pairs;
+      pairs.push_back(
+          {std::unique_ptr<ceres::CostFunction>(
+               AnalyticChainCost::CreateJointCentre(s_, position, observed, 0.7)),
+           std::unique_ptr<ceres::CostFunction>(
+               JointCentreCost::Create(s_, position, observed, 0.7)),
+           &position});
+      pairs.push_back(
+          {std::unique_ptr<ceres::CostFunction>(AnalyticChainCost::CreateMarkerOffset(
+               s_, rotating, offset, observed, 0.3)),
+           std::unique_ptr<ceres::CostFunction>(
+               MarkerOffsetCost::Create(s_, rotating, offset, observed, 0.3)),
+           &rotating});
+      pairs.push_back(
+          {std::unique_ptr<ceres::CostFunction>(
+               AnalyticChainCost::CreateMarkerSphere(s_, position, 40.0, observed, 1.5)),
+           std::unique_ptr<ceres::CostFunction>(
+               MarkerSphereCost::Create(s_, position, 40.0, observed, 1.5)),
+           &position});
+      for (Pair& pair : pairs) {
+        const ChainLayout& layout = *pair.layout;
+        const std::vector<double*> blocks =
+            ChainBlocks(s_, layout, storage.translation, storage.quaternion,
+                        storage.joint_dofs.data(), storage.bone_lengths.data());
+        const int rows = pair.analytic->num_residuals();
+        ASSERT_EQ(rows, pair.autodiff->num_residuals());
+        std::vector<std::vector<double>> ja(blocks.size());
+        std::vector<std::vector<double>> jd(blocks.size());
+        std::vector<double*> pa;
+        std::vector<double*> pd;
+        for (size_t b = 0; b < blocks.size(); ++b) {
+          ja[b].resize(rows * layout.block_sizes[b]);
+          jd[b].resize(rows * layout.block_sizes[b]);
+          pa.push_back(ja[b].data());
+          pd.push_back(jd[b].data());
+        }
+        double ra[3];
+        double rd[3];
+        ASSERT_TRUE(pair.analytic->Evaluate(blocks.data(), ra, pa.data()));
+        ASSERT_TRUE(pair.autodiff->Evaluate(blocks.data(), rd, pd.data()));
+        for (int r = 0; r < rows; ++r) EXPECT_NEAR(ra[r], rd[r], 1e-9);
+        ceres::QuaternionManifold manifold;
+        Eigen::Matrix<double, 4, 3, Eigen::RowMajor> plus;
+        manifold.PlusJacobian(blocks[1], plus.data());
+        for (size_t b = 0; b < blocks.size(); ++b) {
+          using RowMajor =
+              Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+          Eigen::Map<RowMajor> a(ja[b].data(), rows, layout.block_sizes[b]);
+          Eigen::Map<RowMajor> d(jd[b].data(), rows, layout.block_sizes[b]);
+          const RowMajor a_local = b == 1 ? RowMajor(a * plus) : RowMajor(a);
+          const RowMajor d_local = b == 1 ? RowMajor(d * plus) : RowMajor(d);
+          EXPECT_LT((a_local - d_local).cwiseAbs().maxCoeff(),
+                    1e-9 * std::max(1.0, d_local.cwiseAbs().maxCoeff()))
+              << s_.joint(joint).name << " block " << b;
+        }
+        ExpectGradientsMatch(*pair.analytic, layout, blocks);
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace skeltrack

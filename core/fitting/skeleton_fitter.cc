@@ -111,6 +111,8 @@ const OptionRegistry<FitterOptions>& FitterOptions::Registry() {
        "", &FitterOptions::use_marker_offsets, 0, 1},
       {"fit-observation-sigma", "noise of an observed marker or joint centre", "mm",
        &FitterOptions::observation_sigma_mm, 1e-3, 1000.0},
+      {"fit-analytic-jacobians", "analytic Jacobians (else Ceres autodiff)", "",
+       &FitterOptions::analytic_jacobians, 0, 1},
   }};
   return registry;
 }
@@ -209,7 +211,7 @@ FitSummary Solve(const SkeletonDefinition& skeleton, const FitterOptions& option
   }
 
   ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   solver_options.max_num_iterations = options.max_iterations;
   solver_options.function_tolerance = options.function_tolerance;
   solver_options.gradient_tolerance = 1e-12;
@@ -253,8 +255,11 @@ FitSummary SkeletonFitter::FitJoints(const std::vector<JointObservation>& observ
     Observation c;
     c.layout = MakeChainLayout(skeleton_, o.joint, false, options_.fit_bone_lengths,
                                state->bone_lengths_mm);
-    c.cost = JointCentreCost::Create(skeleton_, c.layout, o.position_in_world_mm,
-                                     o.weight * inv_sigma);
+    c.cost = options_.analytic_jacobians
+                 ? AnalyticChainCost::CreateJointCentre(
+                       skeleton_, c.layout, o.position_in_world_mm, o.weight * inv_sigma)
+                 : JointCentreCost::Create(skeleton_, c.layout, o.position_in_world_mm,
+                                           o.weight * inv_sigma);
     costs.push_back(std::move(c));
   }
   const SkeletonState initial = *state;
@@ -290,13 +295,23 @@ FitSummary SkeletonFitter::FitMarkers(const MarkerModel& model,
       const int frame_joint = skeleton_.segments()[m.segment].joint;
       c.layout = MakeChainLayout(skeleton_, frame_joint, true, options_.fit_bone_lengths,
                                  state->bone_lengths_mm);
-      c.cost = MarkerOffsetCost::Create(skeleton_, c.layout, m.offset_in_segment_mm,
-                                        o.position_in_world_mm, o.weight * inv_sigma);
+      c.cost =
+          options_.analytic_jacobians
+              ? AnalyticChainCost::CreateMarkerOffset(
+                    skeleton_, c.layout, m.offset_in_segment_mm, o.position_in_world_mm,
+                    o.weight * inv_sigma)
+              : MarkerOffsetCost::Create(skeleton_, c.layout, m.offset_in_segment_mm,
+                                         o.position_in_world_mm, o.weight * inv_sigma);
     } else if (m.has_distance) {
       c.layout = MakeChainLayout(skeleton_, m.joint, false, options_.fit_bone_lengths,
                                  state->bone_lengths_mm);
-      c.cost = MarkerSphereCost::Create(skeleton_, c.layout, m.distance_to_joint_mm,
-                                        o.position_in_world_mm, o.weight * inv_sigma);
+      c.cost =
+          options_.analytic_jacobians
+              ? AnalyticChainCost::CreateMarkerSphere(
+                    skeleton_, c.layout, m.distance_to_joint_mm, o.position_in_world_mm,
+                    o.weight * inv_sigma)
+              : MarkerSphereCost::Create(skeleton_, c.layout, m.distance_to_joint_mm,
+                                         o.position_in_world_mm, o.weight * inv_sigma);
     } else {
       continue;  // a marker without statistics says nothing about the posture
     }

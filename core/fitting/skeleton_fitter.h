@@ -41,6 +41,9 @@ struct FitterOptions {
   bool use_marker_offsets = true;
   // Noise of an observation, mm, (0, 1000]: residuals are divided by it.
   double observation_sigma_mm = 5.0;
+  // Analytic Jacobians (fast, the default) or Ceres autodiff of the templated
+  // functors (the reference); both give the same fit.
+  bool analytic_jacobians = true;
 
   // "" when valid, else a readable message naming the field.
   std::string Check() const;

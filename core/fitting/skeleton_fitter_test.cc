@@ -259,5 +259,16 @@ TEST_F(SkeletonFitterTest, WarmStartedSequenceTracksMotion) {
   }
 }
 
+TEST_F(SkeletonFitterTest, AnalyticAndAutodiffFitsAgree) {
+  FitterOptions autodiff;
+  autodiff.analytic_jacobians = false;
+  SkeletonState a = WarmStart(0.15, 9);
+  SkeletonState b = a;
+  SkeletonFitter(s_, FitterOptions{}).FitMarkers(model_, MarkerObservations(), &a);
+  SkeletonFitter(s_, autodiff).FitMarkers(model_, MarkerObservations(), &b);
+  EXPECT_LT((a.dofs - b.dofs).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT(MaxJointError(b), 1e-2);
+}
+
 }  // namespace
 }  // namespace skeltrack

@@ -7,6 +7,10 @@ skeltrack_add_benchmark(c3d_bench
   SOURCES c3d_bench.cc
   DEPS skeltrack::io)
 
+skeltrack_add_benchmark(fitting_bench
+  SOURCES fitting_bench.cc
+  DEPS skeltrack::fitting)
+
 skeltrack_add_benchmark(tracking_bench
   SOURCES tracking_bench.cc
   DEPS skeltrack::tracking skeltrack::synthetic_scene)
