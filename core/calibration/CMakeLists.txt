@@ -1,0 +1,28 @@
+# Calibration from a calibration motion (Herda et al. 3.1-3.3): rigid marker
+# sets, centres of rotation, skeleton initialisation, global fit, MODEL.json,
+# the report's SVG plots.
+skeltrack_add_library(calibration
+  SOURCES
+    calibration_model.cc
+    calibrator.cc
+    centre_of_rotation.cc
+    joint_centres.cc
+    rigid_clusters.cc
+    rigid_transform.cc
+    skeleton_fit.cc
+    svg_plot.cc
+  DEPS
+    skeltrack::skeleton
+    skeltrack::io
+    skeltrack::util
+    Eigen3::Eigen
+    Ceres::ceres
+    nlohmann_json::nlohmann_json
+    fmt::fmt
+    glog::glog)
+
+skeltrack_add_test(calibration_test
+  SOURCES
+    centre_of_rotation_test.cc
+    joint_centres_test.cc
+  DEPS skeltrack::calibration)

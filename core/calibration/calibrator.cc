@@ -1,0 +1,481 @@
+#include "core/calibration/calibrator.h"
+
+#include <fmt/format.h>
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "core/skeleton/forward_kinematics.h"
+
+namespace skeltrack {
+namespace {
+
+double Quantile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const double pos = q * static_cast<double>(values.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(values.size() - 1, lo + 1);
+  return values[lo] + (pos - lo) * (values[hi] - values[lo]);
+}
+
+}  // namespace
+
+CalibrationOptions::CalibrationOptions() {
+  initial_fit.max_iterations = 30;
+  global_fit.max_iterations = 60;
+  global_fit.fit_bone_lengths = true;
+  global_fit.fit_marker_offsets = true;
+}
+
+std::string CalibrationOptions::Check() const {
+  if (std::string e = joint_centres.Check(); !e.empty()) return e;
+  if (std::string e = initial_fit.Check(); !e.empty()) return "initial_fit: " + e;
+  if (std::string e = global_fit.Check(); !e.empty()) return "global_fit: " + e;
+  if (max_fit_frames < 5 || max_fit_frames > 100000)
+    return "max_fit_frames must be in [5, 100000]";
+  if (!(min_marker_fraction >= 0.0 && min_marker_fraction <= 1.0)) {
+    return "min_marker_fraction must be in [0, 1]";
+  }
+  if (!(fallback_sigma_factor >= 1.0 && fallback_sigma_factor <= 1000.0)) {
+    return "fallback_sigma_factor must be in [1, 1000]";
+  }
+  if (min_marker_frames < 1) return "min_marker_frames must be at least 1";
+  if (offset_rounds < 0 || offset_rounds > 10) return "offset_rounds must be in [0, 10]";
+  if (histogram_bins < 1 || histogram_bins > 1000)
+    return "histogram_bins must be in [1, 1000]";
+  return "";
+}
+
+CalibrationResult Calibrate(const MarkerTrajectories& trajectories,
+                            const MarkerSet& marker_set,
+                            const SkeletonDefinition& skeleton,
+                            const CalibrationOptions& options, const std::string& source,
+                            const std::string& marker_set_file) {
+  CHECK_EQ(options.Check(), "");
+  CalibrationResult result;
+  CalibrationModel& model = result.model;
+  model.skeleton_name = skeleton.name();
+  model.source = source;
+  model.source_frames = trajectories.num_frames;
+  model.frame_rate_hz = trajectories.frame_rate_hz;
+
+  // 1. The marker model of the marker set, and which markers the data has.
+  model.marker_model = MarkerModelFromMarkerSet(skeleton, marker_set, marker_set_file);
+  const int num_model_markers = model.marker_model.NumMarkers();
+  result.marker_columns.assign(num_model_markers, -1);
+  result.fit_markers.resize(num_model_markers);
+  model.marker_statistics.resize(num_model_markers);
+  for (int m = 0; m < trajectories.NumMarkers(); ++m) {
+    const int k = model.marker_model.Find(trajectories.labels[m]);
+    if (k >= 0 && result.marker_columns[k] < 0) result.marker_columns[k] = m;
+  }
+  std::vector<int> used;  // model markers the calibration uses
+  for (int k = 0; k < num_model_markers; ++k) {
+    const MarkerAttachment& a = model.marker_model.markers[k];
+    model.marker_statistics[k].label = a.label;
+    result.fit_markers[k].segment_joint = skeleton.segments()[a.segment].joint;
+    const int m = result.marker_columns[k];
+    if (m < 0) {
+      model.unattached_markers.push_back(a.label + " (not in the data)");
+      continue;
+    }
+    int valid_frames = 0;
+    for (int f = 0; f < trajectories.num_frames; ++f)
+      valid_frames += trajectories.Valid(f, m);
+    if (valid_frames < options.min_marker_frames) {
+      model.unattached_markers.push_back(
+          fmt::format("{} (seen in {} frames)", a.label, valid_frames));
+      result.marker_columns[k] = -1;
+      continue;
+    }
+    used.push_back(k);
+  }
+
+  // 2. Rigid marker sets, seeded by segment (reported for the studio).
+  {
+    const PairwiseDistances distances = ComputePairwiseDistances(
+        trajectories, options.joint_centres.distance_frame_stride);
+    // Markers outside the model get groups of their own, so they stay alone.
+    std::vector<int> seed(trajectories.NumMarkers());
+    for (int m = 0; m < trajectories.NumMarkers(); ++m) seed[m] = 1000 + m;
+    for (int k : used)
+      seed[result.marker_columns[k]] = model.marker_model.markers[k].segment;
+    std::map<std::string, int> name_count;
+    for (const RigidCluster& c :
+         FindRigidClusters(distances, options.joint_centres.rigid, seed)) {
+      const int group = seed[c.markers.front()];
+      if (group >= 1000) continue;
+      MarkerSetStatistics s;
+      const std::string name = skeleton.segments()[group].name;
+      const int n = ++name_count[name];
+      s.name = n == 1 ? name : fmt::format("{}#{}", name, n);
+      for (int m : c.markers) s.markers.push_back(trajectories.labels[m]);
+      s.rigidity_mm = c.rigidity_mm;
+      s.max_distance_std_mm = c.max_distance_std_mm;
+      model.marker_sets.push_back(std::move(s));
+    }
+  }
+
+  // 3a. Joint centres (Herda et al. 3.2).
+  result.joint_centres =
+      EstimateJointCentres(trajectories, marker_set, skeleton, options.joint_centres);
+  std::vector<const JointCentreEstimate*> centre_of(skeleton.NumJoints(), nullptr);
+  for (const JointCentreEstimate& e : result.joint_centres) {
+    const int j = skeleton.FindJoint(e.joint);
+    if (j >= 0 && e.method != JointCentreMethod::kMissing) centre_of[j] = &e;
+    JointStatistics s;
+    s.joint = e.joint;
+    s.method = ToString(e.method);
+    s.note = e.note;
+    s.residual_mm = e.residual_mm;
+    s.coverage_deg = e.coverage_deg;
+    s.weak_direction = e.weak_direction;
+    s.frames_used = e.frames_used;
+    s.parent_rigidity_mm = e.parent_rigidity_mm;
+    s.parent_markers = e.parent_markers;
+    s.child_markers = e.child_markers;
+    model.joints.push_back(std::move(s));
+  }
+
+  // 3b. Bone lengths: median joint-centre distances, the rest anthropometric
+  // for the height those distances imply.
+  const Eigen::VectorXd unit_prior =
+      skeleton.DefaultBoneLengths(skeleton.default_height_mm());
+  Eigen::VectorXd measured = Eigen::VectorXd::Constant(skeleton.NumBones(), -1.0);
+  std::vector<double> ratios;
+  for (int b = 0; b < skeleton.NumBones(); ++b) {
+    const BoneDefinition& bone = skeleton.bones()[b];
+    if (bone.child_joint < 0) continue;
+    const JointCentreEstimate* a = centre_of[bone.parent_joint];
+    const JointCentreEstimate* c = centre_of[bone.child_joint];
+    if (a == nullptr || c == nullptr) continue;
+    std::vector<double> d;
+    for (int f = 0; f < trajectories.num_frames; ++f) {
+      if (a->position_in_world[f] && c->position_in_world[f]) {
+        d.push_back((*a->position_in_world[f] - *c->position_in_world[f]).norm());
+      }
+    }
+    if (d.size() < 10) continue;
+    measured(b) = Quantile(d, 0.5);
+    if (unit_prior(b) > 0.0) ratios.push_back(measured(b) / unit_prior(b));
+  }
+  model.height_mm =
+      skeleton.default_height_mm() * (ratios.empty() ? 1.0 : Quantile(ratios, 0.5));
+  const Eigen::VectorXd prior = skeleton.DefaultBoneLengths(model.height_mm);
+  result.bone_lengths_mm = prior;
+  for (int b = 0; b < skeleton.NumBones(); ++b) {
+    if (measured(b) > 0.0) result.bone_lengths_mm(b) = measured(b);
+  }
+  const Eigen::VectorXd initial_lengths = result.bone_lengths_mm;
+
+  // 3c. Frames of the fit: pelvis and hips known, most markers seen.
+  const int pelvis = skeleton.joint(0).parent < 0 ? 0 : -1;
+  const int l_hip = skeleton.FindJoint("l_hip");
+  const int r_hip = skeleton.FindJoint("r_hip");
+  const int l_shoulder = skeleton.FindJoint("l_shoulder");
+  const int r_shoulder = skeleton.FindJoint("r_shoulder");
+  auto centre_at = [&](int joint, int f) -> std::optional<Eigen::Vector3d> {
+    if (joint < 0 || centre_of[joint] == nullptr) return std::nullopt;
+    return centre_of[joint]->position_in_world[f];
+  };
+  std::vector<int> candidates;
+  for (double fraction :
+       {options.min_marker_fraction, 0.5 * options.min_marker_fraction}) {
+    candidates.clear();
+    for (int f = 0; f < trajectories.num_frames; ++f) {
+      if (!centre_at(pelvis, f) || !centre_at(l_hip, f) || !centre_at(r_hip, f)) continue;
+      int seen = 0;
+      for (int k : used) seen += trajectories.Valid(f, result.marker_columns[k]) ? 1 : 0;
+      if (seen >= fraction * used.size()) candidates.push_back(f);
+    }
+    if (candidates.size() >= 5) break;
+  }
+  if (candidates.empty()) {
+    LOG(WARNING)
+        << "calibration: no frame with pelvis and hip centres; bone lengths only";
+    for (int b = 0; b < skeleton.NumBones(); ++b) {
+      model.bone_names.push_back(skeleton.bones()[b].name);
+      model.bone_lengths_mm.push_back(result.bone_lengths_mm(b));
+    }
+    return result;
+  }
+  const size_t num_fit = std::min<size_t>(candidates.size(), options.max_fit_frames);
+  for (size_t i = 0; i < num_fit; ++i) {
+    result.fit_frames.push_back(candidates[i * candidates.size() / num_fit]);
+  }
+  model.fitted_frames = static_cast<int>(result.fit_frames.size());
+
+  // Joint-centre observations of one trajectory frame (as fit frame `index`);
+  // fallback centres (marker midpoints) weigh less.
+  auto joint_observations = [&](int f, int index, std::vector<FitObservation>* out) {
+    for (int j = 0; j < skeleton.NumJoints(); ++j) {
+      if (centre_of[j] == nullptr || !centre_of[j]->position_in_world[f]) continue;
+      const bool fallback = centre_of[j]->method == JointCentreMethod::kMarkerMidpoint;
+      out->push_back(FitObservation{index, j, *centre_of[j]->position_in_world[f],
+                                    fallback ? options.fallback_sigma_factor : 1.0});
+    }
+  };
+
+  // 3d. Per-frame fit to the joint centres, the paper's 10 active joints.
+  SkeletonFitOptions per_frame = options.initial_fit;
+  per_frame.active_joints = skeleton.few_observation_active_joints();
+  per_frame.fit_bone_lengths = false;
+  per_frame.fit_marker_offsets = false;
+  Eigen::VectorXd previous = RestDofs(skeleton);
+  for (int f : result.fit_frames) {
+    const Eigen::Vector3d p = *centre_at(pelvis, f);
+    Eigen::Vector3d above = p + Eigen::Vector3d(0.0, 0.0, 500.0);
+    if (centre_at(l_shoulder, f) && centre_at(r_shoulder, f)) {
+      above = 0.5 * (*centre_at(l_shoulder, f) + *centre_at(r_shoulder, f));
+    }
+    Eigen::VectorXd dofs = previous;
+    dofs.head<6>() =
+        InitialRootDofs(skeleton, p, *centre_at(l_hip, f), *centre_at(r_hip, f), above)
+            .head<6>();
+    std::vector<Eigen::VectorXd> one = {dofs};
+    std::vector<FitObservation> observations;
+    joint_observations(f, 0, &observations);
+    FitSkeleton(skeleton, {}, observations, per_frame, &one, &result.bone_lengths_mm,
+                nullptr);
+    result.fit_dofs.push_back(one[0]);
+    previous = one[0];
+  }
+
+  // 4a. Marker offsets: median of each marker's offset in its segment frame,
+  // alternated with per-frame fits to the markers (bones and offsets fixed),
+  // which settle what joint centres leave free (arm twist, forearm pronation).
+  std::vector<Pose> poses;
+  auto update_poses = [&]() {
+    poses.clear();
+    for (const Eigen::VectorXd& d : result.fit_dofs) {
+      poses.push_back(ComputePose(skeleton, d, result.bone_lengths_mm));
+    }
+  };
+  // Poses and positions of the fitted frames where marker k is seen.
+  auto samples = [&](int k, std::vector<Pose>* pose_samples,
+                     std::vector<Eigen::Vector3d>* positions) {
+    pose_samples->clear();
+    positions->clear();
+    for (size_t i = 0; i < result.fit_frames.size(); ++i) {
+      const int f = result.fit_frames[i];
+      if (!trajectories.Valid(f, result.marker_columns[k])) continue;
+      pose_samples->push_back(poses[i]);
+      positions->push_back(trajectories.Position(f, result.marker_columns[k]));
+    }
+  };
+  auto update_offsets = [&]() {
+    update_poses();
+    for (int k : used) {
+      std::vector<Pose> pose_samples;
+      std::vector<Eigen::Vector3d> positions;
+      samples(k, &pose_samples, &positions);
+      MarkerAttachment a = model.marker_model.markers[k];
+      EstimateAttachmentStatistics(skeleton, pose_samples, positions, &a);
+      result.fit_markers[k].offset_in_segment_mm = a.offset_in_segment_mm;
+    }
+  };
+  std::vector<std::vector<FitObservation>> frame_markers(result.fit_frames.size());
+  std::vector<std::vector<FitObservation>> frame_centres(result.fit_frames.size());
+  for (size_t i = 0; i < result.fit_frames.size(); ++i) {
+    const int f = result.fit_frames[i];
+    for (int k : used) {
+      if (trajectories.Valid(f, result.marker_columns[k])) {
+        frame_markers[i].push_back(
+            FitObservation{0, k, trajectories.Position(f, result.marker_columns[k])});
+      }
+    }
+    joint_observations(f, 0, &frame_centres[i]);
+  }
+  update_offsets();
+  SkeletonFitOptions per_frame_markers = options.global_fit;
+  per_frame_markers.active_joints.clear();
+  per_frame_markers.fit_bone_lengths = false;
+  per_frame_markers.fit_marker_offsets = false;
+  per_frame_markers.max_iterations = options.initial_fit.max_iterations;
+  for (int round = 0; round < options.offset_rounds; ++round) {
+    for (size_t i = 0; i < result.fit_frames.size(); ++i) {
+      std::vector<Eigen::VectorXd> one = {result.fit_dofs[i]};
+      if (i > 0 && round == 0) {
+        // Carry the twist settled in the previous frame forward.
+        one[0].tail(skeleton.NumJointDofs()) =
+            result.fit_dofs[i - 1].tail(skeleton.NumJointDofs());
+        std::vector<Eigen::VectorXd> warm = {one[0]};
+        FitSkeleton(skeleton, {}, frame_centres[i], per_frame, &warm,
+                    &result.bone_lengths_mm, nullptr);
+        one[0] = warm[0];
+      }
+      FitSkeleton(skeleton, frame_markers[i], frame_centres[i], per_frame_markers, &one,
+                  &result.bone_lengths_mm, &result.fit_markers);
+      result.fit_dofs[i] = one[0];
+    }
+    update_offsets();
+  }
+
+  // 4b. Global fit: bone lengths, marker offsets and every frame's DOF.
+  std::vector<FitObservation> marker_obs;
+  std::vector<FitObservation> centre_obs;
+  for (size_t i = 0; i < result.fit_frames.size(); ++i) {
+    for (FitObservation obs : frame_markers[i]) {
+      obs.frame = static_cast<int>(i);
+      marker_obs.push_back(obs);
+    }
+    for (FitObservation obs : frame_centres[i]) {
+      obs.frame = static_cast<int>(i);
+      centre_obs.push_back(obs);
+    }
+  }
+  SkeletonFitOptions global = options.global_fit;
+  global.active_joints.clear();
+  const SkeletonFitSummary summary =
+      FitSkeleton(skeleton, marker_obs, centre_obs, global, &result.fit_dofs,
+                  &result.bone_lengths_mm, &result.fit_markers, prior);
+  LOG(INFO) << "calibration global fit: " << summary.message;
+
+  // 5. Statistics.
+  update_poses();
+  std::vector<double> all_residuals;
+  for (int k : used) {
+    MarkerAttachment& attachment = model.marker_model.markers[k];
+    MarkerStatistics& stats = model.marker_statistics[k];
+    std::vector<Pose> pose_samples;
+    std::vector<Eigen::Vector3d> positions;
+    samples(k, &pose_samples, &positions);
+    if (positions.empty()) continue;
+    EstimateAttachmentStatistics(skeleton, pose_samples, positions, &attachment);
+    // The fitted offset is the least-squares one, consistent with the bones.
+    attachment.offset_in_segment_mm = result.fit_markers[k].offset_in_segment_mm;
+    std::vector<double> distances;
+    double sum_sq = 0.0;
+    for (size_t i = 0; i < positions.size(); ++i) {
+      distances.push_back(DistanceToJointMm(pose_samples[i], attachment, positions[i]));
+      const double r =
+          (PredictMarker(skeleton, pose_samples[i], attachment) - positions[i]).norm();
+      sum_sq += r * r;
+      all_residuals.push_back(r);
+    }
+    stats.frames = static_cast<int>(distances.size());
+    for (double q : kDistanceQuantiles) {
+      stats.distance_quantiles_mm.push_back(Quantile(distances, q));
+    }
+    const double lo = *std::min_element(distances.begin(), distances.end());
+    const double hi = *std::max_element(distances.begin(), distances.end());
+    stats.histogram_min_mm = std::floor(lo);
+    stats.histogram_bin_mm =
+        std::max(0.1, (std::ceil(hi) - stats.histogram_min_mm) / options.histogram_bins);
+    stats.histogram_counts.assign(options.histogram_bins, 0);
+    for (double d : distances) {
+      const int b = std::clamp(
+          static_cast<int>((d - stats.histogram_min_mm) / stats.histogram_bin_mm), 0,
+          options.histogram_bins - 1);
+      ++stats.histogram_counts[b];
+    }
+    stats.fit_residual_rms_mm = std::sqrt(sum_sq / distances.size());
+  }
+  if (!all_residuals.empty()) {
+    double sum_sq = 0.0;
+    for (double r : all_residuals) sum_sq += r * r;
+    model.marker_rms_mm = std::sqrt(sum_sq / all_residuals.size());
+    model.marker_median_mm = Quantile(all_residuals, 0.5);
+    model.marker_p95_mm = Quantile(all_residuals, 0.95);
+  }
+  for (JointStatistics& s : model.joints) {
+    const int j = skeleton.FindJoint(s.joint);
+    if (j < 0 || centre_of[j] == nullptr) continue;
+    double sum_sq = 0.0;
+    int n = 0;
+    for (size_t k = 0; k < result.fit_frames.size(); ++k) {
+      const auto& c = centre_of[j]->position_in_world[result.fit_frames[k]];
+      if (!c) continue;
+      sum_sq += (poses[k].joint_in_world_mm[j] - *c).squaredNorm();
+      ++n;
+    }
+    s.skeleton_fit_rms_mm = n > 0 ? std::sqrt(sum_sq / n) : 0.0;
+  }
+  for (int b = 0; b < skeleton.NumBones(); ++b) {
+    model.bone_names.push_back(skeleton.bones()[b].name);
+    model.bone_lengths_mm.push_back(result.bone_lengths_mm(b));
+    model.bones.push_back(BoneStatistics{
+        skeleton.bones()[b].name, result.bone_lengths_mm(b), initial_lengths(b), prior(b),
+        measured(b) > 0.0 ? "joint_centres" : "anthropometry"});
+  }
+  return result;
+}
+
+MotionFit FitMotion(const MarkerTrajectories& trajectories,
+                    const SkeletonDefinition& skeleton,
+                    const CalibrationResult& calibration,
+                    const SkeletonFitOptions& options, int frame_stride) {
+  CHECK_GE(frame_stride, 1);
+  MotionFit out;
+  out.per_marker_rms_mm.assign(calibration.fit_markers.size(), 0.0);
+  if (calibration.fit_dofs.empty()) return out;
+  SkeletonFitOptions per_frame = options;
+  per_frame.fit_bone_lengths = false;
+  per_frame.fit_marker_offsets = false;
+  per_frame.active_joints.clear();
+  std::vector<FitMarker> markers = calibration.fit_markers;
+  Eigen::VectorXd bones = calibration.bone_lengths_mm;
+  std::vector<double> residuals;
+  std::vector<double> per_marker_sq(markers.size(), 0.0);
+  std::vector<int> per_marker_n(markers.size(), 0);
+  Eigen::VectorXd previous;
+  int previous_frame = -1000000;
+  for (int f = 0; f < trajectories.num_frames; f += frame_stride) {
+    std::vector<FitObservation> observations;
+    for (size_t i = 0; i < markers.size(); ++i) {
+      const int column = calibration.marker_columns[i];
+      if (column >= 0 && trajectories.Valid(f, column)) {
+        observations.push_back(
+            FitObservation{0, static_cast<int>(i), trajectories.Position(f, column)});
+      }
+    }
+    if (observations.size() < 6) continue;
+    // Warm start from the previous frame, or from the nearest calibrated
+    // frame after a gap.
+    Eigen::VectorXd start = previous;
+    if (f - previous_frame > 10 * frame_stride || start.size() == 0) {
+      size_t best = 0;
+      for (size_t k = 1; k < calibration.fit_frames.size(); ++k) {
+        if (std::abs(calibration.fit_frames[k] - f) <
+            std::abs(calibration.fit_frames[best] - f)) {
+          best = k;
+        }
+      }
+      start = calibration.fit_dofs[best];
+    }
+    std::vector<Eigen::VectorXd> one = {start};
+    FitSkeleton(skeleton, observations, {}, per_frame, &one, &bones, &markers);
+    const Pose pose = ComputePose(skeleton, one[0], bones);
+    for (const FitObservation& obs : observations) {
+      const FitMarker& m = markers[obs.target];
+      const Eigen::Vector3d predicted =
+          pose.joint_in_world_mm[m.segment_joint] +
+          pose.world_from_joint[m.segment_joint] * m.offset_in_segment_mm;
+      const double r = (predicted - obs.position_in_world_mm).norm();
+      residuals.push_back(r);
+      per_marker_sq[obs.target] += r * r;
+      ++per_marker_n[obs.target];
+    }
+    out.frames.push_back(f);
+    out.dofs.push_back(one[0]);
+    previous = one[0];
+    previous_frame = f;
+  }
+  if (!residuals.empty()) {
+    double sum_sq = 0.0;
+    for (double r : residuals) sum_sq += r * r;
+    out.marker_rms_mm = std::sqrt(sum_sq / residuals.size());
+    out.marker_median_mm = Quantile(residuals, 0.5);
+    out.marker_p95_mm = Quantile(residuals, 0.95);
+  }
+  for (size_t i = 0; i < markers.size(); ++i) {
+    if (per_marker_n[i] > 0)
+      out.per_marker_rms_mm[i] = std::sqrt(per_marker_sq[i] / per_marker_n[i]);
+  }
+  return out;
+}
+
+}  // namespace skeltrack

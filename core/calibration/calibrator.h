@@ -1,0 +1,87 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "core/calibration/calibration_model.h"
+#include "core/calibration/joint_centres.h"
+#include "core/calibration/skeleton_fit.h"
+#include "core/io/marker_trajectories.h"
+#include "core/io/markerset.h"
+#include "core/skeleton/skeleton.h"
+
+namespace skeltrack {
+
+// Options of the whole calibration (Herda et al. 3.1-3.3).
+struct CalibrationOptions {
+  JointCentreOptions joint_centres;
+  // Step 3: per-frame fit of the skeleton to the joint centres (10 active joints).
+  SkeletonFitOptions initial_fit;
+  // Step 4: the global fit of bone lengths, marker offsets and DOF to the markers.
+  SkeletonFitOptions global_fit;
+  // Rounds of (per-frame marker fit, marker offsets re-estimated) before the
+  // global fit, [0, 10].
+  int offset_rounds = 2;
+  // Frames of the motion used in the global fit (evenly spread), [5, 100000].
+  int max_fit_frames = 150;
+  // A frame enters the fit only if this fraction of the markers is valid, [0, 1].
+  double min_marker_fraction = 0.8;
+  // Fallback joint centres (marker midpoints) count with this times the
+  // joint-centre sigma in the fits, [1, 1000].
+  double fallback_sigma_factor = 3.0;
+  // A marker seen in fewer frames is left out of the model, [1, 1e9].
+  int min_marker_frames = 20;
+  // Bins of each marker's distance histogram in MODEL.json, [1, 1000].
+  int histogram_bins = 24;
+  CalibrationOptions();
+  // Returns "" when valid, else a readable message.
+  std::string Check() const;
+};
+
+// Everything calibration produced: the model and the intermediate results the
+// report and the BVH export use.
+struct CalibrationResult {
+  CalibrationModel model;
+  std::vector<JointCentreEstimate> joint_centres;
+  std::vector<int> fit_frames;            // trajectory frames of the global fit
+  std::vector<Eigen::VectorXd> fit_dofs;  // DOF of those frames after the fit
+  Eigen::VectorXd bone_lengths_mm;        // skeleton.NumBones(), the model's
+  // Per marker of model.marker_model: its segment frame and offset in the fit,
+  // and its trajectory column (-1 when the calibration could not use it).
+  std::vector<FitMarker> fit_markers;
+  std::vector<int> marker_columns;
+};
+
+// Calibrates the skeleton-and-marker model from labelled trajectories of a
+// calibration motion: rigid marker sets, functional joint centres
+// (EstimateJointCentres), bone lengths from their median distances (the rest
+// from the anthropometric table), per-frame fit to the joint centres, then
+// the global fit of bone lengths, marker offsets and DOF to the markers
+// (Herda et al. 3.2-3.3). `source` is recorded in the model. Throws InputError
+// (naming `marker_set_file`) when the marker set names an unknown joint or segment.
+CalibrationResult Calibrate(const MarkerTrajectories& trajectories,
+                            const MarkerSet& marker_set,
+                            const SkeletonDefinition& skeleton,
+                            const CalibrationOptions& options,
+                            const std::string& source = "",
+                            const std::string& marker_set_file = "markerset.toml");
+
+// Residuals of a model fitted frame by frame to a motion.
+struct MotionFit {
+  std::vector<int> frames;            // trajectory frames fitted
+  std::vector<Eigen::VectorXd> dofs;  // per fitted frame
+  double marker_rms_mm = 0.0;         // over all marker observations
+  double marker_median_mm = 0.0;
+  double marker_p95_mm = 0.0;
+  std::vector<double> per_marker_rms_mm;  // per model marker (0 when unused)
+};
+
+// Fits the calibrated model (bone lengths and marker offsets fixed) to every
+// `frame_stride`-th frame, warm-starting each from the previous one.
+MotionFit FitMotion(const MarkerTrajectories& trajectories,
+                    const SkeletonDefinition& skeleton,
+                    const CalibrationResult& calibration,
+                    const SkeletonFitOptions& options, int frame_stride = 1);
+
+}  // namespace skeltrack

@@ -1,0 +1,85 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/calibration/centre_of_rotation.h"
+#include "core/calibration/rigid_clusters.h"
+#include "core/io/marker_trajectories.h"
+#include "core/io/markerset.h"
+#include "core/skeleton/skeleton.h"
+
+namespace skeltrack {
+
+// How a joint centre was obtained.
+enum class JointCentreMethod {
+  kSphereFit,       // functional: child markers' sphere centre in the parent set's frame
+  kMarkerMidpoint,  // fallback: midpoint of the markers at the joint
+  kHipMidpoint,     // the pelvis: midpoint of the two hip centres
+  kMissing,         // not enough data
+};
+std::string ToString(JointCentreMethod method);
+
+// Options of the joint-centre step (Herda et al. 3.2).
+struct JointCentreOptions {
+  RigidClusterOptions rigid;    // which markers move together
+  CentreOfRotationOptions cor;  // the sphere fits
+  // A functional estimate whose coverage (range of motion) is below this is
+  // replaced by the fallback, degrees, [0, 180].
+  double min_coverage_deg = 20.0;
+  // ... or whose RMS sphere residual exceeds this, mm, (0, 1000].
+  double max_residual_mm = 25.0;
+  // A marker of a child's child segment joins the child set when its own
+  // sphere residual about the centre is below max(this, 2 x the set's), mm, (0, 1000].
+  double extension_residual_mm = 3.0;
+  // Pairwise-distance statistics use every n-th frame, [1, 1000].
+  int distance_frame_stride = 2;
+  // The joints estimated, in this order (parents before children). Default:
+  // the paper's 13 key joints.
+  std::vector<std::string> joints = {
+      "l_hip",      "r_hip",      "pelvis",  "l_knee",  "r_knee",  "l_ankle", "r_ankle",
+      "l_shoulder", "r_shoulder", "l_elbow", "r_elbow", "l_wrist", "r_wrist"};
+  // Returns "" when valid, else a readable message.
+  std::string Check() const;
+};
+
+// One estimated joint centre over the motion, with its quality.
+struct JointCentreEstimate {
+  std::string joint;
+  JointCentreMethod method = JointCentreMethod::kMissing;
+  std::string note;  // why a fallback was used, or "" for the functional method
+  std::vector<std::string> parent_markers;  // labels ("l_hip@centre" for a centre)
+  std::vector<std::string> child_markers;
+  double parent_rigidity_mm = 0.0;  // RMS std of the parent set's distances
+  double residual_mm = 0.0;         // RMS sphere residual (functional only)
+  double coverage_deg = 0.0;        // range of motion (functional only)
+  bool weak_direction = false;      // a hinge: the axis component from the prior
+  double conditioning = 0.0;        // smallest / largest information of the sphere fit
+  int frames_used = 0;
+  int frames_valid = 0;  // frames with a position
+  std::vector<std::optional<Eigen::Vector3d>> position_in_world;  // per frame, mm
+};
+
+// Estimates the key joints' centres (Herda et al. 3.2): for each joint J with
+// parent P in `skeleton`, the parent set is the largest rigid cluster of the
+// markers on P's and J's segments (with P's centre once known, as a virtual
+// marker), the child set the rigid cluster of J's remaining markers plus the
+// markers of J's children rigid with it; J's centre is their sphere centre in
+// the parent frame (FitSphereCentre), hinge axes resolved toward P's centre.
+// Fallbacks (documented per joint in `note`): the midpoint of J's markers
+// that are rigid with the parent set (wrists, ankles), the hip midpoint
+// (pelvis). Markers map to joints through the marker set (segment first).
+std::vector<JointCentreEstimate> EstimateJointCentres(
+    const MarkerTrajectories& trajectories, const MarkerSet& marker_set,
+    const SkeletonDefinition& skeleton, const JointCentreOptions& options);
+
+// For every trajectory marker, the skeleton joint whose segment it rides on
+// (marker set `segment` first, then `joint`), or -1 when the label is not in
+// the marker set or names an unknown joint.
+std::vector<int> MarkerJoints(const MarkerTrajectories& trajectories,
+                              const MarkerSet& marker_set,
+                              const SkeletonDefinition& skeleton);
+
+}  // namespace skeltrack
