@@ -49,3 +49,12 @@ skeltrack_add_test(track_command_test
   SOURCES
     commands/track_test.cc
   DEPS skeltrack::commands skeltrack::synthetic_scene nlohmann_json::nlohmann_json)
+
+# The studio (Qt + VTK); its library is ui/.
+if(SKELTRACK_GUI)
+  add_executable(skeltrack-studio studio_main.cc)
+  target_link_libraries(skeltrack-studio PRIVATE skeltrack_ui)
+  target_include_directories(skeltrack-studio PRIVATE ${CMAKE_BINARY_DIR}/generated)
+  skeltrack_target_options(skeltrack-studio)
+  install(TARGETS skeltrack-studio RUNTIME DESTINATION bin)
+endif()

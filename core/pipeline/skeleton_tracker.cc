@@ -1,0 +1,742 @@
+#include "core/pipeline/skeleton_tracker.h"
+
+#include <fmt/format.h>
+#include <glog/logging.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "core/identification/body_state_builder.h"
+#include "core/identification/label_state.h"
+#include "core/skeleton/forward_kinematics.h"
+#include "core/tracking/track_steps.h"
+#include "core/util/atomic_file.h"
+
+namespace skeltrack {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+template <typename Options>
+void AppendSettings(const OptionRegistry<Options>& registry, const Options& options,
+                    std::vector<std::pair<std::string, std::string>>* settings) {
+  for (const auto& field : registry.fields) {
+    std::string value;
+    if (auto* d = std::get_if<double Options::*>(&field.member)) {
+      value = fmt::format("{}", options.*(*d));
+    } else if (auto* i = std::get_if<int Options::*>(&field.member)) {
+      value = fmt::format("{}", options.*(*i));
+    } else if (auto* b = std::get_if<bool Options::*>(&field.member)) {
+      value = options.*(*b) ? "true" : "false";
+    }
+    settings->emplace_back(field.name,
+                           value + (field.unit.empty() ? "" : " " + field.unit));
+  }
+}
+
+// The source the baseline writes for a point (TrackController::WriteFrame).
+MarkerSource PointSource(const ReconstructedPoint& point) {
+  if (point.NumCameras() >= 3) return MarkerSource::kTrinocular;
+  if (point.origin == PointOrigin::kBinocular) return MarkerSource::kBinocular;
+  return MarkerSource::kTracked;
+}
+
+bool StartsWith(const std::string& text, const char* prefix) {
+  return text.rfind(prefix, 0) == 0;
+}
+
+}  // namespace
+
+std::string SkeletonTrackerOptions::Check() const {
+  for (const std::string& problem :
+       {Registry().Check(*this), controller.Check(), visibility.Check(),
+        inventory.Check(), fitter.Check(), body_solids.Check()}) {
+    if (!problem.empty()) return problem;
+  }
+  return "";
+}
+
+const OptionRegistry<SkeletonTrackerOptions>& SkeletonTrackerOptions::Registry() {
+  using O = SkeletonTrackerOptions;
+  static const OptionRegistry<O> registry{{
+      {"reliable-offset-spread",
+       "A marker's local offset places it when its spread is at most this", "mm",
+       &O::reliable_offset_spread_mm, 0.0, 1000.0},
+      {"unreliable-fit-weight",
+       "Weight in the skeleton fit of a marker not reliably reconstructed", "",
+       &O::unreliable_fit_weight, 1e-3, 1.0},
+      {"min-fit-markers",
+       "Fewer identified markers than this: the posture is extrapolated", "",
+       &O::min_fit_markers, 1.0, 1000.0},
+      {"fit-interval", "Fit the skeleton at least every this many frames", "frames",
+       &O::fit_interval_frames, 1.0, 1e6},
+  }};
+  return registry;
+}
+
+// Everything the skeleton-based steps share over one run.
+struct SkeletonTracker::Loop {
+  Loop(const Capture& capture, const SkeletonDefinition& skeleton,
+       const CalibrationModel& model, const SkeletonTrackerOptions& options)
+      : capture(capture),
+        skeleton(skeleton),
+        marker_model(model.marker_model),
+        bone_lengths_mm(model.BoneLengths(skeleton)),
+        options(options),
+        num_labels(model.marker_model.NumMarkers()),
+        fitter(skeleton, options.fitter),
+        visibility(capture.cameras, options.visibility),
+        inventory(capture.cameras, options.inventory),
+        history(model.marker_model.NumMarkers()) {
+    for (int l = 0; l < num_labels; ++l) model_of_label.push_back(l);
+  }
+
+  // Resets the per-run state.
+  void Start(int num_frames) {
+    history = LabelHistory(num_labels);
+    last_fit.reset();
+    before_last_fit.reset();
+    stats = SkeletonTrackStats{};
+    stats.num_labels = num_labels;
+    for (int d = 0; d < skeleton.NumDofs(); ++d)
+      stats.dof_names.push_back(skeleton.DofName(d));
+    stats.dofs.assign(num_frames, Eigen::VectorXd());
+    stats.fitted.assign(num_frames, 0);
+    stats.fit_rms_mm.assign(num_frames, std::numeric_limits<double>::quiet_NaN());
+    stats.flags.assign(static_cast<size_t>(num_frames) * num_labels, kFlagNone);
+    stats.stereo_scored = !truth_marker.empty();
+    sources.assign(static_cast<size_t>(num_frames) * num_labels, MarkerSource::kMissing);
+  }
+
+  // The DOF expected in `frame`: linear extrapolation of the last two fits
+  // over short spans, else the last fit.
+  Eigen::VectorXd ExtrapolatedDofs(int frame) const {
+    Eigen::VectorXd dofs = last_fit->dofs;
+    if (before_last_fit && last_fit->frame - before_last_fit->frame <= 3 &&
+        frame - last_fit->frame <= 3) {
+      const double scale = static_cast<double>(frame - last_fit->frame) /
+                           (last_fit->frame - before_last_fit->frame);
+      Eigen::VectorXd step = last_fit->dofs - before_last_fit->dofs;
+      // A rotation vector jumping (near pi) does not extrapolate.
+      if (step.segment<3>(3).norm() > 0.3) step.segment<3>(3).setZero();
+      dofs += scale * step;
+    }
+    return ClampToLimits(skeleton, dofs);
+  }
+
+  // Initial root from the identified markers: position at the mean of the
+  // pelvis and hip markers, up towards the trunk and head markers, the
+  // subject's left from right-side to left-side markers.
+  Eigen::VectorXd InitialDofs(const std::vector<MarkerObservation>& observations) const {
+    Eigen::VectorXd dofs = RestDofs(skeleton);
+    Eigen::Vector3d all = Eigen::Vector3d::Zero(), low = Eigen::Vector3d::Zero(),
+                    high = Eigen::Vector3d::Zero(), left = Eigen::Vector3d::Zero(),
+                    right = Eigen::Vector3d::Zero();
+    int n_all = 0, n_low = 0, n_high = 0, n_left = 0, n_right = 0;
+    for (const MarkerObservation& o : observations) {
+      const int joint = marker_model.markers[o.marker].joint;
+      const std::string& name = skeleton.joint(joint).name;
+      all += o.position_in_world_mm;
+      ++n_all;
+      if (name == "pelvis" || name == "l_hip" || name == "r_hip") {
+        low += o.position_in_world_mm;
+        ++n_low;
+      }
+      if (name == "neck" || name == "lumbar" || name == "l_shoulder" ||
+          name == "r_shoulder") {
+        high += o.position_in_world_mm;
+        ++n_high;
+      }
+      if (StartsWith(name, "l_")) {
+        left += o.position_in_world_mm;
+        ++n_left;
+      } else if (StartsWith(name, "r_")) {
+        right += o.position_in_world_mm;
+        ++n_right;
+      }
+    }
+    const Eigen::Vector3d root = n_low > 0 ? Eigen::Vector3d(low / n_low)
+                                           : Eigen::Vector3d(all / std::max(n_all, 1));
+    dofs.head<3>() = root;
+    if (n_high == 0 || n_left == 0 || n_right == 0) return dofs;
+    const Eigen::Vector3d z = (high / n_high - root).normalized();
+    Eigen::Vector3d y = left / n_left - right / n_right;
+    y = (y - y.dot(z) * z).normalized();
+    const Eigen::Vector3d x = y.cross(z);
+    Eigen::Matrix3d world_from_root;
+    world_from_root.col(0) = x;
+    world_from_root.col(1) = y;
+    world_from_root.col(2) = z;
+    dofs.segment<3>(3) = RotationVectorFromRotation(world_from_root);
+    return dofs;
+  }
+
+  // Counts a frame's points that are correct stereo matches (Fig. 8).
+  void ScoreMatches(int frame, const std::vector<ReconstructedPoint>& points,
+                    StereoMatchCounts* counts) const {
+    if (truth_marker.empty() || frame >= static_cast<int>(truth_marker.size())) return;
+    for (const ReconstructedPoint& point : points) {
+      if (point.NumCameras() < 2) continue;
+      ++counts->points;
+      int marker = -2;
+      bool correct = true;
+      for (const CentroidRef& ref : point.centroids) {
+        const auto& cameras = truth_marker[frame];
+        const int m = ref.camera < static_cast<int>(cameras.size()) &&
+                              ref.index < static_cast<int>(cameras[ref.camera].size())
+                          ? cameras[ref.camera][ref.index]
+                          : -1;
+        if (m < 0 || (marker != -2 && m != marker)) correct = false;
+        marker = m;
+      }
+      if (correct) ++counts->correct;
+    }
+  }
+
+  const Capture& capture;
+  const SkeletonDefinition& skeleton;
+  const MarkerModel& marker_model;
+  Eigen::VectorXd bone_lengths_mm;
+  SkeletonTrackerOptions options;
+  int num_labels = 0;
+  std::vector<int> model_of_label;
+  SkeletonFitter fitter;
+  VisibilityTester visibility;
+  MarkerInventory inventory;
+  // truth_marker[frame][camera][centroid]: the marker (index into the truth's
+  // own label list) a centroid came from, -1 for ghosts and merged blobs.
+  std::vector<std::vector<std::vector<int>>> truth_marker;
+
+  struct Fit {
+    int frame = -1;
+    Eigen::VectorXd dofs;
+  };
+  std::optional<Fit> last_fit, before_last_fit;
+  SkeletonState state;
+
+  // This frame.
+  int frame = -1;
+  Pose predicted_pose;
+  BodyState body;  // predicted posture (invalid before the first fit)
+  BodySolids solids;
+  std::vector<ExpectedMarker> expected;
+  std::vector<LabelEstimate> labels;
+  std::vector<int> deferred;
+  bool fitted_this_frame = false;
+  BodyState fitted_body;
+  LabelHistory history;
+
+  SkeletonTrackStats stats;
+  std::vector<MarkerSource> sources;  // [frame * num_labels + label]
+};
+
+namespace {
+
+using Loop = SkeletonTracker::Loop;
+
+// The predicted posture of this frame: body state, solids, expected markers.
+class PostureStep : public TrackStep {
+ public:
+  explicit PostureStep(Loop& loop) : loop_(loop) {}
+  std::string_view Name() const override { return "posture"; }
+  int Run(TrackContext& context) override {
+    Loop& L = loop_;
+    L.frame = context.current.frame;
+    L.labels.assign(L.num_labels, LabelEstimate{});
+    L.deferred.clear();
+    L.fitted_this_frame = false;
+    L.expected.clear();
+    if (!L.last_fit) {
+      L.body = BodyState{};
+      return 0;
+    }
+    const Eigen::VectorXd dofs = L.ExtrapolatedDofs(L.frame);
+    L.stats.dofs[L.frame] = dofs;
+    L.predicted_pose = ComputePose(L.skeleton, dofs, L.bone_lengths_mm);
+    L.body = MakeBodyState(L.skeleton, L.predicted_pose, L.marker_model, L.model_of_label,
+                           L.options.reliable_offset_spread_mm);
+    if (L.options.visibility.enabled) {
+      L.solids = BuildBodySolids(L.skeleton, L.predicted_pose, L.marker_model,
+                                 L.options.body_solids);
+      for (int l = 0; l < L.num_labels; ++l) {
+        const MarkerAnchor& anchor = L.body.anchors[l];
+        if (anchor.joint < 0) continue;
+        const std::optional<Eigen::Vector3d> reference =
+            L.inventory.Reference(l, L.body, L.history);
+        if (!reference) continue;
+        L.expected.push_back({l, *reference,
+                              SkinNormal(L.skeleton, L.predicted_pose, anchor.segment,
+                                         anchor.joint, *reference),
+                              anchor.segment, anchor.joint});
+      }
+    }
+    return 1;
+  }
+
+ private:
+  Loop& loop_;
+};
+
+// Visibility and occlusion tests of the candidate points (Herda 2.2.3).
+// Count: points dropped.
+class VisibilityStep : public TrackStep {
+ public:
+  explicit VisibilityStep(Loop& loop) : loop_(loop) {}
+  std::string_view Name() const override { return "visibility_rejected"; }
+  int Run(TrackContext& context) override {
+    Loop& L = loop_;
+    FrameState& current = context.current;
+    L.ScoreMatches(current.frame, current.points, &L.stats.without_tests);
+    int rejected = 0;
+    if (L.body.valid && !L.expected.empty()) {
+      const OcclusionQuery occlusion = [&L](const Eigen::Vector3d& from,
+                                            const Eigen::Vector3d& to, int segment,
+                                            int joint) {
+        return Occludes(L.skeleton, L.solids, from, to, segment, joint);
+      };
+      std::vector<int> old_to_new;
+      const VisibilityStats stats = L.visibility.FilterPoints(
+          context.reconstructor, current.observations, L.expected, occlusion,
+          &current.points, &current.owners, &old_to_new);
+      L.stats.visibility += stats;
+      rejected = stats.points_rejected;
+      const size_t n = current.points.size();
+      std::vector<int> hint(n, -1), label(n, -1);
+      for (size_t old = 0; old < old_to_new.size(); ++old) {
+        const int p = old_to_new[old];
+        if (p < 0) continue;
+        if (old < current.hint_label.size()) hint[p] = current.hint_label[old];
+        if (old < current.label_of_point.size()) label[p] = current.label_of_point[old];
+      }
+      current.hint_label = std::move(hint);
+      current.label_of_point = std::move(label);
+      for (int& p : current.point_of_label) {
+        if (p >= 0) p = old_to_new[p];
+      }
+    }
+    L.ScoreMatches(current.frame, current.points, &L.stats.with_tests);
+    return rejected;
+  }
+
+ private:
+  Loop& loop_;
+};
+
+// Takes the labels tracking gave into the inventory and drops those off the
+// body (ghosts). Count: dropped.
+class OffBodyStep : public TrackStep {
+ public:
+  explicit OffBodyStep(Loop& loop) : loop_(loop) {}
+  std::string_view Name() const override { return "off_body_rejected"; }
+  int Run(TrackContext& context) override {
+    Loop& L = loop_;
+    FrameState& current = context.current;
+    for (int l = 0; l < L.num_labels; ++l) {
+      const int p = current.point_of_label[l];
+      if (p >= 0)
+        L.labels[l].SetFromPoint(current.points[p], p, PointSource(current.points[p]));
+    }
+    const int rejected =
+        L.inventory.RejectOffBody(L.body, &L.labels, &current.label_of_point);
+    for (int l = 0; l < L.num_labels; ++l) {
+      if (!L.labels[l].found) current.point_of_label[l] = -1;
+    }
+    L.stats.inventory.envelope_rejected += rejected;
+    return rejected;
+  }
+
+ private:
+  Loop& loop_;
+};
+
+// Herda 2.4 step 3. Count: markers reconstructed from one camera.
+class MonocularStep : public TrackStep {
+ public:
+  explicit MonocularStep(Loop& loop) : loop_(loop) {}
+  std::string_view Name() const override { return "monocular"; }
+  int Run(TrackContext& context) override {
+    const int n =
+        loop_.inventory.Monocular(context.current.observations, loop_.body, loop_.history,
+                                  &context.current.owners, &loop_.labels);
+    loop_.stats.inventory.monocular += n;
+    return n;
+  }
+
+ private:
+  Loop& loop_;
+};
+
+// Herda 2.4 step 4. Count: markers identified by the closest limb.
+class ClosestLimbStep : public TrackStep {
+ public:
+  explicit ClosestLimbStep(Loop& loop) : loop_(loop) {}
+  std::string_view Name() const override { return "closest_limb"; }
+  int Run(TrackContext& context) override {
+    Loop& L = loop_;
+    FrameState& current = context.current;
+    // 2-D tracking's word: the label a centroid's link leads to in f-1.
+    CentroidLabels linked;
+    const CentroidLabels* linked_ptr = nullptr;
+    if (context.previous != nullptr && !current.links_to_previous.empty()) {
+      const FrameState& previous = *context.previous;
+      linked.resize(current.links_to_previous.size());
+      for (size_t c = 0; c < current.links_to_previous.size(); ++c) {
+        linked[c].assign(current.links_to_previous[c].size(), -1);
+        for (size_t k = 0; k < current.links_to_previous[c].size(); ++k) {
+          const int i = current.links_to_previous[c][k];
+          if (i < 0) continue;
+          const int owner = previous.owners[c][i];
+          if (owner >= 0 && owner < static_cast<int>(previous.label_of_point.size())) {
+            linked[c][k] = previous.label_of_point[owner];
+          }
+        }
+      }
+      linked_ptr = &linked;
+    }
+    const int n =
+        L.inventory.ClosestLimb(current.points, L.body, L.history, linked_ptr,
+                                &current.label_of_point, &L.labels, &L.stats.inventory);
+    L.stats.inventory.closest_limb += n;
+    return n;
+  }
+
+ private:
+  Loop& loop_;
+};
+
+// Herda 2.4 step 5. Count: markers bound.
+class BindStep : public TrackStep {
+ public:
+  explicit BindStep(Loop& loop) : loop_(loop) {}
+  std::string_view Name() const override { return "bound"; }
+  int Run(TrackContext&) override {
+    const int n = loop_.inventory.Bind(loop_.body, &loop_.labels);
+    loop_.stats.inventory.bound += n;
+    return n;
+  }
+
+ private:
+  Loop& loop_;
+};
+
+// Herda 2.4 step 6 (kinematic part). Count: markers predicted.
+class PredictStep : public TrackStep {
+ public:
+  explicit PredictStep(Loop& loop) : loop_(loop) {}
+  std::string_view Name() const override { return "predicted"; }
+  int Run(TrackContext&) override {
+    const int n = loop_.inventory.Predict(loop_.body, loop_.history, &loop_.labels,
+                                          &loop_.deferred);
+    loop_.stats.inventory.predicted += n;
+    return n;
+  }
+
+ private:
+  Loop& loop_;
+};
+
+// The skeleton fit to the identified markers (core/fitting): the posture
+// for model placement and the next frame. Count: 1 when a fit ran.
+class FitStep : public TrackStep {
+ public:
+  explicit FitStep(Loop& loop) : loop_(loop) {}
+  std::string_view Name() const override { return "fit"; }
+  int Run(TrackContext&) override {
+    Loop& L = loop_;
+    const Clock::time_point start = Clock::now();
+    std::vector<MarkerObservation> observations;
+    bool all_reliable = L.deferred.empty();
+    for (int l = 0; l < L.num_labels; ++l) {
+      const LabelEstimate& estimate = L.labels[l];
+      if (!estimate.found || estimate.source == MarkerSource::kPredicted) {
+        all_reliable = false;
+        continue;
+      }
+      const bool reliable = MarkerInventory::Reliable(estimate);
+      all_reliable = all_reliable && reliable;
+      observations.push_back({L.model_of_label[l], estimate.position_in_world_mm,
+                              reliable ? 1.0 : L.options.unreliable_fit_weight});
+    }
+    if (static_cast<int>(observations.size()) < L.options.min_fit_markers) return 0;
+    if (L.last_fit && all_reliable &&
+        L.frame - L.last_fit->frame < L.options.fit_interval_frames) {
+      return 0;
+    }
+    if (!L.last_fit) {
+      L.state.bone_lengths_mm = L.bone_lengths_mm;
+      L.state.dofs = L.InitialDofs(observations);
+      // A first fit from a rough start: the trunk and limbs' main joints
+      // first, then everything.
+      SkeletonFitter coarse(L.skeleton, L.options.fitter);
+      coarse.UseFewObservationActiveJoints();
+      coarse.FitMarkers(L.marker_model, observations, &L.state);
+    } else {
+      L.state.dofs = L.ExtrapolatedDofs(L.frame);
+    }
+    const FitSummary summary =
+        L.fitter.FitMarkers(L.marker_model, observations, &L.state);
+    L.stats.fit_seconds += SecondsSince(start);
+    if (!summary.usable) return 0;
+    L.before_last_fit = L.last_fit;
+    L.last_fit = Loop::Fit{L.frame, L.state.dofs};
+    const Pose pose = ComputePose(L.skeleton, L.state.dofs, L.bone_lengths_mm);
+    L.fitted_body = MakeBodyState(L.skeleton, pose, L.marker_model, L.model_of_label,
+                                  L.options.reliable_offset_spread_mm);
+    L.fitted_this_frame = true;
+    L.stats.dofs[L.frame] = L.state.dofs;
+    L.stats.fitted[L.frame] = 1;
+    L.stats.fit_rms_mm[L.frame] = summary.rms_residual_mm;
+    return 1;
+  }
+
+ private:
+  Loop& loop_;
+};
+
+// Herda 2.4 step 6 (placement by the fitted skeleton), then the labels are
+// written back into the frame. Count: markers placed by the model.
+class PlaceStep : public TrackStep {
+ public:
+  explicit PlaceStep(Loop& loop) : loop_(loop) {}
+  std::string_view Name() const override { return "model_placed"; }
+  int Run(TrackContext& context) override {
+    Loop& L = loop_;
+    FrameState& current = context.current;
+    const BodyState& body = L.fitted_this_frame ? L.fitted_body : L.body;
+    const int placed = L.inventory.PlaceFromModel(body, L.deferred, &L.labels);
+    L.stats.inventory.model_placed += placed;
+    // Back into the frame: points for labels found without one.
+    std::vector<Eigen::Vector3d> joints(L.num_labels);
+    for (int l = 0; l < L.num_labels; ++l) {
+      LabelEstimate& estimate = L.labels[l];
+      joints[l] = body.valid && body.anchors[l].joint >= 0
+                      ? body.anchors[l].joint_in_world_mm
+                      : estimate.position_in_world_mm;
+      const size_t at = static_cast<size_t>(L.frame) * L.num_labels + l;
+      L.stats.flags[at] = estimate.flags;
+      current.flagged[l] = estimate.flags != kFlagNone;
+      if (!estimate.found) {
+        current.point_of_label[l] = -1;
+        ++L.stats.inventory.still_missing;
+        continue;
+      }
+      L.sources[at] = estimate.source;
+      if (estimate.point >= 0) {
+        current.points[estimate.point].position_in_world_mm =
+            estimate.position_in_world_mm;
+        current.point_of_label[l] = estimate.point;
+        current.label_of_point[estimate.point] = l;
+        continue;
+      }
+      ReconstructedPoint point;
+      point.position_in_world_mm = estimate.position_in_world_mm;
+      point.centroids = estimate.centroids;
+      point.residual_px = estimate.residual_px;
+      point.origin = PointOrigin::kTracked;
+      for (const CentroidRef& ref : point.centroids) {
+        if (current.owners[ref.camera][ref.index] == kMonocularOwner) {
+          current.owners[ref.camera][ref.index] = -1;
+        }
+      }
+      const int p = current.AddPoint(std::move(point), -1);
+      current.point_of_label[l] = p;
+      current.label_of_point[p] = l;
+    }
+    L.history.Push(L.labels, joints);
+    return placed;
+  }
+
+ private:
+  Loop& loop_;
+};
+
+}  // namespace
+
+SkeletonTracker::SkeletonTracker(const Capture& capture,
+                                 const SkeletonDefinition& skeleton,
+                                 const CalibrationModel& model,
+                                 const SkeletonTrackerOptions& options)
+    : capture_(capture), options_(options) {
+  const std::string problem = options_.Check();
+  CHECK(problem.empty()) << problem;
+  for (const MarkerAttachment& marker : model.marker_model.markers) {
+    labels_.push_back(marker.label);
+  }
+  loop_ = std::make_unique<Loop>(capture, skeleton, model, options_);
+}
+
+SkeletonTracker::~SkeletonTracker() = default;
+
+const SkeletonTrackStats& SkeletonTracker::stats() const { return loop_->stats; }
+
+void SkeletonTracker::SetTruthCentroids(const TruthCentroids& truth) {
+  std::vector<int> camera_of_truth(truth.camera_names.size(), -1);
+  for (size_t c = 0; c < truth.camera_names.size(); ++c) {
+    camera_of_truth[c] = capture_.CameraIndex(truth.camera_names[c]);
+  }
+  std::vector<std::string> names;
+  auto marker_index = [&names](const std::string& label) {
+    for (size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == label) return static_cast<int>(i);
+    }
+    names.push_back(label);
+    return static_cast<int>(names.size()) - 1;
+  };
+  auto& table = loop_->truth_marker;
+  table.assign(capture_.NumFrames(),
+               std::vector<std::vector<int>>(capture_.NumCameras()));
+  for (const TruthCentroid& row : truth.rows) {
+    if (row.frame < 0 || row.frame >= capture_.NumFrames()) continue;
+    const int camera =
+        row.camera >= 0 && row.camera < static_cast<int>(camera_of_truth.size())
+            ? camera_of_truth[row.camera]
+            : -1;
+    if (camera < 0) continue;
+    const TruthCentroidLabel label = ParseTruthCentroidLabel(row.label);
+    table[row.frame][camera].push_back(
+        label.kind == TruthCentroidKind::kMarker ? marker_index(label.markers[0]) : -1);
+  }
+}
+
+TrackResult SkeletonTracker::Run(const std::vector<SeedMarker>& seed,
+                                 const TrackProgressCallback& progress,
+                                 const std::atomic<bool>* stop) {
+  Loop& L = *loop_;
+  L.Start(capture_.NumFrames());
+  TrackController controller(capture_, labels_, options_.controller);
+  std::vector<std::unique_ptr<TrackStep>> steps;
+  steps.push_back(std::make_unique<PostureStep>(L));
+  steps.push_back(std::make_unique<Track2dStep>());
+  steps.push_back(std::make_unique<LinkedReconstructionStep>());
+  steps.push_back(std::make_unique<PredictedReconstructionStep>());
+  steps.push_back(std::make_unique<TrinocularStep>());
+  steps.push_back(std::make_unique<BinocularStep>());
+  steps.push_back(std::make_unique<VisibilityStep>(L));
+  steps.push_back(std::make_unique<MergeDuplicatesStep>());
+  steps.push_back(std::make_unique<SeedStep>());
+  steps.push_back(std::make_unique<IdentifyStep>(1));
+  steps.push_back(std::make_unique<IdentifyStep>(2));
+  steps.push_back(std::make_unique<OffBodyStep>(L));
+  steps.push_back(std::make_unique<MonocularStep>(L));
+  steps.push_back(std::make_unique<ClosestLimbStep>(L));
+  steps.push_back(std::make_unique<BindStep>(L));
+  steps.push_back(std::make_unique<PredictStep>(L));
+  steps.push_back(std::make_unique<FitStep>(L));
+  steps.push_back(std::make_unique<PlaceStep>(L));
+  controller.SetSteps(std::move(steps));
+
+  TrackResult result = controller.Run(seed, progress, stop);
+  report_ = controller.report();
+  report_.mode = "skeleton";
+  AppendSettings(SkeletonTrackerOptions::Registry(), options_, &report_.settings);
+  AppendSettings(VisibilityOptions::Registry(), options_.visibility, &report_.settings);
+  AppendSettings(InventoryOptions::Registry(), options_.inventory, &report_.settings);
+  AppendSettings(FitterOptions::Registry(), options_.fitter, &report_.settings);
+
+  // The inventory's sources and flags (the controller writes points only).
+  for (int f = 0; f < result.num_frames; ++f) {
+    for (int l = 0; l < result.NumLabels(); ++l) {
+      const size_t at = static_cast<size_t>(f) * L.num_labels + l;
+      LabelledPoint& out = result.At(f, l);
+      switch (L.sources[at]) {
+        case MarkerSource::kMonocular:
+        case MarkerSource::kClosestLimb:
+        case MarkerSource::kBound:
+        case MarkerSource::kPredicted:
+          out.source = L.sources[at];
+          break;
+        default:
+          break;
+      }
+      if (L.stats.flags[at] != kFlagNone) out.flagged = true;
+    }
+  }
+  // Frames never reached keep no posture.
+  L.stats.dofs.resize(result.num_frames);
+  L.stats.fitted.resize(result.num_frames);
+  L.stats.fit_rms_mm.resize(result.num_frames);
+  L.stats.flags.resize(static_cast<size_t>(result.num_frames) * L.num_labels);
+  return result;
+}
+
+void WriteSkeletonTrackReportJson(const std::filesystem::path& path,
+                                  const TrackReport& report,
+                                  const SkeletonTrackStats& stats,
+                                  const std::vector<std::string>& labels) {
+  WriteTrackReportJson(path, report);
+  nlohmann::json json = nlohmann::json::parse(ReadFileToString(path));
+  nlohmann::json skeleton;
+  const VisibilityStats& v = stats.visibility;
+  skeleton["visibility"] = {
+      {"points_tested", v.points_tested},
+      {"points_untested", v.points_untested},
+      {"points_accepted", v.points_accepted},
+      {"points_replaced", v.points_replaced},
+      {"points_rejected", v.points_rejected},
+      {"views_tested", v.views_tested},
+      {"views_accepted", v.views_accepted},
+      {"views_rejected_visibility", v.views_rejected_visibility},
+      {"views_rejected_occlusion", v.views_rejected_occlusion},
+  };
+  if (stats.stereo_scored) {
+    auto score = [](const StereoMatchCounts& c) {
+      return nlohmann::json{
+          {"points", c.points},
+          {"correct", c.correct},
+          {"fraction", c.points > 0 ? double(c.correct) / c.points : 0.0}};
+    };
+    skeleton["stereo_matches"] = {{"without_tests", score(stats.without_tests)},
+                                  {"with_tests", score(stats.with_tests)}};
+  }
+  const InventoryStepStats& s = stats.inventory;
+  skeleton["inventory"] = {
+      {"off_body_rejected", s.envelope_rejected},
+      {"monocular", s.monocular},
+      {"closest_limb", s.closest_limb},
+      {"rigidity_failures", s.rigidity_failures},
+      {"agreement_failures", s.agreement_failures},
+      {"bound", s.bound},
+      {"predicted", s.predicted},
+      {"model_placed", s.model_placed},
+      {"still_missing", s.still_missing},
+  };
+  skeleton["fit_seconds"] = stats.fit_seconds;
+  skeleton["dof_names"] = stats.dof_names;
+  nlohmann::json dofs = nlohmann::json::array();
+  nlohmann::json rms = nlohmann::json::array();
+  for (size_t f = 0; f < stats.dofs.size(); ++f) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int d = 0; d < stats.dofs[f].size(); ++d) row.push_back(stats.dofs[f][d]);
+    dofs.push_back(std::move(row));
+    if (std::isfinite(stats.fit_rms_mm[f])) {
+      rms.push_back(stats.fit_rms_mm[f]);
+    } else {
+      rms.push_back(nullptr);
+    }
+  }
+  skeleton["dofs"] = std::move(dofs);  // Fig. 12: [frame][dof], mm and rad
+  skeleton["fitted"] = stats.fitted;
+  skeleton["fit_rms_mm"] = std::move(rms);
+  // Doubtful labels per frame: {frame, label, flags}.
+  nlohmann::json flagged = nlohmann::json::array();
+  for (size_t at = 0; at < stats.flags.size(); ++at) {
+    if (stats.flags[at] == kFlagNone || stats.num_labels == 0) continue;
+    const size_t f = at / stats.num_labels;
+    const size_t l = at % stats.num_labels;
+    flagged.push_back({{"frame", f},
+                       {"label", l < labels.size() ? labels[l] : std::to_string(l)},
+                       {"flags", FlagsToString(stats.flags[at])}});
+  }
+  skeleton["flagged"] = std::move(flagged);
+  json["skeleton"] = std::move(skeleton);
+  WriteFileAtomically(path, json.dump(2) + "\n");
+}
+
+}  // namespace skeltrack

@@ -1,0 +1,116 @@
+#include "core/pipeline/skeleton_tracker.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/evaluation/evaluation.h"
+#include "core/pipeline/skeleton_tracker_test_scene.h"
+#include "core/util/atomic_file.h"
+
+namespace skeltrack {
+namespace {
+
+// The procedural subject calibrated on its calibration motion, tracking a
+// simulated karate capture (default corruption, 8 cameras).
+class SkeletonTrackerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scene_ = new testing::TrackingScene(testing::MakeTrackingScene(8, 4.0));
+  }
+  static void TearDownTestSuite() { delete scene_; }
+
+  static Evaluation Score(const TrackResult& result) {
+    return Evaluate(result, scene_->truth_markers, &scene_->truth_centroids,
+                    &scene_->capture, EvaluationOptions{});
+  }
+
+  static testing::TrackingScene* scene_;
+};
+
+testing::TrackingScene* SkeletonTrackerTest::scene_ = nullptr;
+
+TEST_F(SkeletonTrackerTest, BeatsTheBaselineOnASimulatedCapture) {
+  const Capture& capture = scene_->capture;
+  SkeletonTracker tracker(capture, DefaultSkeleton(), scene_->model,
+                          SkeletonTrackerOptions{});
+  tracker.SetTruthCentroids(scene_->truth_centroids);
+  const TrackResult with_skeleton = tracker.Run(scene_->seed);
+  ASSERT_EQ(with_skeleton.num_frames, capture.NumFrames());
+
+  TrackController baseline(capture, tracker.labels(), TrackControllerOptions{});
+  const TrackResult without = baseline.Run(scene_->seed);
+
+  const Evaluation skeleton_score = Score(with_skeleton);
+  const Evaluation baseline_score = Score(without);
+  RecordProperty("skeleton_accuracy", std::to_string(skeleton_score.accuracy));
+  RecordProperty("baseline_accuracy", std::to_string(baseline_score.accuracy));
+  std::cout << "skeleton:\n"
+            << FormatEvaluationTable(skeleton_score) << "baseline:\n"
+            << FormatEvaluationTable(baseline_score);
+  EXPECT_GT(skeleton_score.accuracy, baseline_score.accuracy);
+  EXPECT_GE(skeleton_score.accuracy, 0.99);
+  EXPECT_EQ(skeleton_score.overall.ghost, 0);
+  EXPECT_LE(skeleton_score.overall.swap, skeleton_score.overall.Scored() / 1000);
+  EXPECT_LT(skeleton_score.overall.missing, baseline_score.overall.missing);
+
+  // Every label of every frame has a position once the skeleton was fitted.
+  const SkeletonTrackStats& stats = tracker.stats();
+  ASSERT_EQ(stats.fitted.size(), static_cast<size_t>(capture.NumFrames()));
+  EXPECT_EQ(stats.fitted[0], 1);
+  int missing_after_fit = 0;
+  for (int f = 1; f < with_skeleton.num_frames; ++f) {
+    for (int l = 0; l < with_skeleton.NumLabels(); ++l) {
+      if (with_skeleton.At(f, l).source == MarkerSource::kMissing) ++missing_after_fit;
+    }
+  }
+  EXPECT_EQ(missing_after_fit, 0);
+  // The visibility tests ran and the stereo matches were scored (Fig. 7, 8).
+  EXPECT_GT(stats.visibility.points_tested, 0);
+  EXPECT_TRUE(stats.stereo_scored);
+  EXPECT_GT(stats.with_tests.points, 0);
+  EXPECT_GE(double(stats.with_tests.correct) / stats.with_tests.points,
+            double(stats.without_tests.correct) / stats.without_tests.points);
+  // The fitted skeleton follows the markers.
+  double rms_sum = 0.0;
+  int fits = 0;
+  for (size_t f = 0; f < stats.fitted.size(); ++f) {
+    if (!stats.fitted[f]) continue;
+    rms_sum += stats.fit_rms_mm[f];
+    ++fits;
+  }
+  ASSERT_GT(fits, capture.NumFrames() / 2);
+  EXPECT_LT(rms_sum / fits, 10.0);
+
+  // report.json has the skeleton section.
+  const std::filesystem::path dir =
+      std::filesystem::path(SKELTRACK_TEST_TMP_DIR) / "skeleton_tracker";
+  std::filesystem::create_directories(dir);
+  WriteSkeletonTrackReportJson(dir / "report.json", tracker.report(), stats,
+                               tracker.labels());
+  const nlohmann::json report =
+      nlohmann::json::parse(ReadFileToString(dir / "report.json"));
+  EXPECT_EQ(report["mode"], "skeleton");
+  EXPECT_EQ(report["skeleton"]["dofs"].size(), static_cast<size_t>(capture.NumFrames()));
+  EXPECT_TRUE(report["skeleton"].contains("stereo_matches"));
+}
+
+TEST_F(SkeletonTrackerTest, StopFlagEndsTheRunEarly) {
+  SkeletonTracker tracker(scene_->capture, DefaultSkeleton(), scene_->model,
+                          SkeletonTrackerOptions{});
+  std::atomic<bool> stop{false};
+  const TrackResult result = tracker.Run(
+      scene_->seed,
+      [&stop](int done, int) {
+        if (done == 20) stop.store(true);
+      },
+      &stop);
+  EXPECT_EQ(result.num_frames, 20);
+  EXPECT_TRUE(tracker.report().stopped);
+  EXPECT_EQ(tracker.stats().dofs.size(), 20u);
+}
+
+}  // namespace
+}  // namespace skeltrack

@@ -1,0 +1,635 @@
+#include "ui/scene_view.h"
+
+#include <vtkActor.h>
+#include <vtkAxesActor.h>
+#include <vtkBillboardTextActor3D.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkDoubleArray.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkGlyph3DMapper.h>
+#include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkNew.h>
+#include <vtkOrientationMarkerWidget.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderWindowInteractor.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+#include <vtkSphereSource.h>
+#include <vtkTextProperty.h>
+#include <vtkTubeFilter.h>
+#include <vtkUnsignedCharArray.h>
+
+#include <Eigen/Geometry>
+#include <QMouseEvent>
+#include <algorithm>
+#include <cmath>
+
+#include "ui/colors.h"
+
+namespace skeltrack::ui {
+namespace {
+
+// Drawn larger than a real marker (~7 mm radius) so that it reads at a glance.
+constexpr double kMarkerRadiusMm = 18.0;
+constexpr double kPickRadiusPx = 10.0;
+constexpr double kFrustumDepthMm = 350.0;
+
+void AddColor(vtkUnsignedCharArray* colors, const QColor& color) {
+  const unsigned char rgb[3] = {static_cast<unsigned char>(color.red()),
+                                static_cast<unsigned char>(color.green()),
+                                static_cast<unsigned char>(color.blue())};
+  colors->InsertNextTypedTuple(rgb);
+}
+
+vtkSmartPointer<vtkUnsignedCharArray> NewColors(const char* name) {
+  auto colors = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  colors->SetNumberOfComponents(3);
+  colors->SetName(name);
+  return colors;
+}
+
+// A line-set actor whose cells carry their own colours.
+struct LineLayer {
+  vtkNew<vtkPolyData> poly;
+  vtkNew<vtkPolyDataMapper> mapper;
+  vtkNew<vtkActor> actor;
+
+  void Init(vtkRenderer* renderer, double width) {
+    mapper->SetInputData(poly);
+    mapper->SetScalarModeToUseCellData();
+    mapper->SetColorModeToDirectScalars();
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetLineWidth(static_cast<float>(width));
+    actor->GetProperty()->SetLighting(false);
+    renderer->AddActor(actor);
+  }
+  void Set(vtkPoints* points, vtkCellArray* lines, vtkUnsignedCharArray* colors) {
+    poly->SetPoints(points);
+    poly->SetLines(lines);
+    poly->GetCellData()->SetScalars(colors);
+    poly->Modified();
+  }
+};
+
+// Points drawn as spheres, coloured per point.
+struct GlyphLayer {
+  vtkNew<vtkPolyData> poly;
+  vtkNew<vtkSphereSource> sphere;
+  vtkNew<vtkGlyph3DMapper> mapper;
+  vtkNew<vtkActor> actor;
+
+  void Init(vtkRenderer* renderer, double radius_mm) {
+    sphere->SetRadius(radius_mm);
+    sphere->SetThetaResolution(16);
+    sphere->SetPhiResolution(12);
+    mapper->SetInputData(poly);
+    mapper->SetSourceConnection(sphere->GetOutputPort());
+    mapper->ScalingOff();
+    mapper->SetScalarModeToUsePointData();
+    mapper->SetColorModeToDirectScalars();
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetSpecular(0.3);
+    renderer->AddActor(actor);
+  }
+  void Set(vtkPoints* points, vtkUnsignedCharArray* colors) {
+    poly->SetPoints(points);
+    poly->GetPointData()->SetScalars(colors);
+    poly->Modified();
+  }
+};
+
+}  // namespace
+
+MarkerRays ClassifyMarkerRays(const CaptureSnapshot& snapshot,
+                              const ResultSnapshot& result, int frame, int label) {
+  MarkerRays rays;
+  const Capture& capture = snapshot.capture;
+  const TrackResult& track = *result.result;
+  rays.visibility.assign(capture.cameras.size(), RayVisibility::kNotSeen);
+  rays.solid_hit_in_world.assign(capture.cameras.size(), std::nullopt);
+  if (frame < 0 || frame >= track.num_frames || label < 0 || label >= track.NumLabels()) {
+    return rays;
+  }
+  const LabelledPoint& point = track.At(frame, label);
+  rays.marker_in_world = point.position_mm;
+  for (int rc : point.cameras) {
+    if (rc < 0 || rc >= static_cast<int>(result.capture_camera_of.size())) continue;
+    const int c = result.capture_camera_of[rc];
+    if (c >= 0) rays.visibility[c] = RayVisibility::kSeen;
+  }
+  for (const auto& [rc, index] : point.centroids) {
+    if (rc < 0 || rc >= static_cast<int>(result.capture_camera_of.size())) continue;
+    const int c = result.capture_camera_of[rc];
+    if (c >= 0) rays.visibility[c] = RayVisibility::kSeen;
+  }
+  for (int c = 0; c < capture.NumCameras(); ++c) {
+    if (rays.visibility[c] == RayVisibility::kSeen) continue;
+    const auto pixel = capture.cameras[c].Project(point.position_mm);
+    if (!pixel || !capture.cameras[c].InImage(*pixel)) {
+      rays.visibility[c] = RayVisibility::kOutOfView;
+    }
+  }
+  return rays;
+}
+
+struct SceneView::Impl {
+  vtkNew<vtkGenericOpenGLRenderWindow> window;
+  vtkNew<vtkRenderer> renderer;
+  GlyphLayer markers;
+  GlyphLayer truth;
+  GlyphLayer selection;  // the selected marker, larger and translucent
+  GlyphLayer hits;       // solid hits of occluded rays
+  LineLayer trails;
+  LineLayer rays;
+  LineLayer frusta;
+  LineLayer grid;
+  // Bones: lines through a tube filter (cylinders), head as a sphere.
+  vtkNew<vtkPolyData> bones_poly;
+  vtkNew<vtkTubeFilter> bones_tube;
+  vtkNew<vtkPolyDataMapper> bones_mapper;
+  vtkNew<vtkActor> bones_actor;
+  vtkNew<vtkSphereSource> head_source;
+  vtkNew<vtkPolyDataMapper> head_mapper;
+  vtkNew<vtkActor> head_actor;
+  std::vector<vtkSmartPointer<vtkBillboardTextActor3D>> label_actors;
+  std::vector<vtkSmartPointer<vtkBillboardTextActor3D>> camera_actors;
+  vtkNew<vtkOrientationMarkerWidget> axes_widget;
+  vtkNew<vtkAxesActor> axes;
+
+  std::shared_ptr<const CaptureSnapshot> capture;
+  std::shared_ptr<const ResultSnapshot> result;
+  DisplayState state;
+  // Screen-space picking: the labels drawn and where.
+  std::vector<int> drawn_labels;
+  std::vector<Eigen::Vector3d> drawn_positions;
+  QPoint press_point;
+  int hovered = -1;
+
+  vtkBillboardTextActor3D* LabelActor(size_t i) {
+    while (label_actors.size() <= i) {
+      auto actor = vtkSmartPointer<vtkBillboardTextActor3D>::New();
+      actor->GetTextProperty()->SetFontSize(13);
+      actor->GetTextProperty()->SetBold(true);
+      actor->GetTextProperty()->SetShadow(true);
+      actor->SetDisplayOffset(10, 6);
+      actor->PickableOff();
+      renderer->AddActor(actor);
+      label_actors.push_back(actor);
+    }
+    return label_actors[i];
+  }
+};
+
+SceneView::SceneView(QWidget* parent)
+    : QVTKOpenGLNativeWidget(parent), impl_(std::make_unique<Impl>()) {
+  // Multisampling makes software GL (Xvfb, remote desktops) several times
+  // slower; lines and spheres stay readable without it.
+  impl_->window->SetMultiSamples(0);
+  setRenderWindow(impl_->window);
+  impl_->window->AddRenderer(impl_->renderer);
+  impl_->renderer->GradientBackgroundOn();
+  impl_->renderer->SetBackground(0.07, 0.075, 0.09);
+  impl_->renderer->SetBackground2(0.2, 0.21, 0.25);
+  vtkNew<vtkInteractorStyleTrackballCamera> style;
+  impl_->window->GetInteractor()->SetInteractorStyle(style);
+
+  impl_->grid.Init(impl_->renderer, 1.0);
+  impl_->frusta.Init(impl_->renderer, 1.0);
+  impl_->trails.Init(impl_->renderer, 2.0);
+  impl_->rays.Init(impl_->renderer, 2.0);
+  impl_->markers.Init(impl_->renderer, kMarkerRadiusMm);
+  impl_->truth.Init(impl_->renderer, 0.45 * kMarkerRadiusMm);
+  impl_->truth.actor->GetProperty()->SetOpacity(0.7);
+  impl_->selection.Init(impl_->renderer, 2.2 * kMarkerRadiusMm);
+  impl_->selection.actor->GetProperty()->SetOpacity(0.35);
+  impl_->hits.Init(impl_->renderer, 0.8 * kMarkerRadiusMm);
+
+  impl_->bones_tube->SetInputData(impl_->bones_poly);
+  impl_->bones_tube->SetNumberOfSides(14);
+  impl_->bones_tube->SetVaryRadiusToVaryRadiusByAbsoluteScalar();
+  impl_->bones_tube->CappingOn();
+  impl_->bones_mapper->SetInputConnection(impl_->bones_tube->GetOutputPort());
+  impl_->bones_mapper->ScalarVisibilityOff();
+  impl_->bones_actor->SetMapper(impl_->bones_mapper);
+  impl_->bones_actor->GetProperty()->SetColor(0.85, 0.78, 0.68);
+  impl_->bones_actor->GetProperty()->SetOpacity(0.45);
+  impl_->bones_actor->VisibilityOff();
+  impl_->renderer->AddActor(impl_->bones_actor);
+  impl_->head_source->SetThetaResolution(24);
+  impl_->head_source->SetPhiResolution(16);
+  impl_->head_mapper->SetInputConnection(impl_->head_source->GetOutputPort());
+  impl_->head_actor->SetMapper(impl_->head_mapper);
+  impl_->head_actor->GetProperty()->SetColor(0.85, 0.78, 0.68);
+  impl_->head_actor->GetProperty()->SetOpacity(0.45);
+  impl_->head_actor->VisibilityOff();
+  impl_->renderer->AddActor(impl_->head_actor);
+
+  impl_->axes_widget->SetOrientationMarker(impl_->axes);
+  impl_->axes_widget->SetInteractor(impl_->window->GetInteractor());
+  impl_->axes_widget->SetViewport(0.0, 0.0, 0.16, 0.22);
+  impl_->axes_widget->SetEnabled(1);
+  impl_->axes_widget->InteractiveOff();
+  setMouseTracking(true);
+  setFocusPolicy(Qt::NoFocus);
+}
+
+SceneView::~SceneView() = default;
+
+void SceneView::SetCapture(std::shared_ptr<const CaptureSnapshot> capture) {
+  impl_->capture = std::move(capture);
+  RebuildStatic();
+  ResetView();
+}
+
+void SceneView::SetResult(std::shared_ptr<const ResultSnapshot> result) {
+  impl_->result = std::move(result);
+}
+
+int SceneView::DrawnMarkerCount() const {
+  return static_cast<int>(impl_->drawn_labels.size());
+}
+
+void SceneView::RebuildStatic() {
+  Impl& d = *impl_;
+  for (auto& actor : d.camera_actors) d.renderer->RemoveActor(actor);
+  d.camera_actors.clear();
+  if (!d.capture) return;
+  const Capture& capture = d.capture->capture;
+  const SceneFrame& scene = d.capture->scene;
+
+  // Floor grid: 500 mm squares over the rig's footprint.
+  {
+    vtkNew<vtkPoints> points;
+    vtkNew<vtkCellArray> lines;
+    auto colors = NewColors("colors");
+    const Eigen::Vector3d up = scene.up_in_world;
+    Eigen::Vector3d u = up.unitOrthogonal();
+    Eigen::Vector3d v = up.cross(u);
+    // Prefer grid axes along world axes when up is an axis.
+    for (int axis = 0; axis < 3; ++axis) {
+      if (std::abs(up[axis]) < 0.5) {
+        u = Eigen::Vector3d::Unit(axis);
+        v = up.cross(u).normalized();
+        break;
+      }
+    }
+    const Eigen::Vector3d center = scene.center_in_world -
+                                   scene.center_in_world.dot(up) * up +
+                                   scene.floor_height_mm * up;
+    constexpr double kSpacingMm = 500.0;
+    const int half =
+        std::max(4, static_cast<int>(std::ceil(scene.radius_mm / kSpacingMm)));
+    const Eigen::Vector3d& origin = center;  // the grid is centred on the subject
+    for (int i = -half; i <= half; ++i) {
+      const QColor color = i == 0 ? QColor(110, 115, 135) : QColor(62, 65, 78);
+      for (int dir = 0; dir < 2; ++dir) {
+        const Eigen::Vector3d a = dir == 0 ? u : v;
+        const Eigen::Vector3d b = dir == 0 ? v : u;
+        const Eigen::Vector3d p0 = origin + i * kSpacingMm * a - half * kSpacingMm * b;
+        const Eigen::Vector3d p1 = origin + i * kSpacingMm * a + half * kSpacingMm * b;
+        const vtkIdType id0 = points->InsertNextPoint(p0.data());
+        const vtkIdType id1 = points->InsertNextPoint(p1.data());
+        const vtkIdType ids[2] = {id0, id1};
+        lines->InsertNextCell(2, ids);
+        AddColor(colors, color);
+      }
+    }
+    d.grid.Set(points, lines, colors);
+  }
+  // Camera frusta and names.
+  {
+    vtkNew<vtkPoints> points;
+    vtkNew<vtkCellArray> lines;
+    auto colors = NewColors("colors");
+    for (int c = 0; c < capture.NumCameras(); ++c) {
+      const Camera& camera = capture.cameras[c];
+      const Eigen::Vector3d center = camera.CenterInWorld();
+      const Eigen::Vector3d axis =
+          camera.cam_from_world_rotation.transpose() * Eigen::Vector3d::UnitZ();
+      const vtkIdType id_center = points->InsertNextPoint(center.data());
+      vtkIdType corners[4];
+      const double w = camera.width_px - 0.5;
+      const double h = camera.height_px - 0.5;
+      const Eigen::Vector2d pixels[4] = {{-0.5, -0.5}, {w, -0.5}, {w, h}, {-0.5, h}};
+      for (int k = 0; k < 4; ++k) {
+        const Ray3 ray = camera.BackProject(pixels[k]);
+        const double s =
+            kFrustumDepthMm / std::max(1e-6, ray.direction_in_world.dot(axis));
+        const Eigen::Vector3d corner = ray.origin_in_world + s * ray.direction_in_world;
+        corners[k] = points->InsertNextPoint(corner.data());
+      }
+      for (int k = 0; k < 4; ++k) {
+        const vtkIdType spoke[2] = {id_center, corners[k]};
+        lines->InsertNextCell(2, spoke);
+        AddColor(colors, QColor(120, 180, 255));
+        const vtkIdType edge[2] = {corners[k], corners[(k + 1) % 4]};
+        lines->InsertNextCell(2, edge);
+        AddColor(colors, QColor(120, 180, 255));
+      }
+      // The image's top edge marked, so the camera's roll reads at a glance.
+      const Eigen::Vector3d top_mid =
+          0.5 * (Eigen::Vector3d(points->GetPoint(corners[0])) +
+                 Eigen::Vector3d(points->GetPoint(corners[1])));
+      const Eigen::Vector3d tip =
+          top_mid +
+          0.25 * kFrustumDepthMm *
+              (-camera.cam_from_world_rotation.transpose() * Eigen::Vector3d::UnitY());
+      const vtkIdType id_tip = points->InsertNextPoint(tip.data());
+      const vtkIdType tri0[2] = {corners[0], id_tip};
+      const vtkIdType tri1[2] = {corners[1], id_tip};
+      lines->InsertNextCell(2, tri0);
+      AddColor(colors, QColor(120, 180, 255));
+      lines->InsertNextCell(2, tri1);
+      AddColor(colors, QColor(120, 180, 255));
+
+      auto text = vtkSmartPointer<vtkBillboardTextActor3D>::New();
+      text->SetInput(camera.name.c_str());
+      text->SetPosition(center.x(), center.y(), center.z());
+      text->GetTextProperty()->SetFontSize(12);
+      text->GetTextProperty()->SetColor(0.6, 0.75, 1.0);
+      text->SetDisplayOffset(6, 6);
+      text->PickableOff();
+      d.renderer->AddActor(text);
+      d.camera_actors.push_back(text);
+    }
+    d.frusta.Set(points, lines, colors);
+  }
+}
+
+void SceneView::ResetView() {
+  Impl& d = *impl_;
+  vtkCamera* camera = d.renderer->GetActiveCamera();
+  if (!d.capture) {
+    d.renderer->ResetCamera();
+    renderWindow()->Render();
+    return;
+  }
+  const SceneFrame& scene = d.capture->scene;
+  const Eigen::Vector3d up = scene.up_in_world;
+  Eigen::Vector3d focal = scene.center_in_world;
+  // Look from the side of the first camera, a little above the subject.
+  Eigen::Vector3d horizontal = Eigen::Vector3d::UnitX();
+  if (d.capture->capture.NumCameras() > 0) {
+    horizontal = d.capture->capture.cameras[0].CenterInWorld() - focal;
+  }
+  horizontal -= horizontal.dot(up) * up;
+  if (horizontal.norm() < 1e-6) horizontal = up.unitOrthogonal();
+  horizontal.normalize();
+  const Eigen::Vector3d side = up.cross(horizontal).normalized();
+  const Eigen::Vector3d direction =
+      (horizontal * std::cos(0.5) + side * std::sin(0.5)).normalized() * std::cos(0.35) +
+      up * std::sin(0.35);
+  const double distance = std::max(1800.0, 3.2 * scene.subject_radius_mm);
+  const Eigen::Vector3d eye = focal + distance * direction;
+  camera->SetFocalPoint(focal.data());
+  camera->SetPosition(eye.data());
+  camera->SetViewUp(up.data());
+  camera->SetViewAngle(40.0);
+  d.renderer->ResetCameraClippingRange();
+  renderWindow()->Render();
+}
+
+void SceneView::ShowFrame(const DisplayState& state,
+                          std::shared_ptr<const BodyPose> body) {
+  Impl& d = *impl_;
+  d.state = state;
+  d.drawn_labels.clear();
+  d.drawn_positions.clear();
+  const TrackResult* track = d.result ? d.result->result.get() : nullptr;
+  const int frame = state.frame;
+  const bool have_frame = track != nullptr && frame >= 0 && frame < track->num_frames;
+
+  // Markers.
+  {
+    vtkNew<vtkPoints> points;
+    auto colors = NewColors("colors");
+    if (have_frame) {
+      for (int l = 0; l < track->NumLabels(); ++l) {
+        const LabelledPoint& p = track->At(frame, l);
+        if (p.source == MarkerSource::kMissing) continue;
+        points->InsertNextPoint(p.position_mm.data());
+        AddColor(colors, state.color_by_source ? SourceColor(p.source) : LabelColor(l));
+        d.drawn_labels.push_back(l);
+        d.drawn_positions.push_back(p.position_mm);
+      }
+    }
+    d.markers.Set(points, colors);
+  }
+  // Truth overlay.
+  {
+    vtkNew<vtkPoints> points;
+    auto colors = NewColors("colors");
+    const MarkerTrajectories* truth =
+        d.capture && d.capture->truth ? &*d.capture->truth : nullptr;
+    if (state.show_truth && truth != nullptr && frame >= 0 && frame < truth->num_frames) {
+      for (int m = 0; m < truth->NumMarkers(); ++m) {
+        if (!truth->Valid(frame, m)) continue;
+        points->InsertNextPoint(truth->Position(frame, m).data());
+        AddColor(colors, QColor(255, 255, 255));
+        if (track == nullptr) {
+          // Without a result, truth markers are what can be picked.
+          d.drawn_labels.push_back(-1 - m);
+          d.drawn_positions.push_back(truth->Position(frame, m));
+        }
+      }
+    }
+    d.truth.Set(points, colors);
+  }
+  // Trails: the last few frames of every marker.
+  {
+    vtkNew<vtkPoints> points;
+    vtkNew<vtkCellArray> lines;
+    auto colors = NewColors("colors");
+    if (have_frame && state.trail_frames > 0) {
+      const int first = std::max(0, frame - state.trail_frames);
+      for (int l = 0; l < track->NumLabels(); ++l) {
+        const QColor color = LabelColor(l);
+        for (int f = first; f < frame; ++f) {
+          const LabelledPoint& a = track->At(f, l);
+          const LabelledPoint& b = track->At(f + 1, l);
+          if (a.source == MarkerSource::kMissing || b.source == MarkerSource::kMissing)
+            continue;
+          const vtkIdType ids[2] = {points->InsertNextPoint(a.position_mm.data()),
+                                    points->InsertNextPoint(b.position_mm.data())};
+          lines->InsertNextCell(2, ids);
+          AddColor(colors, state.color_by_source ? SourceColor(b.source) : color);
+        }
+      }
+    }
+    d.trails.Set(points, lines, colors);
+  }
+  // The selected marker: highlight and its rays to every camera.
+  {
+    vtkNew<vtkPoints> sel_points;
+    auto sel_colors = NewColors("colors");
+    vtkNew<vtkPoints> ray_points;
+    vtkNew<vtkCellArray> ray_lines;
+    auto ray_colors = NewColors("colors");
+    vtkNew<vtkPoints> hit_points;
+    auto hit_colors = NewColors("colors");
+    const int label = state.selected_label;
+    if (have_frame && label >= 0 && label < track->NumLabels() &&
+        track->At(frame, label).source != MarkerSource::kMissing && d.capture) {
+      const LabelledPoint& p = track->At(frame, label);
+      sel_points->InsertNextPoint(p.position_mm.data());
+      AddColor(sel_colors, QColor(255, 255, 255));
+      const MarkerRays rays = ClassifyMarkerRays(*d.capture, *d.result, frame, label);
+      for (int c = 0; c < d.capture->capture.NumCameras(); ++c) {
+        QColor color;
+        switch (rays.visibility[c]) {
+          case RayVisibility::kSeen:
+            color = QColor(60, 230, 100);
+            break;
+          case RayVisibility::kOccluded:
+            color = QColor(235, 60, 60);
+            break;
+          case RayVisibility::kFacesAway:
+            color = QColor(245, 165, 40);
+            break;
+          case RayVisibility::kOutOfView:
+            color = QColor(85, 85, 95);
+            break;
+          case RayVisibility::kNotSeen:
+            color = QColor(150, 150, 190);
+            break;
+        }
+        const Eigen::Vector3d center = d.capture->capture.cameras[c].CenterInWorld();
+        const vtkIdType ids[2] = {ray_points->InsertNextPoint(p.position_mm.data()),
+                                  ray_points->InsertNextPoint(center.data())};
+        ray_lines->InsertNextCell(2, ids);
+        AddColor(ray_colors, color);
+        if (rays.solid_hit_in_world[c]) {
+          hit_points->InsertNextPoint(rays.solid_hit_in_world[c]->data());
+          AddColor(hit_colors, QColor(255, 230, 0));
+        }
+      }
+    }
+    d.selection.Set(sel_points, sel_colors);
+    d.rays.Set(ray_points, ray_lines, ray_colors);
+    d.hits.Set(hit_points, hit_colors);
+  }
+  // Labels: selected, hovered, or all.
+  {
+    size_t used = 0;
+    for (size_t i = 0; i < d.drawn_labels.size(); ++i) {
+      const int l = d.drawn_labels[i];
+      if (l < 0) continue;
+      const bool show =
+          state.show_all_labels || l == state.selected_label || l == state.hovered_label;
+      if (!show) continue;
+      vtkBillboardTextActor3D* actor = d.LabelActor(used++);
+      actor->SetInput(track->labels[l].c_str());
+      const Eigen::Vector3d& at = d.drawn_positions[i];
+      actor->SetPosition(at.x(), at.y(), at.z());
+      const QColor color = l == state.selected_label ? QColor(Qt::white) : LabelColor(l);
+      actor->GetTextProperty()->SetColor(color.redF(), color.greenF(), color.blueF());
+      actor->GetTextProperty()->SetFontSize(state.show_all_labels ? 11 : 14);
+      actor->VisibilityOn();
+    }
+    for (size_t i = used; i < d.label_actors.size(); ++i)
+      d.label_actors[i]->VisibilityOff();
+  }
+  // Skeleton.
+  if (body && !body->bones.empty()) {
+    vtkNew<vtkPoints> points;
+    vtkNew<vtkCellArray> lines;
+    auto radii = vtkSmartPointer<vtkDoubleArray>::New();
+    radii->SetName("radius");
+    for (const BodyPose::Bone& bone : body->bones) {
+      const vtkIdType ids[2] = {points->InsertNextPoint(bone.from_in_world.data()),
+                                points->InsertNextPoint(bone.to_in_world.data())};
+      radii->InsertNextValue(bone.radius_mm);
+      radii->InsertNextValue(bone.radius_mm);
+      lines->InsertNextCell(2, ids);
+    }
+    d.bones_poly->SetPoints(points);
+    d.bones_poly->SetLines(lines);
+    d.bones_poly->GetPointData()->SetScalars(radii);
+    d.bones_poly->Modified();
+    d.bones_actor->VisibilityOn();
+  } else {
+    d.bones_actor->VisibilityOff();
+  }
+  if (body && body->head_center_in_world) {
+    const Eigen::Vector3d& head = *body->head_center_in_world;
+    d.head_source->SetCenter(head.x(), head.y(), head.z());
+    d.head_source->SetRadius(body->head_radius_mm);
+    d.head_actor->VisibilityOn();
+  } else {
+    d.head_actor->VisibilityOff();
+  }
+  d.renderer->ResetCameraClippingRange();
+  renderWindow()->Render();
+}
+
+int SceneView::LabelAt(const QPoint& point) const {
+  const Impl& d = *impl_;
+  const double ratio = devicePixelRatioF();
+  const int* size = d.window->GetSize();
+  const double x = point.x() * ratio;
+  const double y = size[1] - point.y() * ratio;
+  int best = -1;
+  double best_d = kPickRadiusPx * ratio;
+  double best_depth = 1e300;
+  for (size_t i = 0; i < d.drawn_positions.size(); ++i) {
+    double display[3];
+    d.renderer->SetWorldPoint(d.drawn_positions[i].x(), d.drawn_positions[i].y(),
+                              d.drawn_positions[i].z(), 1.0);
+    d.renderer->WorldToDisplay();
+    d.renderer->GetDisplayPoint(display);
+    const double dist = std::hypot(display[0] - x, display[1] - y);
+    // Among markers under the cursor the nearest to the eye wins.
+    if (dist < best_d || (dist < kPickRadiusPx * ratio && display[2] < best_depth &&
+                          best >= 0 && std::abs(dist - best_d) < 2.0)) {
+      best_d = dist;
+      best_depth = display[2];
+      best = d.drawn_labels[i];
+    }
+  }
+  return best;
+}
+
+bool SceneView::event(QEvent* event) {
+  switch (event->type()) {
+    case QEvent::KeyPress:
+    case QEvent::KeyRelease:
+    case QEvent::ShortcutOverride:
+      // Keys belong to the studio's shortcuts (space, arrows, N/P, ctrl+Z),
+      // not to VTK's interactor style (whose 'e'/'q' would quit, 'w' wireframe).
+      return QWidget::event(event);
+    case QEvent::MouseButtonPress: {
+      impl_->press_point = static_cast<QMouseEvent*>(event)->pos();
+      break;
+    }
+    case QEvent::MouseButtonRelease: {
+      auto* mouse = static_cast<QMouseEvent*>(event);
+      const QPoint delta = mouse->pos() - impl_->press_point;
+      if (mouse->button() == Qt::LeftButton && delta.manhattanLength() < 4) {
+        emit MarkerPicked(LabelAt(mouse->pos()));
+      }
+      break;
+    }
+    case QEvent::MouseMove: {
+      auto* mouse = static_cast<QMouseEvent*>(event);
+      if (mouse->buttons() == Qt::NoButton) {
+        const int label = LabelAt(mouse->pos());
+        if (label != impl_->hovered) {
+          impl_->hovered = label;
+          emit MarkerHovered(label);
+        }
+      }
+      break;
+    }
+    default:
+      break;
+  }
+  return QVTKOpenGLNativeWidget::event(event);
+}
+
+}  // namespace skeltrack::ui
