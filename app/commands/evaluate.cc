@@ -51,22 +51,29 @@ int RunEvaluate(const EvaluateCommandOptions& options, std::ostream& out,
     const fs::path result_path = options.result.empty()
                                      ? fs::path(options.output) / "markers.csv"
                                      : fs::path(options.result);
-    const TrackResult result = ReadMarkersCsv(result_path);
-    const MarkerTrajectories truth = ReadTruthMarkers(truth_dir / "markers.csv");
-    const Capture capture = LoadCapture(capture_dir);
-    std::optional<TruthCentroids> centroids;
-    if (fs::exists(truth_dir / "centroids.csv")) {
-      std::vector<std::string> names;
-      for (const Camera& c : capture.cameras) names.push_back(c.name);
-      centroids = ReadTruthCentroids(truth_dir / "centroids.csv", names);
+    // With --model and no track result, only the model is scored.
+    const bool have_result =
+        !options.model.empty() && options.result.empty() ? fs::exists(result_path) : true;
+    Evaluation evaluation;
+    evaluation.options = options.evaluation;
+    if (have_result) {
+      const TrackResult result = ReadMarkersCsv(result_path);
+      const MarkerTrajectories truth = ReadTruthMarkers(truth_dir / "markers.csv");
+      const Capture capture = LoadCapture(capture_dir);
+      std::optional<TruthCentroids> centroids;
+      if (fs::exists(truth_dir / "centroids.csv")) {
+        std::vector<std::string> names;
+        for (const Camera& c : capture.cameras) names.push_back(c.name);
+        centroids = ReadTruthCentroids(truth_dir / "centroids.csv", names);
+      }
+      if (result.num_frames != capture.NumFrames()) {
+        err << fmt::format(
+            "skeltrack evaluate: warning: the result has {} frames, the capture {}\n",
+            result.num_frames, capture.NumFrames());
+      }
+      evaluation = Evaluate(result, truth, centroids ? &*centroids : nullptr, &capture,
+                            options.evaluation);
     }
-    if (result.num_frames != capture.NumFrames()) {
-      err << fmt::format(
-          "skeltrack evaluate: warning: the result has {} frames, the capture {}\n",
-          result.num_frames, capture.NumFrames());
-    }
-    Evaluation evaluation = Evaluate(result, truth, centroids ? &*centroids : nullptr,
-                                     &capture, options.evaluation);
     if (!options.model.empty()) {
       if (fs::exists(truth_dir / "subject.json")) {
         evaluation.model =
@@ -81,9 +88,25 @@ int RunEvaluate(const EvaluateCommandOptions& options, std::ostream& out,
                                    : fs::path(options.json);
     nlohmann::json json = ToJson(evaluation);
     json["capture"] = capture_dir.string();
-    json["result"] = result_path.string();
+    json["result"] = have_result ? result_path.string() : "";
     WriteFileAtomically(json_path, json.dump(2) + "\n");
-    out << FormatEvaluationTable(evaluation);
+    if (have_result) {
+      out << FormatEvaluationTable(evaluation);
+    } else {
+      out << fmt::format("no track result ({}): scoring the model only\n",
+                         result_path.string());
+      out << (evaluation.model.available ? "" : "model: " + evaluation.model.note + "\n");
+    }
+    if (!have_result && evaluation.model.available) {
+      out << fmt::format(
+          "model: bone length error rms {:.1f} mm (max {:.1f}), marker-to-joint rms "
+          "{:.1f} "
+          "mm (max {:.1f}), joint centres rms {:.1f} mm over {} joints\n",
+          evaluation.model.bone_rms_mm, evaluation.model.bone_max_mm,
+          evaluation.model.marker_distance_rms_mm,
+          evaluation.model.marker_distance_max_mm, evaluation.model.joint_centre_rms_mm,
+          evaluation.model.joint_centre_samples);
+    }
     out << fmt::format("wrote {}\n", json_path.string());
     return 0;
   });

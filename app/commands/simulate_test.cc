@@ -85,6 +85,18 @@ TEST(SimulateCommand, ProceduralSubjectThenEvaluateTruthGivesFullMarks) {
   EXPECT_EQ(json["overall"]["correct"].get<int>(), 120 * 41);
   EXPECT_TRUE(json["model"]["available"].get<bool>());
   EXPECT_NEAR(json["model"]["bone_max_mm"].get<double>(), 0.0, 1e-9);
+  // A model alone (no markers.csv beside it) is scored alone.
+  fs::create_directories(dir / "model_only");
+  fs::copy_file(dir / "track" / "MODEL.json", dir / "model_only" / "MODEL.json");
+  EvaluateCommandOptions model_only;
+  model_only.capture = eval.capture;
+  model_only.output = (dir / "model_only").string();
+  model_only.model = (dir / "model_only" / "MODEL.json").string();
+  std::ostringstream mout, merr;
+  ASSERT_EQ(RunEvaluate(model_only, mout, merr), 0) << merr.str();
+  EXPECT_NE(mout.str().find("scoring the model only"), std::string::npos) << mout.str();
+  EXPECT_NE(mout.str().find("bone length error rms 0.0 mm"), std::string::npos)
+      << mout.str();
 
   // The same motion as a trial file with a subject prefix, filmed again
   // through the first capture's cameras.

@@ -417,10 +417,10 @@ std::string FormatEvaluationTable(const Evaluation& e) {
   if (e.model.available) {
     out += fmt::format(
         "model: bone length error rms {:.1f} mm (max {:.1f}), marker-to-joint rms {:.1f} "
-        "mm "
-        "(max {:.1f})\n",
+        "mm (max {:.1f}), joint centres rms {:.1f} mm over {} joints\n",
         e.model.bone_rms_mm, e.model.bone_max_mm, e.model.marker_distance_rms_mm,
-        e.model.marker_distance_max_mm);
+        e.model.marker_distance_max_mm, e.model.joint_centre_rms_mm,
+        e.model.joint_centre_samples);
   } else if (!e.model.note.empty()) {
     out += "model: " + e.model.note + "\n";
   }
