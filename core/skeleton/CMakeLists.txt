@@ -6,6 +6,7 @@ set(SKELTRACK_SKELETON_DEPS skeltrack::io skeltrack::geometry skeltrack::util Ei
 skeltrack_add_library(skeleton
   SOURCES
     body_solids.cc
+    bvh.cc
     forward_kinematics.cc
     marker_model.cc
     skeleton.cc
@@ -14,6 +15,7 @@ skeltrack_add_library(skeleton
 skeltrack_add_test(skeleton_test
   SOURCES
     body_solids_test.cc
+    bvh_test.cc
     forward_kinematics_test.cc
     marker_model_test.cc
     skeleton_test.cc
