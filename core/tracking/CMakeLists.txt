@@ -1,5 +1,6 @@
 skeltrack_add_library(tracking
   SOURCES
+    assignment.cc
     track_controller.cc
     track_report.cc
     track_steps.cc
@@ -16,6 +17,7 @@ skeltrack_add_library(tracking
 
 skeltrack_add_test(tracking_test
   SOURCES
+    assignment_test.cc
     tracker_2d_test.cc
     tracker_3d_test.cc
     track_controller_test.cc

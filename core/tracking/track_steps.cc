@@ -76,6 +76,7 @@ int LinkedReconstructionStep::Run(TrackContext& context) {
 int PredictedReconstructionStep::Run(TrackContext& context) {
   if (!context.options.use_prediction || context.previous == nullptr) return 0;
   FrameState& current = context.current;
+  // Labels whose point the 2-D links already built.
   std::vector<bool> has_point(context.num_labels, false);
   for (int hint : current.hint_label) {
     if (hint >= 0) has_point[hint] = true;
@@ -89,7 +90,9 @@ int PredictedReconstructionStep::Run(TrackContext& context) {
     std::optional<ReconstructedPoint> point = context.reconstructor.ReconstructNear(
         current.observations, middle, radius, current.owners);
     if (!point || !segment.Contains(point->position_in_world_mm)) continue;
-    current.AddPoint(std::move(*point), label);
+    // No hint: the nearest centroids are no evidence of identity, only a
+    // cheap way to make the point; identification decides.
+    current.AddPoint(std::move(*point), -1);
     ++built;
   }
   return built;

@@ -26,8 +26,8 @@ class LinkedReconstructionStep : public TrackStep {
 };
 
 // Points built near the 3-D tracking prediction of labels still without one,
-// from the nearest free centroids of each camera (no global matching).
-// Count: points built.
+// from the nearest free centroids of each camera (no global matching). They
+// carry no identity hint: identification decides. Count: points built.
 class PredictedReconstructionStep : public TrackStep {
  public:
   std::string_view Name() const override { return "from_prediction"; }

@@ -3,6 +3,10 @@
 #include <glog/logging.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/tracking/assignment.h"
 
 namespace skeltrack {
 namespace {
@@ -11,6 +15,7 @@ struct Pairing {
   int marker;
   int point;
   double cost;
+  double deviation;  // departure from the prediction (+ look-ahead), no penalty
 };
 
 // Cost tiers of the greedy assignment: a point built for the marker first,
@@ -49,6 +54,10 @@ const OptionRegistry<Tracking3dOptions>& Tracking3dOptions::Registry() {
        "", &O::acceleration_factor, 0.0, 100.0},
       {"speed-factor", "3-D tracking: adaptive radius grows by this times the speed", "",
        &O::speed_factor, 0.0, 10.0},
+      {"acceleration-prediction",
+       "3-D tracking: predict with each marker's last acceleration as well as its "
+       "velocity",
+       "", &O::acceleration_prediction, 0.0, 1.0},
       {"history-frames", "3-D tracking: frames of history the adaptive radius looks at",
        "frames", &O::history_frames, 3, 1000},
       {"default-radius",
@@ -57,6 +66,10 @@ const OptionRegistry<Tracking3dOptions>& Tracking3dOptions::Registry() {
       {"correlation-radius",
        "3-D tracking: linked markers this close lend their motion to an unlinked one",
        "mm", &O::correlation_radius_mm, 0.0, 10000.0},
+      {"ambiguity-ratio",
+       "3-D tracking: a point another marker also wants (and is left without) is given "
+       "only when its owner's cost is below this fraction of the other's",
+       "", &O::ambiguity_ratio, 0.01, 1.0},
       {"second-pass-factor",
        "3-D tracking: the second identification pass expands the neighbourhood by this",
        "", &O::second_pass_factor, 1.0, 20.0},
@@ -106,6 +119,16 @@ int Tracker3d::LastFrame(int marker) const {
 const Eigen::Vector3d& Tracker3d::LastPosition(int marker) const {
   CHECK(!histories_[marker].recent.empty());
   return histories_[marker].recent.back().second;
+}
+
+std::optional<Eigen::Vector3d> Tracker3d::LinkedAcceleration(int marker) const {
+  const auto& r = histories_[marker].recent;
+  const size_t n = r.size();
+  if (n < 3 || r[n - 1].first - r[n - 2].first != 1 ||
+      r[n - 2].first - r[n - 3].first != 1) {
+    return std::nullopt;
+  }
+  return r[n - 1].second - 2.0 * r[n - 2].second + r[n - 3].second;
 }
 
 std::optional<Eigen::Vector3d> Tracker3d::LinkedVelocity(int marker) const {
@@ -163,6 +186,11 @@ PredictionSegment3d Tracker3d::Predict(int marker, int frame,
     }
   }
   segment.end = last + steps * velocity;
+  if (prediction_case == PredictionCase::kLinked && options_.acceleration_prediction) {
+    if (const std::optional<Eigen::Vector3d> a = LinkedAcceleration(marker)) {
+      segment.end += 0.5 * steps * (steps + 1) * *a;
+    }
+  }
   if (prediction_case != PredictionCase::kLinked) {
     segment.radius = options_.default_radius_mm;
   } else if (options_.adaptive_neighbourhood) {
@@ -195,18 +223,26 @@ IdentifyStats Tracker3d::Identify(int frame,
       if ((*label_of_point)[p] >= 0) continue;
       const double d = segments[m].Distance(points[p].position_in_world_mm);
       if (d <= segments[m].radius) {
-        pairings.push_back({m, p, d});
+        pairings.push_back({m, p, d, d});
         ++count_marker[m];
         ++count_point[p];
       }
     }
+  }
+  // A hint decides only when its point is also the marker's nearest candidate.
+  std::vector<double> best_deviation(NumMarkers(),
+                                     std::numeric_limits<double>::infinity());
+  for (const Pairing& pairing : pairings) {
+    best_deviation[pairing.marker] =
+        std::min(best_deviation[pairing.marker], pairing.deviation);
   }
   enum Kind { kHint, kUnique, kAmbiguous };
   std::vector<Kind> kinds(pairings.size());
   for (size_t k = 0; k < pairings.size(); ++k) {
     Pairing& pairing = pairings[k];
     const int m = pairing.marker, p = pairing.point;
-    if (hint_label.size() == points.size() && hint_label[p] == m) {
+    if (hint_label.size() == points.size() && hint_label[p] == m &&
+        pairing.deviation <= best_deviation[m]) {
       kinds[k] = kHint;
       pairing.cost += kHintTier;
       continue;
@@ -233,8 +269,11 @@ IdentifyStats Tracker3d::Identify(int frame,
              : 2.0 * s.radius;
     pairing.cost = cost;
   }
-  std::vector<size_t> order(pairings.size());
-  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  // Hinted and unique pairs first, greedily.
+  std::vector<size_t> order;
+  for (size_t k = 0; k < pairings.size(); ++k) {
+    if (kinds[k] != kAmbiguous) order.push_back(k);
+  }
   std::sort(order.begin(), order.end(),
             [&](size_t x, size_t y) { return pairings[x].cost < pairings[y].cost; });
   for (size_t k : order) {
@@ -247,7 +286,89 @@ IdentifyStats Tracker3d::Identify(int frame,
     ++stats.assigned;
     if (kinds[k] == kHint) ++stats.from_hint;
     if (kinds[k] == kUnique) ++stats.unique;
-    if (kinds[k] == kAmbiguous) ++stats.ambiguous;
+  }
+  // The rest: conflict groups (connected markers and points), each solved by
+  // minimum-cost assignment.
+  std::vector<size_t> rest;
+  for (size_t k = 0; k < pairings.size(); ++k) {
+    if (kinds[k] == kAmbiguous && (*point_of_label)[pairings[k].marker] < 0 &&
+        (*label_of_point)[pairings[k].point] < 0) {
+      rest.push_back(k);
+    }
+  }
+  if (rest.empty()) return stats;
+  // Union-find over nodes: markers 0..M-1, points M..M+P-1.
+  const int num_markers = NumMarkers();
+  std::vector<int> parent(num_markers + num_points);
+  for (size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (size_t k : rest) {
+    parent[find(pairings[k].marker)] = find(num_markers + pairings[k].point);
+  }
+  std::vector<std::vector<size_t>> groups(parent.size());
+  for (size_t k : rest) groups[find(pairings[k].marker)].push_back(k);
+  for (const std::vector<size_t>& group : groups) {
+    if (group.empty()) continue;
+    std::vector<int> markers, group_points;
+    for (size_t k : group) {
+      if (std::find(markers.begin(), markers.end(), pairings[k].marker) ==
+          markers.end()) {
+        markers.push_back(pairings[k].marker);
+      }
+      if (std::find(group_points.begin(), group_points.end(), pairings[k].point) ==
+          group_points.end()) {
+        group_points.push_back(pairings[k].point);
+      }
+    }
+    Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(
+        static_cast<int>(markers.size()), static_cast<int>(group_points.size()),
+        std::numeric_limits<double>::infinity());
+    Eigen::MatrixXd deviation = cost;
+    for (size_t k : group) {
+      const int r =
+          static_cast<int>(std::find(markers.begin(), markers.end(), pairings[k].marker) -
+                           markers.begin());
+      const int c = static_cast<int>(
+          std::find(group_points.begin(), group_points.end(), pairings[k].point) -
+          group_points.begin());
+      cost(r, c) = pairings[k].cost;
+      deviation(r, c) = pairings[k].deviation;
+    }
+    // Leaving a marker out costs three radii: more than any lone pair in its
+    // neighbourhood (deviation <= r, look-ahead term <= 2r), less than a
+    // chain of displaced pairs that would swap markers to seat everyone.
+    std::vector<double> unassigned(markers.size());
+    for (size_t r = 0; r < markers.size(); ++r) {
+      unassigned[r] = 3.0 * segments[markers[r]].radius;
+    }
+    std::vector<int> assignment = MinCostAssignment(cost, unassigned);
+    // Withhold a point that a marker left empty-handed wants nearly as much.
+    std::vector<bool> withhold(markers.size(), false);
+    for (size_t r = 0; r < markers.size(); ++r) {
+      if (assignment[r] < 0) continue;
+      for (size_t u = 0; u < markers.size(); ++u) {
+        if (assignment[u] >= 0 || !std::isfinite(cost(u, assignment[r]))) continue;
+        if (deviation(r, assignment[r]) >=
+            options_.ambiguity_ratio * deviation(u, assignment[r])) {
+          withhold[r] = true;
+        }
+      }
+    }
+    for (size_t r = 0; r < markers.size(); ++r) {
+      if (assignment[r] < 0) continue;
+      if (withhold[r]) {
+        ++stats.withheld;
+        continue;
+      }
+      const int p = group_points[assignment[r]];
+      (*point_of_label)[markers[r]] = p;
+      (*label_of_point)[p] = markers[r];
+      ++stats.assigned;
+      ++stats.ambiguous;
+    }
   }
   return stats;
 }

@@ -27,6 +27,10 @@ struct Tracking3dOptions {
   double max_radius_mm = 60.0;
   double acceleration_factor = 3.0;  // unitless, >= 0
   double speed_factor = 0.1;         // unitless, >= 0
+  // Predict with the marker's last acceleration too (x + v + a; beyond the
+  // paper's constant velocity, for kicks and punches); the segment still
+  // starts at zero displacement. false: x + v as Malik et al.
+  bool acceleration_prediction = true;
   // Frames of history the adaptive radius looks at. >= 3.
   int history_frames = 8;
   // Radius when a marker has no link into f-1 (correlated or default case). mm.
@@ -34,6 +38,11 @@ struct Tracking3dOptions {
   // Linked markers within this distance lend their motion to an unlinked one
   // (Malik's correlation neighbourhood). mm, >= 0.
   double correlation_radius_mm = 300.0;
+  // A point wanted by a marker that is left without one goes to no one
+  // unless its owner's cost is below this fraction of the other's: when it is
+  // unclear which marker a point is, the baseline loses a marker rather than
+  // swap two. (0, 1]; 1 disables.
+  double ambiguity_ratio = 0.5;
   // Second identification pass: neighbourhood expanded by this factor. >= 1.
   double second_pass_factor = 2.0;
   // A marker unseen for more than this many consecutive frames is lost for
@@ -57,7 +66,8 @@ struct IdentifyStats {
   int assigned = 0;         // markers given a point
   int from_hint = 0;        // ... a point built for them from 2-D links / prediction
   int unique = 0;           // ... the only candidate both ways
-  int ambiguous = 0;        // ... decided by the look-ahead smoothness
+  int ambiguous = 0;        // ... decided by the look-ahead smoothness (assignment)
+  int withheld = 0;         // assignments dropped as unclear (ambiguity_ratio)
   int lookahead_calls = 0;  // f+1 reconstructions tried
 };
 
@@ -95,7 +105,11 @@ class Tracker3d {
   // (point_of_label[m] < 0) takes the best free point (label_of_point[p] < 0)
   // within radius_factor x its neighbourhood. hint_label[p] names a marker a
   // point was built for from its 2-D links or prediction (-1: none): such a
-  // point in the neighbourhood wins. `lookahead` may be empty (last frame).
+  // point in the neighbourhood wins. Markers and points with several
+  // candidates are scored by their f+1 extension (Malik et al.) and assigned
+  // jointly per conflict group by minimum total cost (a greedy choice would
+  // swap markers that share a prediction error, e.g. on one foot). `lookahead`
+  // may be empty (last frame).
   IdentifyStats Identify(int frame, const std::vector<ReconstructedPoint>& points,
                          const std::vector<int>& hint_label, double radius_factor,
                          const LookAhead3d& lookahead, std::vector<int>* point_of_label,
@@ -108,6 +122,8 @@ class Tracker3d {
   };
   // Velocity (mm/frame) when the last two records are consecutive frames.
   std::optional<Eigen::Vector3d> LinkedVelocity(int marker) const;
+  // Acceleration (mm/frame^2) when the last three records are consecutive.
+  std::optional<Eigen::Vector3d> LinkedAcceleration(int marker) const;
   double AdaptiveRadius(int marker, const Eigen::Vector3d& velocity) const;
 
   Tracking3dOptions options_;

@@ -129,15 +129,37 @@ TEST(Tracker3dTest, LookAheadChoosesTheSmoothestCandidate) {
   EXPECT_EQ(Identify(tracker, 6, points, 1.0, {}).point_of_label[0], 1);
 }
 
-// A point built for a marker from its 2-D links wins over a nearer one.
-TEST(Tracker3dTest, HintedPointWins) {
-  Tracker3d tracker(1, {});
+// A point built for a marker from its 2-D links decides when it is also the
+// marker's nearest candidate; a farther hinted point does not override the
+// prediction.
+TEST(Tracker3dTest, HintedPointDecidesOnlyWhenNearest) {
+  Tracker3d tracker(2, {});
   RecordLine(&tracker, 0, 5, Eigen::Vector3d(0, 0, 1000), Eigen::Vector3d(10, 0, 0));
-  const std::vector<ReconstructedPoint> points = {At(Eigen::Vector3d(10, 0, 1000)),
-                                                  At(Eigen::Vector3d(14, 0, 1000))};
-  const Assignment a = Identify(tracker, 6, points, 1.0, {}, {-1, 0});
-  EXPECT_EQ(a.point_of_label[0], 1);
+  RecordLine(&tracker, 1, 5, Eigen::Vector3d(0, 8, 1000), Eigen::Vector3d(10, 0, 0));
+  // Point 0 is near both predictions; the hint gives it to marker 0.
+  const std::vector<ReconstructedPoint> points = {At(Eigen::Vector3d(10, 3, 1000)),
+                                                  At(Eigen::Vector3d(10, 9, 1000))};
+  const Assignment a = Identify(tracker, 6, points, 1.0, {}, {0, -1});
+  EXPECT_EQ(a.point_of_label[0], 0);
   EXPECT_EQ(a.stats.from_hint, 1);
+  // A hinted point 6 mm off while another lies on the prediction: no override.
+  const std::vector<ReconstructedPoint> far = {At(Eigen::Vector3d(10, 0, 1000)),
+                                               At(Eigen::Vector3d(16, -3, 1000))};
+  const Assignment b = Identify(tracker, 6, far, 1.0, {}, {-1, 0});
+  EXPECT_EQ(b.stats.from_hint, 0);
+  EXPECT_EQ(b.point_of_label[0], 0);
+}
+
+// When a marker is left without a point and wants the one another marker
+// got nearly as much, neither gets it (lose, don't swap).
+TEST(Tracker3dTest, UnclearPointIsWithheld) {
+  Tracker3d tracker(2, {});
+  RecordLine(&tracker, 0, 5, Eigen::Vector3d(0, 0, 1000), Eigen::Vector3d(2, 0, 0));
+  RecordLine(&tracker, 1, 5, Eigen::Vector3d(0, 6, 1000), Eigen::Vector3d(2, 0, 0));
+  const Assignment a = Identify(tracker, 6, {At(Eigen::Vector3d(2, 2.5, 1000))});
+  EXPECT_EQ(a.point_of_label[0], -1);
+  EXPECT_EQ(a.point_of_label[1], -1);
+  EXPECT_EQ(a.stats.withheld, 1);
 }
 
 // Each point goes to one marker: two markers converging on one point.
