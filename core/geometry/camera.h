@@ -37,7 +37,8 @@ struct Camera {
   bool InImage(const Eigen::Vector2d& pixel, double margin_px = 0.0) const;
   // Applies the lens distortion to normalised image coordinates (x/z, y/z).
   Eigen::Vector2d Distort(const Eigen::Vector2d& normalized) const;
-  // Inverse of Distort by iteration (as cv::undistortPoints).
+  // Inverse of Distort: cv::undistortPoints' fixed-point iteration, run to
+  // convergence (OpenCV stops after 5 steps) and polished by Newton steps.
   Eigen::Vector2d Undistort(const Eigen::Vector2d& distorted_normalized) const;
   // Normalised undistorted coordinates of a distorted pixel.
   Eigen::Vector2d PixelToNormalized(const Eigen::Vector2d& pixel) const;

@@ -141,8 +141,12 @@ TEST(CaptureTest, OptionalRadiusColumnAndExtraColumnsAccepted) {
 }
 
 TEST(CaptureTest, CameraWithoutCentroidsIsKept) {
-  const Capture capture = LoadCapture(MakeCapture(
-      "silent", kCaptureToml, kCalibrationToml, "frame,camera,x,y\n3,cam_0,1,2\n"));
+  const fs::path dir = MakeCapture("silent", kCaptureToml, kCalibrationToml,
+                                   "frame,camera,x,y\n3,cam_0,1,2\n");
+  testing::internal::CaptureStderr();
+  const Capture capture = LoadCapture(dir);
+  const std::string log = testing::internal::GetCapturedStderr();
+  EXPECT_NE(log.find("camera 'cam_3' reports no centroid"), std::string::npos) << log;
   ASSERT_EQ(capture.NumCameras(), 2);
   ASSERT_EQ(capture.NumFrames(), 4);
   for (const auto& frame : capture.frames) EXPECT_TRUE(frame[1].empty());
