@@ -5,7 +5,9 @@ skeltrack_add_library(commands
   SOURCES
     commands/command.cc
     commands/commands.cc
+    commands/convert.cc
     commands/evaluate.cc
+    commands/inspect.cc
     commands/simulate.cc
     commands/track.cc
   DEPS
@@ -39,6 +41,12 @@ add_custom_command(
   VERBATIM)
 add_custom_target(demo ALL DEPENDS ${SKELTRACK_DEMO_DIR}/calibration/capture.toml
   ${SKELTRACK_DEMO_DIR}/karate/capture.toml)
+
+skeltrack_add_test(commands_test
+  SOURCES
+    commands/convert_test.cc
+    commands/inspect_test.cc
+  DEPS skeltrack::commands)
 
 skeltrack_add_test(simulate_command_test
   SOURCES

@@ -1,6 +1,8 @@
 #include "app/commands/commands.h"
 
+#include "app/commands/convert.h"
 #include "app/commands/evaluate.h"
+#include "app/commands/inspect.h"
 #include "app/commands/simulate.h"
 #include "app/commands/track.h"
 
@@ -8,9 +10,8 @@ namespace skeltrack {
 
 const std::vector<AddCommandFn>& AllCommands() {
   static const std::vector<AddCommandFn> commands = {
-      AddTrackCommand,
-      AddSimulateCommand,
-      AddEvaluateCommand,
+      AddInspectCommand,  AddConvertCommand,  AddTrackCommand,
+      AddSimulateCommand, AddEvaluateCommand,
   };
   return commands;
 }

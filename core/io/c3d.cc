@@ -21,6 +21,7 @@ static_assert(std::endian::native == std::endian::little,
 
 constexpr size_t kBlockBytes = 512;
 constexpr uint8_t kHeaderKey = 0x50;
+constexpr double kMaxCoordinateMm = 1e12;
 
 bool EqualsIgnoreCase(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
@@ -296,6 +297,7 @@ std::vector<std::string> ConcatenatedStrings(const C3dGroup* group,
     if (p->type != C3dType::kChar) continue;
     std::vector<std::string> s = p->Strings();
     out.insert(out.end(), s.begin(), s.end());
+    if (out.size() > 65535) break;
   }
   return out;
 }
@@ -424,6 +426,9 @@ std::vector<std::string> C3dParameter::Strings() const {
   size_t n = 1;
   for (size_t i = 1; i < dimensions.size(); ++i) n *= static_cast<size_t>(dimensions[i]);
   if (dimensions.size() == 1) n = 1;
+  // Zero-length strings take no bytes, so the dimensions alone could ask for
+  // billions of them; no C3D holds more than 65535 of anything.
+  n = std::min<size_t>(n, len > 0 ? data.size() / len : 65535);
   for (size_t i = 0; i < n; ++i) {
     if ((i + 1) * len > data.size()) {
       out.emplace_back();
@@ -853,11 +858,15 @@ C3dFile ParseC3d(std::string_view bytes, const std::string& file) {
           word = w >= 32767.0f ? 32767 : static_cast<int>(std::lround(w));
         }
       }
+      const Eigen::Vector3d position_mm =
+          Eigen::Vector3d(xyz[0], xyz[1], xyz[2]) * position_scale;
+      // A coordinate beyond a million kilometres is garbage, not a marker.
+      finite = finite && position_mm.cwiseAbs().maxCoeff() < kMaxCoordinateMm;
       if (!finite) ++non_finite;
       const bool all_zero = xyz[0] == 0 && xyz[1] == 0 && xyz[2] == 0;
       if (!finite || word < 0 || all_zero) continue;  // Resize left it invalid
       t.valid[idx] = 1;
-      t.positions_mm[idx] = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]) * position_scale;
+      t.positions_mm[idx] = position_mm;
       t.residuals[idx] = static_cast<float>(word & 0xff) * c3d.residual_scale_mm;
       t.camera_masks[idx] = static_cast<uint8_t>((word >> 8) & 0x7f);
     }
@@ -874,8 +883,10 @@ C3dFile ParseC3d(std::string_view bytes, const std::string& file) {
     }
   }
   if (non_finite > 0) {
-    warn(fmt::format("{} point samples hold NaN/inf coordinates; read as invalid",
-                     non_finite));
+    warn(
+        fmt::format("{} point samples hold NaN, infinite or absurd (> 1e12 mm) "
+                    "coordinates; read as invalid",
+                    non_finite));
   }
   for (const std::string& w : c3d.warnings) VLOG(1) << file << ": " << w;
   return c3d;
