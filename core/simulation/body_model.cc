@@ -181,11 +181,11 @@ JointStream EstimateJointStream(const MarkerTrajectories& trajectories,
   return stream;
 }
 
-std::vector<BodyPart> DefaultBodyParts(double radius_scale) {
+std::vector<OccluderPart> DefaultOccluderParts(double radius_scale) {
   // Radii of an average adult's body parts around their bones (mm): torso
   // half-depth, flank, head, limb girths / 2pi, slightly inside the skin so
   // that a marker on the skin lies outside its own part.
-  std::vector<BodyPart> parts = {
+  std::vector<OccluderPart> parts = {
       {"pelvis", kPelvis, kLumbar, 115.0},
       {"torso", kLumbar, kNeck, 115.0},
       {"l_flank", kLHip, kLShoulder, 60.0},
@@ -200,16 +200,16 @@ std::vector<BodyPart> DefaultBodyParts(double radius_scale) {
       {"l_shank", kLKnee, kLAnkle, 47.0},
       {"r_shank", kRKnee, kRAnkle, 47.0},
   };
-  for (BodyPart& part : parts) part.radius_mm *= radius_scale;
+  for (OccluderPart& part : parts) part.radius_mm *= radius_scale;
   return parts;
 }
 
-void BuildBodySolids(const std::vector<BodyPart>& parts, const JointStream& joints,
-                     int frame, std::vector<BodySolid>* solids) {
+void BuildOccluders(const std::vector<OccluderPart>& parts, const JointStream& joints,
+                    int frame, std::vector<OccluderCapsule>* solids) {
   solids->clear();
   for (size_t i = 0; i < parts.size(); ++i) {
-    const BodyPart& part = parts[i];
-    BodySolid solid;
+    const OccluderPart& part = parts[i];
+    OccluderCapsule solid;
     solid.radius_mm = part.radius_mm;
     solid.part = static_cast<int>(i);
     if (part.joint_a < 0) {

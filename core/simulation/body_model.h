@@ -51,7 +51,7 @@ JointStream EstimateJointStream(const MarkerTrajectories& trajectories,
 
 // A body part: a capsule (the points within radius_mm of the bone a..b), a
 // sphere when a == b.
-struct BodyPart {
+struct OccluderPart {
   std::string name;  // the default skeleton's segment names: "l_thigh", "torso", ...
   int joint_a = -1;  // default-skeleton joint indices; -1 for the head centre
   int joint_b = -1;
@@ -62,10 +62,10 @@ struct BodyPart {
 // exists: pelvis (pelvis-lumbar), torso (lumbar-neck), two flanks (hip to
 // shoulder), head sphere, upper arms, forearms, thighs, shanks, with radii of
 // an average adult (mm), scaled by `radius_scale`.
-std::vector<BodyPart> DefaultBodyParts(double radius_scale = 1.0);
+std::vector<OccluderPart> DefaultOccluderParts(double radius_scale = 1.0);
 
 // One frame's solids, ready for ray tests.
-struct BodySolid {
+struct OccluderCapsule {
   Eigen::Vector3d a_mm;
   Eigen::Vector3d b_mm;
   double radius_mm = 0.0;
@@ -73,8 +73,8 @@ struct BodySolid {
 };
 
 // Builds the solids of one frame; parts whose joints are invalid are left out.
-void BuildBodySolids(const std::vector<BodyPart>& parts, const JointStream& joints,
-                     int frame, std::vector<BodySolid>* solids);
+void BuildOccluders(const std::vector<OccluderPart>& parts, const JointStream& joints,
+                    int frame, std::vector<OccluderCapsule>* solids);
 
 // Smallest distance between segments p0..p1 and q0..q1 (Ericson, Real-Time
 // Collision Detection 5.1.9), mm.

@@ -175,7 +175,7 @@ Simulation Simulate(const MarkerTrajectories& markers, const MarkerSet& marker_s
   if (joints->num_frames < num_frames) {
     throw std::invalid_argument("simulator: joint stream shorter than the trajectories");
   }
-  const std::vector<BodyPart> parts = DefaultBodyParts(options.body_radius_scale);
+  const std::vector<OccluderPart> parts = DefaultOccluderParts(options.body_radius_scale);
   // Per marker: the parts it sits on (never hide it; its normal comes from the
   // nearest of their bones).
   std::vector<uint32_t> own_parts(num_markers, 0);
@@ -260,7 +260,7 @@ Simulation Simulate(const MarkerTrajectories& markers, const MarkerSet& marker_s
   SimulationStats& stats = sim.stats;
   std::vector<int64_t> marker_valid_frames(num_markers, 0);
   std::vector<int64_t> marker_seen2_frames(num_markers, 0);
-  std::vector<BodySolid> solids;
+  std::vector<OccluderCapsule> solids;
   std::vector<std::vector<Blob>> blobs(num_cameras);
   std::vector<std::vector<int>> merged_groups;
   std::vector<int> seen_alone(num_markers, 0);
@@ -276,7 +276,7 @@ Simulation Simulate(const MarkerTrajectories& markers, const MarkerSet& marker_s
   for (int f = 0; f < num_frames; ++f) {
     SimRandom random(static_cast<uint64_t>(options.seed), static_cast<uint64_t>(f) + 1,
                      1);
-    BuildBodySolids(parts, *joints, f, &solids);
+    BuildOccluders(parts, *joints, f, &solids);
     for (auto& b : blobs) b.clear();
     merged_groups.clear();
     for (int m = 0; m < num_markers; ++m) {
@@ -290,7 +290,7 @@ Simulation Simulate(const MarkerTrajectories& markers, const MarkerSet& marker_s
       if (options.facing) {
         double best = 1e300;
         Eigen::Vector3d origin = Eigen::Vector3d::Zero();
-        for (const BodySolid& s : solids) {
+        for (const OccluderCapsule& s : solids) {
           if (!(own_parts[m] & (1u << s.part))) continue;
           const Eigen::Vector3d q = ClosestPointOnSegment(p, s.a_mm, s.b_mm);
           const double d = (p - q).squaredNorm();
@@ -318,7 +318,7 @@ Simulation Simulate(const MarkerTrajectories& markers, const MarkerSet& marker_s
         }
         if (options.occlusion) {
           bool hidden = false;
-          for (const BodySolid& s : solids) {
+          for (const OccluderCapsule& s : solids) {
             if (own_parts[m] & (1u << s.part)) continue;
             // A solid that contains the marker is one it sits on (estimated
             // joints are approximate); it cannot hide it.
