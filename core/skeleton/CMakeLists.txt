@@ -18,5 +18,6 @@ skeltrack_add_test(skeleton_test
     bvh_test.cc
     forward_kinematics_test.cc
     marker_model_test.cc
+    markerset_templates_test.cc
     skeleton_test.cc
   DEPS skeltrack::skeleton Ceres::ceres)

@@ -54,7 +54,13 @@ MarkerModel MarkerModelFromMarkerSet(const SkeletonDefinition& skeleton,
     MarkerAttachment marker;
     marker.label = definition.label;
     const std::string field = "markers." + definition.label;
-    marker.joint = skeleton.FindJoint(definition.joint);
+    if (definition.joint.empty() && !definition.segment.empty() &&
+        skeleton.FindSegment(definition.segment) >= 0) {
+      // Only a segment given: the sphere is centred on the segment's joint.
+      marker.joint = skeleton.segments()[skeleton.FindSegment(definition.segment)].joint;
+    } else {
+      marker.joint = skeleton.FindJoint(definition.joint);
+    }
     if (marker.joint < 0) {
       throw InputError(source, 0, field + ".joint",
                        fmt::format("\"{}\" is not a joint of skeleton \"{}\"",

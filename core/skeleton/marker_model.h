@@ -42,7 +42,8 @@ struct MarkerModel {
 
 // A model from a marker set (capture-format.md 2): joint and segment names
 // resolved against the skeleton; statistics not yet estimated. A marker
-// without a segment gets skeleton.DefaultSegmentOfJoint(joint). Throws
+// without a segment gets skeleton.DefaultSegmentOfJoint(joint); one with only
+// a segment is attached to the segment's joint. Throws
 // InputError naming `source` (the marker set's file) and the marker.
 MarkerModel MarkerModelFromMarkerSet(const SkeletonDefinition& skeleton,
                                      const MarkerSet& marker_set,
