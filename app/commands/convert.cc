@@ -62,7 +62,7 @@ int RunConvert(const ConvertOptions& options, std::ostream& out, std::ostream& e
     }
     size_t valid = 0;
     for (uint8_t v : written.valid) valid += v;
-    out << fmt::format("wrote {}: {} markers, {} frames at {} Hz, {} valid samples\n",
+    out << fmt::format("wrote {}: {} markers, {} frames at {:.6g} Hz, {} valid samples\n",
                        options.output, written.NumMarkers(), written.num_frames,
                        written.frame_rate_hz, valid);
     return 0;

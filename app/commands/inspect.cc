@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 void PrintTrajectories(const MarkerTrajectories& t, bool per_marker, std::ostream& out) {
   out << fmt::format("markers: {}\n", t.NumMarkers());
   out << fmt::format("frames: {} (first frame {})\n", t.num_frames, t.first_frame);
-  out << fmt::format("rate: {} Hz\n", t.frame_rate_hz);
+  out << fmt::format("rate: {:.6g} Hz\n", t.frame_rate_hz);
   if (t.frame_rate_hz > 0) {
     out << fmt::format("duration: {:.3f} s\n", t.num_frames / t.frame_rate_hz);
   }
@@ -64,7 +64,7 @@ void PrintCapture(const fs::path& dir, bool per_frame, std::ostream& out) {
   out << fmt::format("capture: {}\n", capture.name);
   out << fmt::format("cameras: {}\n", capture.NumCameras());
   out << fmt::format("frames: {}\n", capture.NumFrames());
-  out << fmt::format("rate: {} Hz\n", capture.frame_rate_hz);
+  out << fmt::format("rate: {:.6g} Hz\n", capture.frame_rate_hz);
   out << "units: mm\n";
   size_t width = 6;
   for (const Camera& c : capture.cameras) width = std::max(width, c.name.size());
@@ -164,10 +164,13 @@ void AddInspectCommand(CLI::App& app, int* exit_code) {
   sub->add_option("path", options->path, "File or capture directory")->required();
   sub->add_flag("--frames", options->per_frame,
                 "Capture directory: also list centroids per frame per camera (CSV)");
-  sub->add_flag("!--no-markers", options->per_marker,
+  auto no_markers = std::make_shared<bool>(false);
+  sub->add_flag("--no-markers", *no_markers,
                 "Trajectories: leave out the per-marker validity table");
-  sub->callback(
-      [options, exit_code] { *exit_code = RunInspect(*options, std::cout, std::cerr); });
+  sub->callback([options, no_markers, exit_code] {
+    options->per_marker = !*no_markers;
+    *exit_code = RunInspect(*options, std::cout, std::cerr);
+  });
 }
 
 }  // namespace skeltrack

@@ -179,6 +179,7 @@ TrcFile ParseTrc(std::string_view text, const std::string& file) {
   bool warned_extra = false;
   bool warned_gap = false;
   int previous_frame = -1;
+  size_t zero_samples = 0;
   for (size_t r = 0; r < rows.size(); ++r) {
     const Row& row = rows[r];
     if (row.cells.size() < needed) {
@@ -250,11 +251,21 @@ TrcFile ParseTrc(std::string_view text, const std::string& file) {
         throw InputError(file, row.line, names[m],
                          "some but not all of X, Y, Z are given");
       }
+      if (xyz[0] == 0 && xyz[1] == 0 && xyz[2] == 0) {
+        ++zero_samples;  // the zero-fill convention for gaps, as in C3D
+        continue;
+      }
       const size_t idx = t.Index(static_cast<int>(r), m);
       t.valid[idx] = 1;
       t.positions_mm[idx] = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]) * mm_per_unit;
       t.residuals[idx] = 0.0f;
     }
+  }
+  if (zero_samples > 0) {
+    trc.warnings.push_back(
+        fmt::format("{} samples at exactly (0, 0, 0) are read as gaps "
+                    "(the zero-fill convention for missing markers)",
+                    zero_samples));
   }
   if (static_cast<double>(rows.size()) != declared_frames) {
     trc.warnings.push_back(

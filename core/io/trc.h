@@ -25,10 +25,11 @@ struct TrcFile {
 };
 
 // Parses TRC text (`file` names it in errors). Header values may be separated
-// by single tabs, doubled tabs or padded with blanks; an empty data cell (or
-// "NaN", OpenSim's marker-missing value) makes the marker invalid in that
-// frame. Throws InputError naming file, line and field on anything else
-// (junk numbers, a negative or non-integer Frame#, missing columns, a unit
+// by single tabs, doubled tabs or padded with blanks; empty data cells, "NaN"
+// (OpenSim's marker-missing value) or exactly (0, 0, 0) (the zero-fill
+// convention, as in C3D) make the marker invalid in that frame, and a warning
+// counts the zero-filled samples. Throws InputError naming file, line and field on
+// anything else (junk numbers, a negative or non-integer Frame#, missing columns, a unit
 // other than mm, cm or m).
 TrcFile ParseTrc(std::string_view text, const std::string& file);
 // Reads and parses a file.

@@ -129,6 +129,12 @@ TEST(TrcTest, EverySharedTrcLoads) {
     size_t valid = 0;
     for (uint8_t v : t.valid) valid += v;
     EXPECT_GT(valid, t.valid.size() / 2);
+    // A marker at exactly the origin is a gap, never a position.
+    for (size_t i = 0; i < t.valid.size(); ++i) {
+      if (t.valid[i]) {
+        ASSERT_NE(t.positions_mm[i], Eigen::Vector3d::Zero());
+      }
+    }
     // Round trip through the writer is exact.
     const TrcFile back = ParseTrc(SerializeTrc(t), "back.trc");
     EXPECT_EQ(back.trajectories.valid, t.valid);
@@ -155,6 +161,19 @@ TEST(TrcTest, KnownFilesKeepTheirAxesAndLayout) {
   const Eigen::Vector3d shoulder = walk.trajectories.Position(0, 0);
   EXPECT_GT(shoulder.y(), 1000.0);
   EXPECT_LT(shoulder.y(), 1800.0);
+  // Zero-filled gaps: Hamner's running trial has an empty L.Bicep.
+  const TrcFile running =
+      ReadTrcFile(SharedData() / "opensim_models/Pipelines/Hamner/subject02_running.trc");
+  const int bicep = running.trajectories.Find("L.Bicep");
+  ASSERT_GE(bicep, 0);
+  for (int f = 0; f < running.trajectories.num_frames; ++f) {
+    EXPECT_FALSE(running.trajectories.Valid(f, bicep));
+  }
+  EXPECT_TRUE(running.trajectories.Valid(0, 0));
+  ASSERT_FALSE(running.warnings.empty());
+  EXPECT_NE(running.warnings[0].find("600 samples at exactly (0, 0, 0)"),
+            std::string::npos)
+      << running.warnings[0];
   // More data columns than named markers: the names win, with a warning.
   const TrcFile sprint = ReadTrcFile(SharedData() / "btkdata/TRCSamples/SprintCalib.trc");
   EXPECT_EQ(sprint.trajectories.NumMarkers(), 65);
