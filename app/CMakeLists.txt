@@ -58,6 +58,11 @@ skeltrack_add_test(track_command_test
     commands/track_test.cc
   DEPS skeltrack::commands skeltrack::synthetic_scene nlohmann_json::nlohmann_json)
 
+skeltrack_add_test(track_real_data_test
+  SOURCES
+    commands/track_real_data_test.cc
+  DEPS skeltrack::tracking skeltrack::simulation skeltrack::evaluation)
+
 # The studio (Qt + VTK); its library is ui/.
 if(SKELTRACK_GUI)
   add_executable(skeltrack-studio studio_main.cc)

@@ -20,7 +20,7 @@ struct ReconstructionOptions {
   double epipolar_band_px = 2.0;
   // A point re-projected into a further camera collects the nearest free
   // centroid within this distance. px, > 0.
-  double reprojection_tolerance_px = 3.0;
+  double reprojection_tolerance_px = 2.0;
   // Largest accepted mean reprojection residual of a 3-D point. px, > 0.
   double max_residual_px = 1.5;
   // Two points closer than this are the same marker found twice and merge
