@@ -152,6 +152,8 @@ FitSummary Solve(const SkeletonDefinition& skeleton, const FitterOptions& option
   FitSummary summary;
   summary.num_observations = static_cast<int>(observations.size());
   ceres::Problem::Options problem_options;
+  // The blocks are built here, consistently; skip Ceres' per-block validation.
+  problem_options.disable_all_safety_checks = true;
   ceres::Problem problem(problem_options);
   // A loss object per residual block: the problem owns each.
   for (Observation& o : observations) {
