@@ -159,7 +159,7 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
                   "Procedural subject instead of a trial: 'default'")
       ->group("Source");
   sub->add_option("--motion", options->motion,
-                  "Procedural motion: calibration (~31 s), karate (~12 s), jump (~4 s), "
+                  "Procedural motion: calibration (35 s), karate (~12 s), jump (~4 s), "
                   "walk (~8 s)")
       ->default_str(options->motion)
       ->group("Source");

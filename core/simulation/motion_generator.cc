@@ -85,7 +85,6 @@ void SetRoot(const RootPose& root, Eigen::VectorXd& dofs) {
 
 // Calibration: each joint in turn through its range (Herda et al. 3.1).
 void Calibration(double t, DofWriter& w, Eigen::VectorXd& q, RootPose& root) {
-  (void)root;
   // Arms slightly away from the body throughout, so wrists stay visible.
   w.AddBoth(q, "shoulder.abduction", 10.0);
   auto circle = [&](const std::string& side, double t0, double t1) {
@@ -145,6 +144,19 @@ void Calibration(double t, DofWriter& w, Eigen::VectorXd& q, RootPose& root) {
     w.Add(q, "neck.lateral_bend", e * 20.0 * std::cos(p));
     w.Add(q, "neck.axial_rotation", e * 45.0 * std::sin(1.5 * p));
   }
+  // Ankles: the foot lifted a little (hip and knee flexed), then circled.
+  auto ankle = [&](const std::string& side, double t0, double t1) {
+    const double e = Window(t, t0, t1);
+    const double p = 2.0 * M_PI * 0.8 * (t - t0);
+    w.Add(q, side + "_hip.flexion", e * 30.0);
+    w.Add(q, side + "_knee.flexion", e * 45.0);
+    w.Add(q, side + "_ankle.dorsiflexion", e * 25.0 * std::sin(p));
+    w.Add(q, side + "_ankle.inversion", e * 20.0 * std::cos(p));
+  };
+  ankle("l", 31.0, 33.0);
+  ankle("r", 33.0, 35.0);
+  // The subject turns slowly to and fro, so that every camera sees each side.
+  root.yaw_rad = 30.0 * kDeg * std::sin(2.0 * M_PI * t / 35.0);
 }
 
 // Karate: guard stance, punches, kicks, a turn, steps. Moves are fast pulses
@@ -312,7 +324,7 @@ std::string MotionOptions::Check() const { return Registry().Check(*this); }
 double MotionDuration(MotionKind kind) {
   switch (kind) {
     case MotionKind::kCalibration:
-      return 31.5;
+      return 35.0;
     case MotionKind::kKarate:
       return 11.5;
     case MotionKind::kJump:

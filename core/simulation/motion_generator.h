@@ -14,8 +14,8 @@ namespace skeltrack {
 // The procedural subject's motions.
 enum class MotionKind {
   // Each major joint in turn through its range (shoulders, elbows, wrists,
-  // hips, knees, spine, neck), as Herda et al. 3.1 ask of a calibration
-  // motion; about 31 s.
+  // hips, knees, spine, neck, ankles), as Herda et al. 3.1 ask of a
+  // calibration motion, turning slowly to and fro; 35 s.
   kCalibration,
   // A karate-like sequence: guard stance, punches, front and side kicks, a
   // turn and steps, with fast accelerations; about 12 s.

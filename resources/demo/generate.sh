@@ -8,7 +8,7 @@
 #
 #   resources/demo/generate.sh SKELTRACK_BINARY OUTPUT_DIR
 #
-# OUTPUT_DIR/calibration: the calibration motion (each joint in turn, 31.5 s
+# OUTPUT_DIR/calibration: the calibration motion (each joint in turn, 35 s
 #   at 100 Hz), for `skeltrack calibrate`.
 # OUTPUT_DIR/karate: kicks, punches, a turn and steps (11.5 s at 100 Hz).
 # Each holds capture.toml, calibration.toml, centroids.csv, seed.csv,
