@@ -10,12 +10,14 @@ skeltrack_add_library(commands
     commands/inspect.cc
     commands/simulate.cc
     commands/track.cc
+    commands/track_model.cc
   DEPS
     skeltrack::util
     skeltrack::io
     skeltrack::simulation
     skeltrack::evaluation
     skeltrack::tracking
+    skeltrack::skeleton_tracker
     CLI11::CLI11
     fmt::fmt
     glog::glog)

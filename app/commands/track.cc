@@ -13,6 +13,7 @@
 
 #include "app/commands/command.h"
 #include "app/commands/option_flags.h"
+#include "app/commands/track_model.h"
 #include "core/io/c3d.h"
 #include "core/io/capture.h"
 #include "core/io/markerset.h"
@@ -58,11 +59,16 @@ class ProgressLine {
 
 std::string TrackCommandOptions::Check() const {
   if (capture.empty()) return "a capture directory is required";
-  if (markerset.empty()) return "--markerset is required";
+  if (no_skeleton && markerset.empty()) return "--markerset is required";
   if (seed.empty()) return "--seed is required";
   if (output.empty()) return "-o/--output is required";
+  if (!no_skeleton && model.empty()) {
+    return "--model MODEL.json is required (or --no-skeleton for the baseline)";
+  }
   if (!no_skeleton) {
-    return "only the skeleton-free baseline is available: pass --no-skeleton";
+    SkeletonTrackerOptions checked = skeleton;
+    checked.controller = tracking;
+    return checked.Check();
   }
   return tracking.Check();
 }
@@ -140,12 +146,17 @@ void AddTrackCommand(CLI::App& app, int* exit_code) {
       "track",
       "Label and track the markers of a capture from a first-frame seed. With "
       "--no-skeleton: reconstruction and tracking alone (the baseline: a marker whose "
-      "trajectory breaks stays missing). Writes OUT/markers.csv, OUT/labelled.c3d, "
-      "OUT/report.json. Ctrl-C stops and writes what was done.");
+      "trajectory breaks stays missing). With --model MODEL.json: skeleton-based "
+      "reconstruction, tracking and marker inventory (every marker in every frame). "
+      "Writes OUT/markers.csv, OUT/labelled.c3d, OUT/report.json (and OUT/skeleton.bvh "
+      "with --model). Ctrl-C stops and writes what was done.");
   sub->add_option("capture", options->capture, "Capture directory (capture.toml)")
       ->required();
-  sub->add_option("--markerset", options->markerset, "markerset.toml: the markers worn")
-      ->required();
+  sub->add_option("--markerset", options->markerset,
+                  "markerset.toml: the markers worn (required with --no-skeleton)");
+  sub->add_option("--model", options->model,
+                  "MODEL.json from `skeltrack calibrate`: track with the skeleton "
+                  "(writes OUT/skeleton.bvh too)");
   sub->add_option("--seed", options->seed,
                   "seed.csv: first-frame positions of the labels")
       ->required();
@@ -164,6 +175,7 @@ void AddTrackCommand(CLI::App& app, int* exit_code) {
                      "2-D tracking");
   AddRegistryOptions(sub, Tracking3dOptions::Registry(), &options->tracking.tracking_3d,
                      "3-D tracking");
+  AddSkeletonTrackOptions(sub, &options->skeleton);
   sub->callback([options, exit_code] {
     g_interrupted.store(false);
     auto previous = std::signal(SIGINT, OnInterrupt);

@@ -5,6 +5,7 @@
 #include <iosfwd>
 #include <string>
 
+#include "core/pipeline/skeleton_tracker.h"
 #include "core/tracking/track_controller.h"
 
 namespace skeltrack {
@@ -19,7 +20,11 @@ struct TrackCommandOptions {
   std::string markerset;     // markerset.toml: the labels worn
   std::string seed;          // seed.csv: first-frame labelling
   std::string output;        // output directory (created)
-  bool no_skeleton = false;  // the baseline; the skeleton tracker is issue 6
+  bool no_skeleton = false;  // the baseline; otherwise --model is required
+  // Skeleton-based tracking (app/commands/track_model.h): MODEL.json and the
+  // tracker's options (its `controller` is taken from `tracking`).
+  std::string model;
+  SkeletonTrackerOptions skeleton;
   // Progress (frames/s, ETA) on stderr: -1 when stderr is a terminal, 0 off, 1 on.
   int progress = -1;
   TrackControllerOptions tracking;

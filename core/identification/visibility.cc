@@ -93,8 +93,13 @@ int VisibilityTester::Associate(const Eigen::Vector3d& point_in_world_mm,
 VisibilityStats VisibilityTester::FilterPoints(
     const Reconstructor& reconstructor, const FrameObservations& obs,
     const std::vector<ExpectedMarker>& expected, const OcclusionQuery& occlusion,
-    std::vector<ReconstructedPoint>* points, CentroidOwners* owners) const {
+    std::vector<ReconstructedPoint>* points, CentroidOwners* owners,
+    std::vector<int>* old_to_new) const {
   VisibilityStats stats;
+  if (old_to_new != nullptr) {
+    old_to_new->resize(points->size());
+    for (size_t i = 0; i < points->size(); ++i) (*old_to_new)[i] = static_cast<int>(i);
+  }
   if (!options_.enabled || expected.empty()) {
     stats.points_untested = static_cast<int>(points->size());
     return stats;
@@ -102,7 +107,9 @@ VisibilityStats VisibilityTester::FilterPoints(
   const double max_residual_px = reconstructor.options().max_residual_px;
   std::vector<ReconstructedPoint> kept;
   kept.reserve(points->size());
-  for (ReconstructedPoint& point : *points) {
+  for (size_t old = 0; old < points->size(); ++old) {
+    ReconstructedPoint& point = (*points)[old];
+    if (old_to_new != nullptr) (*old_to_new)[old] = static_cast<int>(kept.size());
     const int k = Associate(point.position_in_world_mm, expected);
     if (k < 0) {
       ++stats.points_untested;
@@ -147,6 +154,7 @@ VisibilityStats VisibilityTester::FilterPoints(
     }
     if (rejected) {
       ++stats.points_rejected;
+      if (old_to_new != nullptr) (*old_to_new)[old] = -1;
       continue;
     }
     if (replaced) {

@@ -102,13 +102,15 @@ class VisibilityTester {
 
   // Tests every point of `points` (in place) as described above; dropped
   // points are erased and `owners` rewritten to the new point indices.
-  // `occlusion` may be empty (no occlusion test).
+  // `occlusion` may be empty (no occlusion test). `old_to_new` (optional)
+  // receives, per old point index, its new index or -1 when dropped.
   VisibilityStats FilterPoints(const Reconstructor& reconstructor,
                                const FrameObservations& obs,
                                const std::vector<ExpectedMarker>& expected,
                                const OcclusionQuery& occlusion,
                                std::vector<ReconstructedPoint>* points,
-                               CentroidOwners* owners) const;
+                               CentroidOwners* owners,
+                               std::vector<int>* old_to_new = nullptr) const;
 
  private:
   std::vector<Eigen::Vector3d> camera_centers_in_world_mm_;

@@ -82,8 +82,10 @@ TEST_F(VisibilityTest, FailingViewIsReplacedAndAFailingPairDropped) {
   Reconstructor::AddPoint(*c, &points, &owners);
 
   const VisibilityTester tester(cameras_, VisibilityOptions{});
-  const VisibilityStats stats =
-      tester.FilterPoints(reconstructor, obs, expected_, occlusion_, &points, &owners);
+  std::vector<int> old_to_new;
+  const VisibilityStats stats = tester.FilterPoints(
+      reconstructor, obs, expected_, occlusion_, &points, &owners, &old_to_new);
+  EXPECT_EQ(old_to_new, (std::vector<int>{0, -1, 1}));
   EXPECT_EQ(stats.points_tested, 2);
   EXPECT_EQ(stats.points_untested, 1);
   EXPECT_EQ(stats.points_replaced, 1);

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <glog/logging.h>
 
+#include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
 #include <limits>
