@@ -2,6 +2,9 @@
 // and calibration inspection.
 //   skeltrack-studio [CAPTURE_DIR | SESSION] [--result OUT] [--demo]
 //                    [--frame N] [--select LABEL] [--screenshot FILE.png]
+// --demo opens build/demo/karate (found beside the binary: ../demo/karate,
+// or ../share/skeltrack/demo/karate once installed, or $SKELTRACK_DEMO_DIR),
+// tracking it once in the background when it has no result yet.
 #include <QVTKOpenGLNativeWidget.h>
 #include <glog/logging.h>
 
@@ -76,7 +79,9 @@ int main(int argc, char** argv) {
   const QString select = parser.value(select_option);
   int exit_code = 0;
 
-  QObject::connect(&window, &skeltrack::ui::MainWindow::Loaded, &window, [&] {
+  // After loading (and, for a demo never tracked before, a first track run):
+  // go to the requested frame and label, and take the screenshot if asked.
+  auto show_first = [&] {
     window.SetFrame(first_frame);
     if (!select.isEmpty() && window.result()) {
       window.SelectLabel(window.result()->result->FindLabel(select.toStdString()));
@@ -94,6 +99,18 @@ int main(int argc, char** argv) {
       }
       QApplication::exit(exit_code);
     });
+  };
+  const bool demo = parser.isSet(demo_option);
+  QObject::connect(&window, &skeltrack::ui::MainWindow::TrackFinished, &window,
+                   [&](bool) { show_first(); });
+  QObject::connect(&window, &skeltrack::ui::MainWindow::Loaded, &window, [&] {
+    if (demo && !window.result()) {
+      // The bundled demo opens tracked: the engine runs once, in the
+      // background, and writes demo/karate/out for the next start.
+      window.TrackInBackground();
+      return;
+    }
+    show_first();
   });
   QObject::connect(&window, &skeltrack::ui::MainWindow::LoadFailed, &window,
                    [&](const QString& message) {

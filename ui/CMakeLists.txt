@@ -2,7 +2,7 @@
 # folder (and app/studio_main.cc) includes Qt or VTK.
 set(SKELTRACK_UI_ENGINE_DEPS skeltrack::io skeltrack::geometry skeltrack::util)
 # Engine stages the studio calls, linked as they land.
-foreach(lib edits reconstruction)
+foreach(lib edits reconstruction tracking)
   if(TARGET skeltrack::${lib})
     list(APPEND SKELTRACK_UI_ENGINE_DEPS skeltrack::${lib})
   endif()
@@ -10,15 +10,20 @@ endforeach()
 
 skeltrack_add_library(ui
   SOURCES
+    binocular_dialog.cc
     camera_view.cc
     colors.cc
+    labelling_dialog.cc
+    labelling_model.cc
     main_window.cc
     marker_list_model.cc
     review_session.cc
     scene_view.cc
+    skeleton_sketch.cc
     studio_data.cc
     studio_paths.cc
     timeline_widget.cc
+    track_run_dialog.cc
   DEPS
     ${SKELTRACK_UI_ENGINE_DEPS}
     Qt5::Widgets
@@ -68,4 +73,13 @@ if(TARGET skeltrack::tracking AND TARGET skeltrack::synthetic_scene)
 endif()
 if(TARGET skeltrack_ui_fixture)
   skeltrack_add_qt_test(main_window_test SOURCES main_window_test.cc DEPS skeltrack::ui_fixture)
+endif()
+if(TARGET skeltrack_ui_fixture)
+  skeltrack_add_qt_test(studio_screenshot_test SOURCES studio_screenshot_test.cc
+    DEPS skeltrack::ui_fixture)
+  add_dependencies(studio_screenshot_test skeltrack-studio)
+endif()
+if(TARGET skeltrack_ui_fixture)
+  skeltrack_add_qt_test(labelling_dialog_test SOURCES labelling_dialog_test.cc
+    DEPS skeltrack::ui_fixture)
 endif()

@@ -383,6 +383,10 @@ void CameraGrid::SetCapture(std::shared_ptr<const CaptureSnapshot> capture) {
   Relayout();
 }
 
+void CameraGrid::SetLabelNames(std::shared_ptr<const std::vector<std::string>> names) {
+  external_labels_ = std::move(names);
+}
+
 void CameraGrid::GoHome() {
   for (CameraView* view : views_) view->GoHome();
 }
@@ -422,7 +426,10 @@ void CameraGrid::ShowFrame(std::shared_ptr<const FrameView> frame,
                            const DisplayState& state) {
   if (!capture_) return;
   const TrackResult* track = result ? result->result.get() : nullptr;
-  if (track != labels_of_ || !labels_) {
+  if (track == nullptr && external_labels_) {
+    labels_ = external_labels_;
+    labels_of_ = nullptr;
+  } else if (track != labels_of_ || !labels_) {
     labels_ = std::make_shared<const std::vector<std::string>>(
         track ? track->labels : std::vector<std::string>{});
     labels_of_ = track;

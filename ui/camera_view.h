@@ -95,6 +95,9 @@ class CameraGrid : public QWidget {
   void ShowFrame(std::shared_ptr<const FrameView> frame,
                  std::shared_ptr<const ResultSnapshot> result, const DisplayState& state);
   const std::vector<CameraView*>& views() const { return views_; }
+  // Names for the label indices of FrameViews shown without a result (the
+  // labelling dialog's marker set).
+  void SetLabelNames(std::shared_ptr<const std::vector<std::string>> names);
   // Every view back to where the subject's centroids fall.
   void GoHome();
 
@@ -115,6 +118,7 @@ class CameraGrid : public QWidget {
   std::vector<CameraView*> views_;
   std::shared_ptr<const std::vector<std::string>> labels_;
   const TrackResult* labels_of_ = nullptr;
+  std::shared_ptr<const std::vector<std::string>> external_labels_;
 };
 
 }  // namespace skeltrack::ui

@@ -1,5 +1,6 @@
 #include "ui/main_window.h"
 
+#include <unistd.h>
 #include <QAction>
 #include <QApplication>
 #include <QDockWidget>
@@ -13,6 +14,7 @@
 #include <QMessageBox>
 #include <QPlainTextEdit>
 #include <QSplitter>
+#include <QStandardPaths>
 #include <QStatusBar>
 #include <QTableView>
 #include <QTime>
@@ -26,6 +28,7 @@
 #include "core/io/trajectory_io.h"
 #include "core/util/error.h"
 #include "ui/camera_view.h"
+#include "ui/labelling_dialog.h"
 #include "ui/marker_list_model.h"
 #include "ui/scene_view.h"
 #include "ui/timeline_widget.h"
@@ -142,6 +145,22 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   edit_watcher_ = new QFutureWatcher<PreparedEdit>(this);
   connect(edit_watcher_, &QFutureWatcher<PreparedEdit>::finished, this,
           &MainWindow::OnEditPrepared);
+  track_watcher_ = new QFutureWatcher<TrackRunOutcome>(this);
+  connect(track_watcher_, &QFutureWatcher<TrackRunOutcome>::finished, this, [this] {
+    const TrackRunOutcome outcome = track_watcher_->result();
+    statusBar()->clearMessage();
+    if (!outcome.error.isEmpty()) {
+      Log(QStringLiteral("track failed: ") + outcome.error);
+      emit TrackFinished(false);
+      return;
+    }
+    if (!outcome.log.isEmpty()) Log(outcome.log.trimmed());
+    Log(QStringLiteral("tracked %1 frames in %2 s")
+            .arg(outcome.frames_done)
+            .arg(outcome.seconds, 0, 'f', 2));
+    AdoptRunResult(outcome.result);
+    emit TrackFinished(true);
+  });
   connect(undo_stack_, &QUndoStack::cleanChanged, this, [this] { UpdateTitle(); });
 
   play_timer_ = new QTimer(this);
@@ -177,6 +196,8 @@ MainWindow::~MainWindow() {
   load_watcher_->waitForFinished();
   edit_watcher_->disconnect(this);
   edit_watcher_->waitForFinished();
+  track_watcher_->disconnect(this);
+  track_watcher_->waitForFinished();
   // The commands point into the review session: drop them first.
   undo_stack_->clear();
 }
@@ -265,6 +286,12 @@ void MainWindow::BuildActions() {
   edit->addAction(undo);
   edit->addAction(redo);
   BuildEditMenu(edit);
+
+  QMenu* run = menuBar()->addMenu(QStringLiteral("&Run"));
+  run->addAction(QStringLiteral("&Label first frame..."), this,
+                 &MainWindow::OpenLabellingDialog);
+  run->addAction(QStringLiteral("&Track (no skeleton)..."), this,
+                 &MainWindow::OpenTrackDialog);
 
   QMenu* view = menuBar()->addMenu(QStringLiteral("&View"));
   color_by_source_action_ = view->addAction(QStringLiteral("Colour by &source"));
@@ -765,6 +792,69 @@ void MainWindow::BuildEditMenu(QMenu* edit) {
     const std::string label = SelectedLabelName();
     if (!label.empty()) RequestEdit({EditKind::kConfirm, label, "", 0, -1});
   });
+}
+
+void MainWindow::OpenLabellingDialog() {
+  if (!capture_) return;
+  LabellingDialog dialog(capture_, capture_->marker_set, this);
+  connect(&dialog, &LabellingDialog::SeedWritten, this, [this](const QString& path) {
+    Log(QStringLiteral("seed written to ") + path);
+  });
+  dialog.exec();
+}
+
+void MainWindow::OpenTrackDialog() {
+  if (!capture_) return;
+  auto* dialog = new TrackRunDialog(capture_, this);
+  dialog->setAttribute(Qt::WA_DeleteOnClose);
+  connect(dialog, &TrackRunDialog::Finished, this, &MainWindow::AdoptRunResult);
+  dialog->show();
+}
+
+void MainWindow::AdoptRunResult(std::shared_ptr<const ResultSnapshot> result) {
+  if (!capture_ || !result) return;
+  undo_stack_->clear();
+  Session session;
+  session.capture_dir = capture_->dir;
+  session.result_dir = result->dir;
+  review_ = std::make_unique<ReviewSession>(
+      session, result->result, DefaultSessionFile(result->dir),
+      [this](std::shared_ptr<const TrackResult> r) { OnReviewResult(std::move(r)); });
+  auto capture = std::make_shared<CaptureSnapshot>(*capture_);
+  capture->scene = EstimateSceneFrame(capture->capture, result->result.get(),
+                                      capture->truth ? &*capture->truth : nullptr);
+  capture_ = capture;
+  show_truth_action_->setChecked(false);
+  SetResult(std::move(result));
+  UpdateTitle();
+}
+
+void MainWindow::TrackInBackground() {
+  if (!capture_ || track_watcher_->isRunning()) return;
+  if (capture_->marker_set_path.empty() || capture_->seed_path.empty()) {
+    Log(QStringLiteral("cannot track: the capture has no markerset.toml or seed.csv"));
+    emit TrackFinished(false);
+    return;
+  }
+  TrackRunRequest request;
+  request.markerset = capture_->marker_set_path;
+  request.seed = capture_->seed_path;
+  request.output_dir = capture_->dir / "out";
+  std::error_code ec;
+  fs::create_directories(request.output_dir, ec);
+  if (ec || access(request.output_dir.c_str(), W_OK) != 0) {
+    request.output_dir =
+        fs::path(QStandardPaths::writableLocation(QStandardPaths::CacheLocation)
+                     .toStdString()) /
+        (capture_->capture.name + "_out");
+  }
+  Log(QStringLiteral("tracking %1 (no skeleton) into %2")
+          .arg(QString::fromStdString(capture_->capture.name),
+               ToQString(request.output_dir)));
+  statusBar()->showMessage(QStringLiteral("Tracking ..."));
+  track_watcher_->setFuture(QtConcurrent::run([capture = capture_, request] {
+    return RunTrackJob(capture, request, nullptr, nullptr);
+  }));
 }
 
 void MainWindow::RequestEdit(const TrackEdit& edit) {

@@ -12,6 +12,7 @@
 #include "ui/display_state.h"
 #include "ui/review_session.h"
 #include "ui/studio_data.h"
+#include "ui/track_run_dialog.h"
 
 class QAction;
 class QLabel;
@@ -65,6 +66,10 @@ class MainWindow : public QMainWindow {
   void OpenSession(const std::filesystem::path& path);
   // Replaces the shown result (from a run, an edit or a test).
   void SetResult(std::shared_ptr<const ResultSnapshot> result);
+  // Tracks the open capture in the background with its marker set and seed
+  // (the demo's first run), writing to capture/out (or a cache folder when
+  // that is read-only); TrackFinished() follows.
+  void TrackInBackground();
   // Computes `edit` on a worker and pushes it on the undo stack when done;
   // EditApplied() or EditFailed() follows.
   void RequestEdit(const TrackEdit& edit);
@@ -95,6 +100,7 @@ class MainWindow : public QMainWindow {
   void LoadFailed(const QString& message);
   void FrameShown(int frame);
   void EditApplied();
+  void TrackFinished(bool ok);
   void EditFailed(const QString& message);
 
  private:
@@ -114,6 +120,10 @@ class MainWindow : public QMainWindow {
   void OnEditPrepared();
   void OnReviewResult(std::shared_ptr<const TrackResult> result);
   void SaveSessionAs();
+  void OpenLabellingDialog();
+  void OpenTrackDialog();
+  // Installs a result made in the studio (a run) and its review session.
+  void AdoptRunResult(std::shared_ptr<const ResultSnapshot> result);
   // The selected label's name, or "" (with a status message) when none.
   std::string SelectedLabelName();
   // A label other than the selected one, asked from the user ("" if cancelled).
@@ -148,6 +158,7 @@ class MainWindow : public QMainWindow {
   // Background work.
   QFutureWatcher<LoadOutcome>* load_watcher_ = nullptr;
   QFutureWatcher<PreparedEdit>* edit_watcher_ = nullptr;
+  QFutureWatcher<TrackRunOutcome>* track_watcher_ = nullptr;
   bool loading_ = false;
 
   // Playback at the capture rate: the frame follows the wall clock.

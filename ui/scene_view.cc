@@ -170,6 +170,7 @@ struct SceneView::Impl {
   std::vector<Eigen::Vector3d> drawn_positions;
   QPoint press_point;
   int hovered = -1;
+  bool points_mode = false;  // ShowPoints: picks are point indices
 
   vtkBillboardTextActor3D* LabelActor(size_t i) {
     while (label_actors.size() <= i) {
@@ -399,6 +400,7 @@ void SceneView::ShowFrame(const DisplayState& state,
                           std::shared_ptr<const BodyPose> body) {
   Impl& d = *impl_;
   d.state = state;
+  d.points_mode = false;
   d.drawn_labels.clear();
   d.drawn_positions.clear();
   const TrackResult* track = d.result ? d.result->result.get() : nullptr;
@@ -568,6 +570,53 @@ void SceneView::ShowFrame(const DisplayState& state,
   renderWindow()->Render();
 }
 
+void SceneView::ShowPoints(const PointsLayer& layer) {
+  Impl& d = *impl_;
+  d.points_mode = true;
+  d.drawn_labels.clear();
+  d.drawn_positions.clear();
+  vtkNew<vtkPoints> points;
+  auto colors = NewColors("colors");
+  vtkNew<vtkPoints> sel_points;
+  auto sel_colors = NewColors("colors");
+  size_t used = 0;
+  for (size_t i = 0; i < layer.positions_mm.size(); ++i) {
+    const Eigen::Vector3d& p = layer.positions_mm[i];
+    points->InsertNextPoint(p.data());
+    AddColor(colors, i < layer.colors.size() ? layer.colors[i] : QColor(Qt::white));
+    d.drawn_labels.push_back(static_cast<int>(i));
+    d.drawn_positions.push_back(p);
+    if (static_cast<int>(i) == layer.highlighted) {
+      sel_points->InsertNextPoint(p.data());
+      AddColor(sel_colors, QColor(Qt::white));
+    }
+    if (i < layer.texts.size() && !layer.texts[i].empty()) {
+      vtkBillboardTextActor3D* actor = d.LabelActor(used++);
+      actor->SetInput(layer.texts[i].c_str());
+      actor->SetPosition(p.x(), p.y(), p.z());
+      const QColor c = i < layer.colors.size() ? layer.colors[i] : QColor(Qt::white);
+      actor->GetTextProperty()->SetColor(c.redF(), c.greenF(), c.blueF());
+      actor->GetTextProperty()->SetFontSize(12);
+      actor->VisibilityOn();
+    }
+  }
+  for (size_t i = used; i < d.label_actors.size(); ++i)
+    d.label_actors[i]->VisibilityOff();
+  d.markers.Set(points, colors);
+  d.selection.Set(sel_points, sel_colors);
+  vtkNew<vtkPoints> empty;
+  vtkNew<vtkCellArray> no_lines;
+  auto no_colors = NewColors("colors");
+  d.trails.Set(empty, no_lines, no_colors);
+  d.rays.Set(empty, no_lines, no_colors);
+  d.truth.Set(empty, no_colors);
+  d.hits.Set(empty, no_colors);
+  d.bones_actor->VisibilityOff();
+  d.head_actor->VisibilityOff();
+  d.renderer->ResetCameraClippingRange();
+  renderWindow()->Render();
+}
+
 int SceneView::LabelAt(const QPoint& point) const {
   const Impl& d = *impl_;
   const double ratio = devicePixelRatioF();
@@ -611,13 +660,17 @@ bool SceneView::event(QEvent* event) {
       auto* mouse = static_cast<QMouseEvent*>(event);
       const QPoint delta = mouse->pos() - impl_->press_point;
       if (mouse->button() == Qt::LeftButton && delta.manhattanLength() < 4) {
-        emit MarkerPicked(LabelAt(mouse->pos()));
+        if (impl_->points_mode) {
+          emit PointPicked(LabelAt(mouse->pos()));
+        } else {
+          emit MarkerPicked(LabelAt(mouse->pos()));
+        }
       }
       break;
     }
     case QEvent::MouseMove: {
       auto* mouse = static_cast<QMouseEvent*>(event);
-      if (mouse->buttons() == Qt::NoButton) {
+      if (mouse->buttons() == Qt::NoButton && !impl_->points_mode) {
         const int label = LabelAt(mouse->pos());
         if (label != impl_->hovered) {
           impl_->hovered = label;

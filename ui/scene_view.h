@@ -2,6 +2,9 @@
 
 #include <QVTKOpenGLNativeWidget.h>
 
+#include <QColor>
+#include <string>
+
 #include <Eigen/Core>
 #include <memory>
 #include <optional>
@@ -65,6 +68,16 @@ class SceneView : public QVTKOpenGLNativeWidget {
   // Redraws for the display state; `body` may be null (no skeleton yet).
   void ShowFrame(const DisplayState& state,
                  std::shared_ptr<const BodyPose> body = nullptr);
+  // Anonymous points (the labelling dialog) drawn instead of a result's
+  // markers, coloured as given, with text beside those that have some; a
+  // click emits PointPicked(index).
+  struct PointsLayer {
+    std::vector<Eigen::Vector3d> positions_mm;
+    std::vector<QColor> colors;
+    std::vector<std::string> texts;  // "" for none
+    int highlighted = -1;
+  };
+  void ShowPoints(const PointsLayer& layer);
   // Frames the subject from the front-left, up axis up.
   void ResetView();
   // Number of markers drawn in the last ShowFrame (tests read it).
@@ -72,6 +85,7 @@ class SceneView : public QVTKOpenGLNativeWidget {
 
  signals:
   void MarkerPicked(int label);  // -1: clicked on nothing
+  void PointPicked(int index);   // in ShowPoints mode; -1: nothing
   void MarkerHovered(int label);
 
  protected:
