@@ -198,8 +198,12 @@ PredictionSegment3d Tracker3d::Predict(int marker, int frame,
   } else {
     segment.radius = options_.search_radius_mm;
   }
-  // Uncertainty grows with the gap.
-  segment.radius *= steps;
+  // Uncertainty grows with the gap, up to the largest radius (a wider search
+  // after a gap finds a neighbouring marker sooner than the lost one).
+  if (steps > 1) {
+    segment.radius = std::max(segment.radius,
+                              std::min(segment.radius * steps, options_.max_radius_mm));
+  }
   if (which != nullptr) *which = prediction_case;
   return segment;
 }

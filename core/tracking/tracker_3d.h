@@ -47,7 +47,7 @@ struct Tracking3dOptions {
   double second_pass_factor = 2.0;
   // A marker unseen for more than this many consecutive frames is lost for
   // good (the no-skeleton baseline); shorter gaps are bridged by prediction
-  // with a neighbourhood that grows with the gap. frames, >= 0.
+  // with a neighbourhood that grows with the gap up to max_radius_mm. frames, >= 0.
   int max_gap_frames = 3;
 
   // Readable message naming the first bad field, or "" when valid.

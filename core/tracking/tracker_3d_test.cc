@@ -198,8 +198,10 @@ TEST(Tracker3dTest, LostForGoodAfterALongGap) {
   EXPECT_TRUE(tracker.EndFrame(6).empty());
   EXPECT_TRUE(tracker.EndFrame(7).empty());
   EXPECT_TRUE(tracker.Active(0));
-  // Within the gap the neighbourhood grows with it.
+  // Within the gap the neighbourhood grows with it, up to max_radius_mm.
+  EXPECT_NEAR(tracker.Predict(0, 7).radius, 2.0 * 10.1, 1e-9);
   EXPECT_NEAR(tracker.Predict(0, 8).radius, 3.0 * 10.1, 1e-9);
+  EXPECT_NEAR(tracker.Predict(0, 12).radius, 60.0, 1e-9);
   EXPECT_EQ(tracker.EndFrame(8), std::vector<int>{0});
   EXPECT_FALSE(tracker.Active(0));
   EXPECT_TRUE(tracker.Lost(0));
