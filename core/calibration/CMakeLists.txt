@@ -12,6 +12,7 @@ skeltrack_add_library(calibration
     skeleton_fit.cc
     svg_plot.cc
   DEPS
+    skeltrack::fitting
     skeltrack::skeleton
     skeltrack::io
     skeltrack::util
@@ -23,6 +24,7 @@ skeltrack_add_library(calibration
 
 skeltrack_add_test(calibration_test
   SOURCES
+    calibrator_test.cc
     centre_of_rotation_test.cc
     joint_centres_test.cc
   DEPS skeltrack::calibration)

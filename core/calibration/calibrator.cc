@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/fitting/skeleton_fitter.h"
 #include "core/skeleton/forward_kinematics.h"
 
 namespace skeltrack {
@@ -24,15 +25,17 @@ double Quantile(std::vector<double> values, double q) {
 }  // namespace
 
 CalibrationOptions::CalibrationOptions() {
-  initial_fit.max_iterations = 30;
-  global_fit.max_iterations = 60;
+  global_fit.max_iterations = 25;
   global_fit.fit_bone_lengths = true;
   global_fit.fit_marker_offsets = true;
 }
 
 std::string CalibrationOptions::Check() const {
   if (std::string e = joint_centres.Check(); !e.empty()) return e;
-  if (std::string e = initial_fit.Check(); !e.empty()) return "initial_fit: " + e;
+  if (std::string e = per_frame_fit.Check(); !e.empty()) return "per_frame_fit: " + e;
+  if (max_tracked_frames < 10 || max_tracked_frames > 1000000) {
+    return "max_tracked_frames must be in [10, 1e6]";
+  }
   if (std::string e = global_fit.Check(); !e.empty()) return "global_fit: " + e;
   if (max_fit_frames < 5 || max_fit_frames > 100000)
     return "max_fit_frames must be in [5, 100000]";
@@ -44,6 +47,12 @@ std::string CalibrationOptions::Check() const {
   }
   if (min_marker_frames < 1) return "min_marker_frames must be at least 1";
   if (offset_rounds < 0 || offset_rounds > 10) return "offset_rounds must be in [0, 10]";
+  if (!(outlier_frame_margin_mm >= 0.0 && outlier_frame_margin_mm <= 1000.0)) {
+    return "outlier_frame_margin_mm must be in [0, 1000]";
+  }
+  if (!(outlier_frame_factor >= 1.0 && outlier_frame_factor <= 1000.0)) {
+    return "outlier_frame_factor must be in [1, 1000]";
+  }
   if (histogram_bins < 1 || histogram_bins > 1000)
     return "histogram_bins must be in [1, 1000]";
   return "";
@@ -219,29 +228,60 @@ CalibrationResult Calibrate(const MarkerTrajectories& trajectories,
     }
   };
 
-  // 3d. Per-frame fit to the joint centres, the paper's 10 active joints.
-  SkeletonFitOptions per_frame = options.initial_fit;
-  per_frame.active_joints = skeleton.few_observation_active_joints();
-  per_frame.fit_bone_lengths = false;
-  per_frame.fit_marker_offsets = false;
-  Eigen::VectorXd previous = RestDofs(skeleton);
-  for (int f : result.fit_frames) {
-    const Eigen::Vector3d p = *centre_at(pelvis, f);
-    Eigen::Vector3d above = p + Eigen::Vector3d(0.0, 0.0, 500.0);
-    if (centre_at(l_shoulder, f) && centre_at(r_shoulder, f)) {
-      above = 0.5 * (*centre_at(l_shoulder, f) + *centre_at(r_shoulder, f));
+  // 3d. Per-frame fit to the joint centres (core/fitting), the paper's 10
+  // active joints, tracked through the motion (every `stride`-th frame) so
+  // each frame starts from its predecessor's posture.
+  SkeletonFitter joint_fitter(skeleton, options.per_frame_fit);
+  joint_fitter.UseFewObservationActiveJoints();
+  auto joint_observations_of = [&](int f) {
+    std::vector<JointObservation> out;
+    for (int j = 0; j < skeleton.NumJoints(); ++j) {
+      if (centre_of[j] == nullptr || !centre_of[j]->position_in_world[f]) continue;
+      const bool fallback = centre_of[j]->method == JointCentreMethod::kMarkerMidpoint;
+      out.push_back(
+          JointObservation{j, *centre_of[j]->position_in_world[f],
+                           fallback ? 1.0 / options.fallback_sigma_factor : 1.0});
     }
-    Eigen::VectorXd dofs = previous;
-    dofs.head<6>() =
-        InitialRootDofs(skeleton, p, *centre_at(l_hip, f), *centre_at(r_hip, f), above)
-            .head<6>();
-    std::vector<Eigen::VectorXd> one = {dofs};
-    std::vector<FitObservation> observations;
-    joint_observations(f, 0, &observations);
-    FitSkeleton(skeleton, {}, observations, per_frame, &one, &result.bone_lengths_mm,
-                nullptr);
-    result.fit_dofs.push_back(one[0]);
-    previous = one[0];
+    return out;
+  };
+  {
+    const int stride = std::max(1, trajectories.num_frames / options.max_tracked_frames);
+    std::vector<int> frames;
+    size_t next_fit = 0;
+    for (int f = candidates.front(); f <= candidates.back(); f += stride) {
+      while (next_fit < result.fit_frames.size() && result.fit_frames[next_fit] < f) {
+        frames.push_back(result.fit_frames[next_fit++]);
+      }
+      if (next_fit < result.fit_frames.size() && result.fit_frames[next_fit] == f)
+        ++next_fit;
+      frames.push_back(f);
+    }
+    while (next_fit < result.fit_frames.size())
+      frames.push_back(result.fit_frames[next_fit++]);
+    SkeletonState state{RestDofs(skeleton), result.bone_lengths_mm};
+    int previous = -1000000;
+    size_t k = 0;
+    for (int f : frames) {
+      if (!centre_at(pelvis, f) || !centre_at(l_hip, f) || !centre_at(r_hip, f)) continue;
+      if (f - previous > 10 * stride) {
+        // After a gap: the root from the pelvis, hips and shoulders.
+        const Eigen::Vector3d p = *centre_at(pelvis, f);
+        Eigen::Vector3d above = p + Eigen::Vector3d(0.0, 0.0, 500.0);
+        if (centre_at(l_shoulder, f) && centre_at(r_shoulder, f)) {
+          above = 0.5 * (*centre_at(l_shoulder, f) + *centre_at(r_shoulder, f));
+        }
+        state.dofs.head<6>() = InitialRootDofs(skeleton, p, *centre_at(l_hip, f),
+                                               *centre_at(r_hip, f), above)
+                                   .head<6>();
+      }
+      joint_fitter.FitJoints(joint_observations_of(f), &state);
+      previous = f;
+      while (k < result.fit_frames.size() && result.fit_frames[k] == f) {
+        result.fit_dofs.push_back(state.dofs);
+        ++k;
+      }
+    }
+    CHECK_EQ(result.fit_dofs.size(), result.fit_frames.size());
   }
 
   // 4a. Marker offsets: median of each marker's offset in its segment frame,
@@ -290,49 +330,99 @@ CalibrationResult Calibrate(const MarkerTrajectories& trajectories,
     joint_observations(f, 0, &frame_centres[i]);
   }
   update_offsets();
-  SkeletonFitOptions per_frame_markers = options.global_fit;
-  per_frame_markers.active_joints.clear();
-  per_frame_markers.fit_bone_lengths = false;
-  per_frame_markers.fit_marker_offsets = false;
-  per_frame_markers.max_iterations = options.initial_fit.max_iterations;
+  SkeletonFitter marker_fitter(skeleton, options.per_frame_fit);
   for (int round = 0; round < options.offset_rounds; ++round) {
+    MarkerModel current = model.marker_model;
+    for (int k : used) {
+      current.markers[k].offset_in_segment_mm =
+          result.fit_markers[k].offset_in_segment_mm;
+      current.markers[k].has_offset = true;
+    }
     for (size_t i = 0; i < result.fit_frames.size(); ++i) {
-      std::vector<Eigen::VectorXd> one = {result.fit_dofs[i]};
-      if (i > 0 && round == 0) {
-        // Carry the twist settled in the previous frame forward.
-        one[0].tail(skeleton.NumJointDofs()) =
-            result.fit_dofs[i - 1].tail(skeleton.NumJointDofs());
-        std::vector<Eigen::VectorXd> warm = {one[0]};
-        FitSkeleton(skeleton, {}, frame_centres[i], per_frame, &warm,
-                    &result.bone_lengths_mm, nullptr);
-        one[0] = warm[0];
+      std::vector<MarkerObservation> observations;
+      for (const FitObservation& o : frame_markers[i]) {
+        observations.push_back(MarkerObservation{o.target, o.position_in_world_mm, 1.0});
       }
-      FitSkeleton(skeleton, frame_markers[i], frame_centres[i], per_frame_markers, &one,
-                  &result.bone_lengths_mm, &result.fit_markers);
-      result.fit_dofs[i] = one[0];
+      SkeletonState state{result.fit_dofs[i], result.bone_lengths_mm};
+      const FitSummary summary = marker_fitter.FitMarkers(current, observations, &state);
+      if (summary.usable) result.fit_dofs[i] = state.dofs;
     }
     update_offsets();
   }
 
-  // 4b. Global fit: bone lengths, marker offsets and every frame's DOF.
-  std::vector<FitObservation> marker_obs;
-  std::vector<FitObservation> centre_obs;
-  for (size_t i = 0; i < result.fit_frames.size(); ++i) {
-    for (FitObservation obs : frame_markers[i]) {
-      obs.frame = static_cast<int>(i);
-      marker_obs.push_back(obs);
+  // Frames where the per-frame fit stayed in a wrong posture (a flipped arm
+  // after a fast motion) would pull the global fit: after a first pass, frames
+  // whose marker RMS is far above the typical frame's are dropped.
+  auto drop_outlier_frames = [&]() {
+    update_poses();
+    std::vector<double> frame_rms(result.fit_frames.size(), 0.0);
+    for (size_t i = 0; i < result.fit_frames.size(); ++i) {
+      double sum_sq = 0.0;
+      for (const FitObservation& o : frame_markers[i]) {
+        MarkerAttachment a = model.marker_model.markers[o.target];
+        a.offset_in_segment_mm = result.fit_markers[o.target].offset_in_segment_mm;
+        a.has_offset = true;
+        sum_sq +=
+            (PredictMarker(skeleton, poses[i], a) - o.position_in_world_mm).squaredNorm();
+      }
+      frame_rms[i] =
+          frame_markers[i].empty() ? 0.0 : std::sqrt(sum_sq / frame_markers[i].size());
     }
-    for (FitObservation obs : frame_centres[i]) {
-      obs.frame = static_cast<int>(i);
-      centre_obs.push_back(obs);
+    const double median = Quantile(frame_rms, 0.5);
+    const double limit = std::max(options.outlier_frame_factor * median,
+                                  median + options.outlier_frame_margin_mm);
+    std::vector<size_t> keep;
+    for (size_t i = 0; i < frame_rms.size(); ++i) {
+      if (frame_rms[i] <= limit) keep.push_back(i);
     }
+    if (keep.size() >= 5 && keep.size() < frame_rms.size()) {
+      LOG(INFO) << fmt::format(
+          "calibration: {} of {} frames left out of the global fit "
+          "(marker RMS above {:.1f} mm)",
+          frame_rms.size() - keep.size(), frame_rms.size(), limit);
+      std::vector<int> frames;
+      std::vector<Eigen::VectorXd> dofs;
+      std::vector<std::vector<FitObservation>> markers_kept, centres_kept;
+      for (size_t i : keep) {
+        frames.push_back(result.fit_frames[i]);
+        dofs.push_back(result.fit_dofs[i]);
+        markers_kept.push_back(std::move(frame_markers[i]));
+        centres_kept.push_back(std::move(frame_centres[i]));
+      }
+      result.fit_frames = std::move(frames);
+      result.fit_dofs = std::move(dofs);
+      frame_markers = std::move(markers_kept);
+      frame_centres = std::move(centres_kept);
+      model.fitted_frames = static_cast<int>(result.fit_frames.size());
+      update_offsets();
+    }
+  };
+
+  // 4b. Global fit: bone lengths, marker offsets and every frame's DOF, in two
+  // passes, the outlier frames of the first left out of the second.
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass > 0) drop_outlier_frames();
+    std::vector<FitObservation> marker_obs;
+    std::vector<FitObservation> centre_obs;
+    for (size_t i = 0; i < result.fit_frames.size(); ++i) {
+      for (FitObservation obs : frame_markers[i]) {
+        obs.frame = static_cast<int>(i);
+        marker_obs.push_back(obs);
+      }
+      for (FitObservation obs : frame_centres[i]) {
+        obs.frame = static_cast<int>(i);
+        centre_obs.push_back(obs);
+      }
+    }
+    SkeletonFitOptions global = options.global_fit;
+    global.active_joints.clear();
+    // The second pass starts converged but for the dropped frames.
+    if (pass > 0) global.max_iterations = std::max(1, global.max_iterations / 3);
+    const SkeletonFitSummary summary =
+        FitSkeleton(skeleton, marker_obs, centre_obs, global, &result.fit_dofs,
+                    &result.bone_lengths_mm, &result.fit_markers, prior);
+    LOG(INFO) << "calibration global fit: " << summary.message;
   }
-  SkeletonFitOptions global = options.global_fit;
-  global.active_joints.clear();
-  const SkeletonFitSummary summary =
-      FitSkeleton(skeleton, marker_obs, centre_obs, global, &result.fit_dofs,
-                  &result.bone_lengths_mm, &result.fit_markers, prior);
-  LOG(INFO) << "calibration global fit: " << summary.message;
 
   // 5. Statistics.
   update_poses();
@@ -406,37 +496,32 @@ CalibrationResult Calibrate(const MarkerTrajectories& trajectories,
 
 MotionFit FitMotion(const MarkerTrajectories& trajectories,
                     const SkeletonDefinition& skeleton,
-                    const CalibrationResult& calibration,
-                    const SkeletonFitOptions& options, int frame_stride) {
+                    const CalibrationResult& calibration, const FitterOptions& options,
+                    int frame_stride) {
   CHECK_GE(frame_stride, 1);
   MotionFit out;
   out.per_marker_rms_mm.assign(calibration.fit_markers.size(), 0.0);
   if (calibration.fit_dofs.empty()) return out;
-  SkeletonFitOptions per_frame = options;
-  per_frame.fit_bone_lengths = false;
-  per_frame.fit_marker_offsets = false;
-  per_frame.active_joints.clear();
-  std::vector<FitMarker> markers = calibration.fit_markers;
-  Eigen::VectorXd bones = calibration.bone_lengths_mm;
+  SkeletonFitter fitter(skeleton, options);
+  const MarkerModel& model = calibration.model.marker_model;
   std::vector<double> residuals;
-  std::vector<double> per_marker_sq(markers.size(), 0.0);
-  std::vector<int> per_marker_n(markers.size(), 0);
-  Eigen::VectorXd previous;
+  std::vector<double> per_marker_sq(model.markers.size(), 0.0);
+  std::vector<int> per_marker_n(model.markers.size(), 0);
+  SkeletonState state{Eigen::VectorXd(), calibration.bone_lengths_mm};
   int previous_frame = -1000000;
   for (int f = 0; f < trajectories.num_frames; f += frame_stride) {
-    std::vector<FitObservation> observations;
-    for (size_t i = 0; i < markers.size(); ++i) {
+    std::vector<MarkerObservation> observations;
+    for (size_t i = 0; i < model.markers.size(); ++i) {
       const int column = calibration.marker_columns[i];
-      if (column >= 0 && trajectories.Valid(f, column)) {
-        observations.push_back(
-            FitObservation{0, static_cast<int>(i), trajectories.Position(f, column)});
+      if (column >= 0 && model.markers[i].has_offset && trajectories.Valid(f, column)) {
+        observations.push_back(MarkerObservation{static_cast<int>(i),
+                                                 trajectories.Position(f, column), 1.0});
       }
     }
     if (observations.size() < 6) continue;
     // Warm start from the previous frame, or from the nearest calibrated
     // frame after a gap.
-    Eigen::VectorXd start = previous;
-    if (f - previous_frame > 10 * frame_stride || start.size() == 0) {
+    if (f - previous_frame > 10 * frame_stride) {
       size_t best = 0;
       for (size_t k = 1; k < calibration.fit_frames.size(); ++k) {
         if (std::abs(calibration.fit_frames[k] - f) <
@@ -444,24 +529,21 @@ MotionFit FitMotion(const MarkerTrajectories& trajectories,
           best = k;
         }
       }
-      start = calibration.fit_dofs[best];
+      state.dofs = calibration.fit_dofs[best];
     }
-    std::vector<Eigen::VectorXd> one = {start};
-    FitSkeleton(skeleton, observations, {}, per_frame, &one, &bones, &markers);
-    const Pose pose = ComputePose(skeleton, one[0], bones);
-    for (const FitObservation& obs : observations) {
-      const FitMarker& m = markers[obs.target];
-      const Eigen::Vector3d predicted =
-          pose.joint_in_world_mm[m.segment_joint] +
-          pose.world_from_joint[m.segment_joint] * m.offset_in_segment_mm;
-      const double r = (predicted - obs.position_in_world_mm).norm();
+    const FitSummary summary = fitter.FitMarkers(model, observations, &state);
+    if (!summary.usable) continue;
+    const Pose pose = ComputePose(skeleton, state.dofs, state.bone_lengths_mm);
+    for (const MarkerObservation& obs : observations) {
+      const double r = (PredictMarker(skeleton, pose, model.markers[obs.marker]) -
+                        obs.position_in_world_mm)
+                           .norm();
       residuals.push_back(r);
-      per_marker_sq[obs.target] += r * r;
-      ++per_marker_n[obs.target];
+      per_marker_sq[obs.marker] += r * r;
+      ++per_marker_n[obs.marker];
     }
     out.frames.push_back(f);
-    out.dofs.push_back(one[0]);
-    previous = one[0];
+    out.dofs.push_back(state.dofs);
     previous_frame = f;
   }
   if (!residuals.empty()) {
@@ -471,9 +553,10 @@ MotionFit FitMotion(const MarkerTrajectories& trajectories,
     out.marker_median_mm = Quantile(residuals, 0.5);
     out.marker_p95_mm = Quantile(residuals, 0.95);
   }
-  for (size_t i = 0; i < markers.size(); ++i) {
-    if (per_marker_n[i] > 0)
+  for (size_t i = 0; i < model.markers.size(); ++i) {
+    if (per_marker_n[i] > 0) {
       out.per_marker_rms_mm[i] = std::sqrt(per_marker_sq[i] / per_marker_n[i]);
+    }
   }
   return out;
 }

@@ -7,6 +7,7 @@
 #include "core/calibration/calibration_model.h"
 #include "core/calibration/joint_centres.h"
 #include "core/calibration/skeleton_fit.h"
+#include "core/fitting/skeleton_fitter.h"
 #include "core/io/marker_trajectories.h"
 #include "core/io/markerset.h"
 #include "core/skeleton/skeleton.h"
@@ -16,13 +17,21 @@ namespace skeltrack {
 // Options of the whole calibration (Herda et al. 3.1-3.3).
 struct CalibrationOptions {
   JointCentreOptions joint_centres;
-  // Step 3: per-frame fit of the skeleton to the joint centres (10 active joints).
-  SkeletonFitOptions initial_fit;
+  // Step 3 and the per-frame rounds: the per-frame fitter (core/fitting).
+  FitterOptions per_frame_fit;
+  // The joint-centre fit tracks at most this many frames of the motion
+  // (evenly strided), [10, 1e6].
+  int max_tracked_frames = 2000;
   // Step 4: the global fit of bone lengths, marker offsets and DOF to the markers.
   SkeletonFitOptions global_fit;
   // Rounds of (per-frame marker fit, marker offsets re-estimated) before the
   // global fit, [0, 10].
   int offset_rounds = 2;
+  // A fit frame whose marker RMS exceeds max(this x the median frame's, the
+  // median + outlier_frame_margin_mm) is left out of the global fit, [1, 1000].
+  double outlier_frame_factor = 3.0;
+  // ... and the median + this margin, mm, [0, 1000].
+  double outlier_frame_margin_mm = 3.0;
   // Frames of the motion used in the global fit (evenly spread), [5, 100000].
   int max_fit_frames = 150;
   // A frame enters the fit only if this fraction of the markers is valid, [0, 1].
@@ -81,7 +90,7 @@ struct MotionFit {
 // `frame_stride`-th frame, warm-starting each from the previous one.
 MotionFit FitMotion(const MarkerTrajectories& trajectories,
                     const SkeletonDefinition& skeleton,
-                    const CalibrationResult& calibration,
-                    const SkeletonFitOptions& options, int frame_stride = 1);
+                    const CalibrationResult& calibration, const FitterOptions& options,
+                    int frame_stride = 1);
 
 }  // namespace skeltrack

@@ -12,8 +12,8 @@ namespace skeltrack {
 namespace {
 
 // The kinematic chain from the root to one joint. Parameter blocks, in
-// order: root translation (3), root rotation vector (3), each chain joint's
-// DOF (if it has any), each chain bone (1 each, the bones ending at
+// order: the frame's DOF vector (NumDofs(): one block per frame, so the Schur
+// complement eliminates frames), each chain bone (1 each, the bones ending at
 // joints[1..]), and the offset (3) when the point is a marker.
 struct Chain {
   std::vector<int> joints;  // root first, frame joint last
@@ -41,12 +41,15 @@ struct ChainResidual {
   bool operator()(T const* const* blocks, T* residual) const {
     using Vec3 = Eigen::Matrix<T, 3, 1>;
     using Mat3 = Eigen::Matrix<T, 3, 3>;
-    int b = 0;
-    const T* root_t = blocks[b++];
-    const T* root_r = blocks[b++];
+    // blocks[0]: the frame's whole DOF vector; then the chain bones; the offset.
+    const T* all_dofs = blocks[0];
+    int b = 1;
+    const T* root_t = all_dofs;
+    const T* root_r = all_dofs + 3;
     std::vector<const T*> dofs(chain.joints.size(), nullptr);
     for (size_t i = 0; i < chain.joints.size(); ++i) {
-      if (!skeleton->joint(chain.joints[i]).dofs.empty()) dofs[i] = blocks[b++];
+      const JointDefinition& joint = skeleton->joint(chain.joints[i]);
+      if (!joint.dofs.empty()) dofs[i] = all_dofs + joint.first_dof;
     }
     Vec3 position(root_t[0], root_t[1], root_t[2]);
     Mat3 rotation = RotationFromRotationVector<T>(root_r);
@@ -121,20 +124,14 @@ SkeletonFitSummary FitSkeleton(const SkeletonDefinition& skeleton,
                               options.active_joints.empty() ? 1 : 0);
   for (int j : options.active_joints) active[j] = 1;
 
+  std::vector<uint8_t> frame_used(frame_dofs->size(), 0);
   auto add = [&](const FitObservation& obs, int frame_joint, double* offset,
                  double sigma) {
     Chain chain = MakeChain(skeleton, frame_joint, offset != nullptr);
     Eigen::VectorXd& dofs = (*frame_dofs)[obs.frame];
-    std::vector<double*> blocks = {dofs.data(), dofs.data() + 3};
-    std::vector<int> sizes = {3, 3};
-    std::vector<std::pair<double*, int>> dof_blocks;  // pointer, joint
-    for (int j : chain.joints) {
-      const JointDefinition& joint = skeleton.joint(j);
-      if (joint.dofs.empty()) continue;
-      blocks.push_back(dofs.data() + joint.first_dof);
-      sizes.push_back(static_cast<int>(joint.dofs.size()));
-      dof_blocks.emplace_back(blocks.back(), j);
-    }
+    frame_used[obs.frame] = 1;
+    std::vector<double*> blocks = {dofs.data()};
+    std::vector<int> sizes = {skeleton.NumDofs()};
     std::vector<double*> bone_blocks;
     for (size_t i = 1; i < chain.joints.size(); ++i) {
       bone_blocks.push_back(bone_lengths_mm->data() +
@@ -148,22 +145,11 @@ SkeletonFitSummary FitSkeleton(const SkeletonDefinition& skeleton,
       blocks.push_back(offset);
       sizes.push_back(3);
     }
-    auto* cost = new ceres::DynamicAutoDiffCostFunction<ChainResidual, 32>(
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<ChainResidual, 48>(
         new ChainResidual{&skeleton, chain, obs.position_in_world_mm, 1.0 / sigma});
-    for (int s : sizes) cost->AddParameterBlock(s);
+    for (int size : sizes) cost->AddParameterBlock(size);
     cost->SetNumResiduals(3);
     problem.AddResidualBlock(cost, loss, blocks);
-    for (const auto& [p, j] : dof_blocks) {
-      const JointDefinition& joint = skeleton.joint(j);
-      if (!active[j]) {
-        problem.SetParameterBlockConstant(p);
-        continue;
-      }
-      for (size_t k = 0; k < joint.dofs.size(); ++k) {
-        problem.SetParameterLowerBound(p, static_cast<int>(k), joint.dofs[k].min_rad);
-        problem.SetParameterUpperBound(p, static_cast<int>(k), joint.dofs[k].max_rad);
-      }
-    }
     for (double* p : bone_blocks) {
       if (!options.fit_bone_lengths) {
         problem.SetParameterBlockConstant(p);
@@ -171,8 +157,9 @@ SkeletonFitSummary FitSkeleton(const SkeletonDefinition& skeleton,
         problem.SetParameterLowerBound(p, 0, 1.0);
       }
     }
-    if (offset != nullptr && !options.fit_marker_offsets)
+    if (offset != nullptr && !options.fit_marker_offsets) {
       problem.SetParameterBlockConstant(offset);
+    }
   };
 
   for (const FitObservation& obs : joint_observations) {
@@ -184,6 +171,32 @@ SkeletonFitSummary FitSkeleton(const SkeletonDefinition& skeleton,
       add(obs, marker.segment_joint, marker.offset_in_segment_mm.data(),
           options.marker_sigma_mm * obs.sigma_scale);
     }
+  }
+  // Joint limits as bounds; inactive joints' DOF held by a SubsetManifold.
+  std::vector<int> constant_dofs;
+  for (int j = 0; j < skeleton.NumJoints(); ++j) {
+    if (active[j]) continue;
+    const JointDefinition& joint = skeleton.joint(j);
+    for (size_t k = 0; k < joint.dofs.size(); ++k)
+      constant_dofs.push_back(joint.first_dof + k);
+  }
+  auto* ordering = new ceres::ParameterBlockOrdering;
+  for (size_t f = 0; f < frame_dofs->size(); ++f) {
+    if (!frame_used[f]) continue;
+    double* p = (*frame_dofs)[f].data();
+    for (int j = 0; j < skeleton.NumJoints(); ++j) {
+      const JointDefinition& joint = skeleton.joint(j);
+      for (size_t k = 0; k < joint.dofs.size(); ++k) {
+        const int index = joint.first_dof + static_cast<int>(k);
+        problem.SetParameterLowerBound(p, index, joint.dofs[k].min_rad);
+        problem.SetParameterUpperBound(p, index, joint.dofs[k].max_rad);
+      }
+    }
+    if (!constant_dofs.empty()) {
+      problem.SetManifold(p,
+                          new ceres::SubsetManifold(skeleton.NumDofs(), constant_dofs));
+    }
+    ordering->AddElementToGroup(p, 0);
   }
   if (options.fit_bone_lengths && bone_prior_mm.size() == skeleton.NumBones()) {
     for (int b = 0; b < skeleton.NumBones(); ++b) {
@@ -202,8 +215,19 @@ SkeletonFitSummary FitSkeleton(const SkeletonDefinition& skeleton,
   }
   ceres::Solver::Options solver;
   solver.max_num_iterations = options.max_iterations;
-  solver.linear_solver_type =
-      frame_dofs->size() > 1 ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
+  // Bones and offsets form the reduced system; frames are eliminated.
+  std::vector<double*> shared_blocks;
+  problem.GetParameterBlocks(&shared_blocks);
+  for (double* p : shared_blocks) {
+    if (!ordering->IsMember(p)) ordering->AddElementToGroup(p, 1);
+  }
+  if (ordering->NumGroups() > 1) {
+    solver.linear_solver_ordering.reset(ordering);
+    solver.linear_solver_type = ceres::DENSE_SCHUR;
+  } else {
+    delete ordering;
+    solver.linear_solver_type = ceres::DENSE_QR;
+  }
   solver.num_threads = 1;
   solver.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
