@@ -220,7 +220,9 @@ std::optional<ReconstructedPoint> Reconstructor::ReconstructNear(
     if (j >= 0) refs.push_back({c, j});
   }
   if (refs.size() < 2) return std::nullopt;
-  std::optional<ReconstructedPoint> point = Prune(obs, Triangulate(obs, refs));
+  // The nearest centroid of a camera may be a neighbour's: BuildPoint prunes
+  // it, swaps in a nearer one and collects the cameras the search missed.
+  std::optional<ReconstructedPoint> point = BuildPoint(obs, refs, owners);
   if (!point) return std::nullopt;
   if ((point->position_in_world_mm - predicted_in_world_mm).norm() > radius_mm) {
     return std::nullopt;
