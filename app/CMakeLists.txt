@@ -3,6 +3,7 @@ configure_file(version.h.in ${CMAKE_BINARY_DIR}/generated/app/version.h @ONLY)
 # The CLI commands are a library: the tests call them directly.
 skeltrack_add_library(commands
   SOURCES
+    commands/calibrate.cc
     commands/command.cc
     commands/commands.cc
     commands/convert.cc
@@ -17,6 +18,7 @@ skeltrack_add_library(commands
     skeltrack::simulation
     skeltrack::evaluation
     skeltrack::tracking
+    skeltrack::calibration
     skeltrack::skeleton_tracker
     CLI11::CLI11
     fmt::fmt

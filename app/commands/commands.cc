@@ -1,5 +1,6 @@
 #include "app/commands/commands.h"
 
+#include "app/commands/calibrate.h"
 #include "app/commands/convert.h"
 #include "app/commands/evaluate.h"
 #include "app/commands/inspect.h"
@@ -11,7 +12,7 @@ namespace skeltrack {
 const std::vector<AddCommandFn>& AllCommands() {
   static const std::vector<AddCommandFn> commands = {
       AddInspectCommand,  AddConvertCommand,  AddTrackCommand,
-      AddSimulateCommand, AddEvaluateCommand,
+      AddSimulateCommand, AddEvaluateCommand, AddCalibrateCommand,
   };
   return commands;
 }

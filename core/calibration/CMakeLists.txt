@@ -4,6 +4,7 @@
 skeltrack_add_library(calibration
   SOURCES
     calibration_model.cc
+    calibration_report.cc
     calibrator.cc
     centre_of_rotation.cc
     joint_centres.cc

@@ -1,0 +1,235 @@
+#include "app/commands/calibrate.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+#include "app/commands/command.h"
+#include "app/commands/option_flags.h"
+#include "core/calibration/calibration_report.h"
+#include "core/io/capture.h"
+#include "core/io/markerset.h"
+#include "core/io/trajectory_io.h"
+#include "core/skeleton/bvh.h"
+#include "core/util/error.h"
+
+namespace skeltrack {
+namespace {
+
+// The frames [start, start + count) of `in`, every `stride`-th.
+MarkerTrajectories SliceFrames(const MarkerTrajectories& in, int start, int count,
+                               int stride) {
+  MarkerTrajectories out;
+  out.labels = in.labels;
+  out.descriptions = in.descriptions;
+  out.descriptions.resize(out.labels.size());
+  out.frame_rate_hz = in.frame_rate_hz / stride;
+  out.first_frame = in.first_frame + start;
+  const int end = count < 0 ? in.num_frames : std::min(in.num_frames, start + count);
+  const size_t n = in.labels.size();
+  for (int f = start; f < end; f += stride) {
+    for (size_t m = 0; m < n; ++m) {
+      out.positions_mm.push_back(in.positions_mm[in.Index(f, static_cast<int>(m))]);
+      out.valid.push_back(in.valid[in.Index(f, static_cast<int>(m))]);
+    }
+    ++out.num_frames;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string CalibrateCommandOptions::Check() const {
+  if (capture.empty() == markers.empty()) {
+    return "give either a CAPTURE directory or --markers FILE (not both)";
+  }
+  if (markerset.empty()) return "--markerset is required";
+  if (!capture.empty() && seed.empty()) return "--seed is required with a capture";
+  if (output.empty()) return "-o MODEL.json is required";
+  if (start_frame < 0) return "--start must not be negative";
+  if (num_frames == 0 || num_frames < -1) return "--frames must be positive";
+  if (frame_stride < 1) return "--stride must be at least 1";
+  if (motion_stride < 1) return "--motion-stride must be at least 1";
+  if (std::string e = calibration.Check(); !e.empty()) return e;
+  if (!capture.empty()) {
+    if (std::string e = tracking.Check(); !e.empty()) return e;
+  }
+  return "";
+}
+
+int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
+                 std::ostream& err) {
+  return RunGuarded("calibrate", err, [&]() {
+    if (std::string e = options.Check(); !e.empty()) throw InputError("", 0, "", e);
+    const MarkerSet marker_set = LoadMarkerSet(options.markerset);
+    SkeletonDefinition loaded;
+    if (!options.skeleton.empty()) loaded = LoadSkeleton(options.skeleton);
+    const SkeletonDefinition& skeleton =
+        options.skeleton.empty() ? DefaultSkeleton() : loaded;
+
+    // Step 1: labelled trajectories, from a file or by tracking the capture.
+    MarkerTrajectories trajectories;
+    nlohmann::json tracking_report = nlohmann::json::object();
+    std::string source;
+    if (!options.markers.empty()) {
+      trajectories = ReadTrajectories(options.markers);
+      source = options.markers;
+    } else {
+      const Capture capture = LoadCapture(options.capture);
+      const std::vector<SeedMarker> seed = LoadSeed(options.seed);
+      std::vector<std::string> labels;
+      for (const MarkerDefinition& m : marker_set.markers) labels.push_back(m.label);
+      TrackController controller(capture, labels, options.tracking);
+      const TrackResult result = controller.Run(seed);
+      trajectories = TrajectoriesFromTrackResult(result);
+      source = options.capture;
+      // What tracking lost and could not get back: per label, the frames
+      // missing and the first frame it was lost in.
+      nlohmann::json lost = nlohmann::json::array();
+      for (int l = 0; l < result.NumLabels(); ++l) {
+        int missing = 0;
+        int first_lost = -1;
+        for (int f = 0; f < result.num_frames; ++f) {
+          if (result.At(f, l).source == MarkerSource::kMissing) {
+            ++missing;
+            if (first_lost < 0) first_lost = f;
+          }
+        }
+        if (missing > 0) {
+          lost.push_back({{"label", result.labels[l]},
+                          {"missing_frames", missing},
+                          {"first_lost_frame", first_lost}});
+        }
+      }
+      tracking_report = {{"tracked_frames", result.num_frames}, {"lost_markers", lost}};
+      if (!lost.empty()) {
+        err << fmt::format(
+            "skeltrack calibrate: {} markers were missing in some frames after tracking "
+            "(not re-attached; see the report)\n",
+            lost.size());
+      }
+    }
+    if (options.start_frame >= trajectories.num_frames) {
+      throw InputError(source, 0, "--start",
+                       fmt::format("beyond the {} frames", trajectories.num_frames));
+    }
+    trajectories = SliceFrames(trajectories, options.start_frame, options.num_frames,
+                               options.frame_stride);
+
+    // Steps 2-4.
+    const CalibrationResult calibration =
+        Calibrate(trajectories, marker_set, skeleton, options.calibration, source,
+                  options.markerset);
+    if (calibration.fit_frames.empty()) {
+      throw InputError(
+          source, 0, "",
+          "no frame shows the pelvis and both hips: cannot fit the skeleton");
+    }
+    SaveModel(options.output, skeleton, calibration.model);
+    const MotionFit motion =
+        FitMotion(trajectories, skeleton, calibration, options.calibration.per_frame_fit,
+                  options.motion_stride);
+    std::string bvh = options.bvh;
+    if (bvh.empty() && !options.report.empty()) {
+      bvh = (std::filesystem::path(options.report) / "skeleton.bvh").string();
+    }
+    if (!options.report.empty()) {
+      WriteCalibrationReport(options.report, skeleton, calibration, motion,
+                             {{"tracking", tracking_report}});
+    }
+    if (!bvh.empty() && !motion.dofs.empty()) {
+      const double frame_time_s = trajectories.frame_rate_hz > 0.0
+                                      ? options.motion_stride / trajectories.frame_rate_hz
+                                      : 0.01;
+      WriteBvh(bvh, skeleton, calibration.bone_lengths_mm, motion.dofs, frame_time_s);
+    }
+
+    const CalibrationModel& model = calibration.model;
+    out << fmt::format("calibrated {} from {} ({} frames, {} in the global fit)\n",
+                       skeleton.name(), source, trajectories.num_frames,
+                       model.fitted_frames);
+    out << "joint centres:\n";
+    for (const JointStatistics& j : model.joints) {
+      out << fmt::format("  {:<11} {:<16} residual {:5.2f} mm  coverage {:5.1f} deg{}\n",
+                         j.joint, j.method, j.residual_mm, j.coverage_deg,
+                         j.note.empty() ? "" : "  (" + j.note + ")");
+    }
+    out << "bones (fitted / prior, mm):\n";
+    for (const BoneStatistics& b : model.bones) {
+      out << fmt::format("  {:<22} {:7.1f} / {:7.1f}  {}\n", b.name, b.fitted_mm,
+                         b.prior_mm, b.source);
+    }
+    out << fmt::format(
+        "marker residuals of the fitted skeleton: calibration frames RMS {:.2f} mm "
+        "(median "
+        "{:.2f}, p95 {:.2f}); whole motion ({} frames) RMS {:.2f} mm (median {:.2f}, p95 "
+        "{:.2f})\n",
+        model.marker_rms_mm, model.marker_median_mm, model.marker_p95_mm,
+        motion.frames.size(), motion.marker_rms_mm, motion.marker_median_mm,
+        motion.marker_p95_mm);
+    for (const std::string& u : model.unattached_markers) {
+      err << "skeltrack calibrate: marker not used: " << u << "\n";
+    }
+    out << "wrote " << options.output << "\n";
+    return 0;
+  });
+}
+
+void AddCalibrateCommand(CLI::App& app, int* exit_code) {
+  auto options = std::make_shared<CalibrateCommandOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "calibrate",
+      "Calibrate the skeleton-and-marker model (MODEL.json) from a calibration motion: "
+      "rigid marker sets, functional joint centres, bone lengths, marker offsets "
+      "(Herda et al. 3.1-3.3)");
+  sub->add_option("capture", options->capture,
+                  "Capture directory (tracked without a skeleton from --seed)");
+  sub->add_option("--markers", options->markers,
+                  "Labelled trajectories instead of a capture (.c3d, .trc, markers.csv)");
+  sub->add_option("--markerset", options->markerset,
+                  "markerset.toml: the joint of each marker")
+      ->required();
+  sub->add_option("--seed", options->seed,
+                  "seed.csv: first-frame labelling (with a capture)");
+  sub->add_option("-o,--output", options->output, "MODEL.json to write")->required();
+  sub->add_option("--report", options->report,
+                  "Directory for report.json, SVG plots and skeleton.bvh");
+  sub->add_option("--bvh", options->bvh,
+                  "skeleton.bvh of the fitted calibration motion (default: in --report)");
+  sub->add_option(
+      "--skeleton", options->skeleton,
+      "Skeleton definition TOML (default: resources/skeleton/default_skeleton.toml)");
+  sub->add_option("--start", options->start_frame, "First frame used (0-based)")
+      ->default_str("0");
+  sub->add_option("--frames", options->num_frames,
+                  "Number of frames used (default: all)");
+  sub->add_option("--stride", options->frame_stride, "Use every n-th input frame")
+      ->default_str("1");
+  sub->add_option("--motion-stride", options->motion_stride,
+                  "Fit every n-th frame for skeleton.bvh and the motion residuals")
+      ->default_str("1");
+  sub->add_option("--fit-frames", options->calibration.max_fit_frames,
+                  "Frames in the global fit of bones and marker offsets")
+      ->default_str(std::to_string(options->calibration.max_fit_frames));
+  sub->add_option("--min-coverage", options->calibration.joint_centres.min_coverage_deg,
+                  "Coverage (deg) below which a joint uses its fallback centre")
+      ->default_str(
+          fmt::format("{}", options->calibration.joint_centres.min_coverage_deg));
+  sub->add_option("--rigid-range",
+                  options->calibration.joint_centres.rigid.max_distance_range_mm,
+                  "Largest distance range (mm) of markers counted as one rigid set")
+      ->default_str(fmt::format(
+          "{}", options->calibration.joint_centres.rigid.max_distance_range_mm));
+  AddRegistryOptions(sub, FitterOptions::Registry(), &options->calibration.per_frame_fit,
+                     "Per-frame fit");
+  AddRegistryOptions(sub, TrackControllerOptions::Registry(), &options->tracking,
+                     "Tracking (capture input)");
+  sub->callback([options, exit_code]() {
+    *exit_code = RunCalibrate(*options, std::cout, std::cerr);
+  });
+}
+
+}  // namespace skeltrack
