@@ -14,3 +14,11 @@ skeltrack_add_test(evaluation_test
   SOURCES
     evaluation_test.cc
   DEPS skeltrack::evaluation skeltrack::simulation)
+
+if(TARGET skeltrack::calibration)
+  skeltrack_add_test(model_scoring_test
+    SOURCES
+      model_scoring_test.cc
+    DEPS skeltrack::evaluation skeltrack::simulation skeltrack::calibration
+    LABELS slow)
+endif()

@@ -482,8 +482,7 @@ ModelEvaluation EvaluateModel(const nlohmann::json& model,
     item.error = item.model - item.truth;
     out.bones.push_back(item);
   }
-  // Per joint, the mean offset error of its markers is the joint centre's
-  // displacement in the segment frame (the markers themselves are exact).
+  // Per segment, the mean offset error of its markers.
   std::map<std::string, std::pair<Eigen::Vector3d, int>> joint_shift;
   if (model.contains("markers") && model["markers"].is_array() &&
       subject_truth.contains("markers") && subject_truth["markers"].is_array()) {
@@ -496,23 +495,31 @@ ModelEvaluation EvaluateModel(const nlohmann::json& model,
       auto it = truth_markers.find(StripSubjectPrefix(m["label"].get<std::string>()));
       if (it == truth_markers.end()) continue;
       const nlohmann::json& t = *it->second;
-      if (m.contains("distance_median_mm") && m["distance_median_mm"].is_number() &&
+      // The marker-to-joint distance: distance_to_joint_mm (core/skeleton
+      // MarkerModelToJson), or distance_median_mm (earlier MODEL.json).
+      const char* distance_key = m.contains("distance_to_joint_mm")
+                                     ? "distance_to_joint_mm"
+                                     : "distance_median_mm";
+      if (m.contains(distance_key) && m[distance_key].is_number() &&
           t.contains("distance_to_joint_mm")) {
         ModelEvaluation::Item item;
         item.name = it->first;
         item.truth = t["distance_to_joint_mm"].get<double>();
-        item.model = m["distance_median_mm"].get<double>();
+        item.model = m[distance_key].get<double>();
         item.error = item.model - item.truth;
         out.marker_distances.push_back(item);
       }
+      // offset_in_segment_mm: the marker in its segment's frame from the
+      // segment's origin joint. Its error, averaged over a segment's markers,
+      // is how far the model puts that joint centre (the markers are exact).
       const auto model_offset = m.contains("offset_in_segment_mm")
                                     ? JsonVector(m["offset_in_segment_mm"])
                                     : std::nullopt;
-      const auto truth_offset = t.contains("offset_from_joint_in_segment_mm")
-                                    ? JsonVector(t["offset_from_joint_in_segment_mm"])
+      const auto truth_offset = t.contains("offset_from_segment_origin_mm")
+                                    ? JsonVector(t["offset_from_segment_origin_mm"])
                                     : std::nullopt;
-      if (model_offset && truth_offset && t.contains("joint")) {
-        auto& [sum, count] = joint_shift[t["joint"].get<std::string>()];
+      if (model_offset && truth_offset && t.contains("segment")) {
+        auto& [sum, count] = joint_shift[t["segment"].get<std::string>()];
         if (count == 0) sum.setZero();
         sum += *truth_offset - *model_offset;
         ++count;

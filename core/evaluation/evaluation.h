@@ -99,9 +99,11 @@ struct ModelEvaluation {
   double bone_max_mm = 0.0;
   double marker_distance_rms_mm = 0.0;
   double marker_distance_max_mm = 0.0;
-  // Joint-centre errors (mm) when the model or its report gives joint centres per frame.
+  // Joint-centre error (mm): per segment, the norm of the mean error of its
+  // markers' offsets from the segment's origin joint (the markers are exact,
+  // so a shared offset error is the joint centre misplaced); RMS over segments.
   double joint_centre_rms_mm = 0.0;
-  int joint_centre_samples = 0;
+  int joint_centre_samples = 0;  // segments compared
 };
 
 // The scores of one track result.
@@ -137,9 +139,10 @@ FrameOutcome ClassifyFrame(const TrackResult& result, int frame, int label,
                            const EvaluationOptions& options);
 
 // Scores a calibration MODEL.json (core/calibration) against a subject truth
-// (truth/subject.json; truth/joints.csv beside it). Bone lengths are matched
-// by bone name (or parent/child joint names), marker-to-joint distances by
-// label. Unknown layouts give available = false with a note, never a throw.
+// (truth/subject.json). Bone lengths are matched by bone name
+// (skeleton.bone_lengths_mm), marker-to-joint distances and offsets by label
+// (markers[]: distance_to_joint_mm, offset_in_segment_mm from the segment's
+// origin joint). Unknown layouts give available = false with a note, never a throw.
 ModelEvaluation EvaluateModel(const nlohmann::json& model,
                               const nlohmann::json& subject_truth);
 

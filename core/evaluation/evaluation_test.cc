@@ -179,16 +179,17 @@ TEST(Evaluation, ScoresACalibrationModelAgainstSubjectTruth) {
       {"markers",
        {{{"label", "LKNE"},
          {"joint", "l_knee"},
+         {"segment", "l_thigh"},
          {"distance_to_joint_mm", 52.24},
-         {"offset_from_joint_in_segment_mm", {0.0, 52.0, 5.0}}}}}};
+         {"offset_from_segment_origin_mm", {0.0, 52.0, -423.75}}}}}};
   const nlohmann::json model = {
       {"format", "skeltrack-model"},
       {"skeleton",
        {{"bone_lengths_mm", {{"pelvis->lumbar", 160.5}, {"l_hip->l_knee", 427.75}}}}},
       {"markers",
        {{{"label", "male:LKNE"},
-         {"distance_median_mm", 50.24},
-         {"offset_in_segment_mm", {3.0, 48.0, 5.0}}}}}};
+         {"distance_to_joint_mm", 50.24},
+         {"offset_in_segment_mm", {3.0, 48.0, -423.75}}}}}};
   const ModelEvaluation m = EvaluateModel(model, truth);
   ASSERT_TRUE(m.available) << m.note;
   ASSERT_EQ(m.bones.size(), 2u);
