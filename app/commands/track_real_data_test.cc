@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 
@@ -89,7 +90,15 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"mocaprecovery_numediart/135_02.c3d", 8, 0.975, 0.6},
         Case{"mocaprecovery_numediart/135_02.c3d", 6, 0.96, 0.4},
         Case{"mocaprecovery_numediart/HDM_bd_05-01_01_120.c3d", 8, 0.975, 0.8},
-        Case{"mocaprecovery_numediart/HDM_bd_05-01_01_120.c3d", 6, 0.96, 0.5}));
+        Case{"mocaprecovery_numediart/HDM_bd_05-01_01_120.c3d", 6, 0.96, 0.5}),
+    [](const ::testing::TestParamInfo<Case>& info) {
+      std::string name = fs::path(info.param.trial).stem().string() + "_" +
+                         std::to_string(info.param.cameras) + "cameras";
+      for (char& ch : name) {
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      }
+      return name;
+    });
 
 }  // namespace
 }  // namespace skeltrack
