@@ -24,6 +24,10 @@ struct MarkerAnchor {
   double offset_spread_mm = std::numeric_limits<double>::infinity();
   // Unit skin normal at the marker (away from its segment's axis), world.
   Eigen::Vector3d normal_in_world = Eigen::Vector3d::UnitZ();
+  // The frame of the segment the marker sits on, at this posture (when known).
+  bool has_segment_frame = false;
+  Eigen::Matrix3d world_from_segment = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d segment_origin_in_world_mm = Eigen::Vector3d::Zero();
 };
 
 // One posture of the skeleton as the inventory sees it: per label an anchor,

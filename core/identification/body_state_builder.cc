@@ -46,6 +46,11 @@ BodyState MakeBodyState(const SkeletonDefinition& skeleton, const Pose& pose,
     anchor.joint_in_world_mm = pose.joint_in_world_mm[attachment.joint];
     anchor.distance_mm = attachment.distance_to_joint_mm;
     anchor.distance_spread_mm = attachment.distance_spread_mm;
+    if (attachment.segment >= 0) {
+      anchor.has_segment_frame = true;
+      anchor.world_from_segment = SegmentRotation(skeleton, pose, attachment);
+      anchor.segment_origin_in_world_mm = SegmentOrigin(skeleton, pose, attachment);
+    }
     if (attachment.has_offset && attachment.segment >= 0) {
       anchor.offset_spread_mm = attachment.offset_spread_mm.norm();
       anchor.offset_reliable = anchor.offset_spread_mm <= reliable_offset_spread_mm;

@@ -31,9 +31,12 @@ MonocularHit MonocularOnSphere(const Ray3& ray, const Eigen::Vector3d& joint_in_
   for (int k = 0; k < hits.count; ++k) {
     const double d = (hits.points_in_world_mm[k] - reference_in_world_mm).norm();
     if (d < hit.distance_to_reference_mm) {
+      hit.other_distance_to_reference_mm = hit.distance_to_reference_mm;
       hit.ok = true;
       hit.point_in_world_mm = hits.points_in_world_mm[k];
       hit.distance_to_reference_mm = d;
+    } else {
+      hit.other_distance_to_reference_mm = d;
     }
   }
   return hit;

@@ -16,6 +16,8 @@ struct MonocularHit {
   Eigen::Vector3d point_in_world_mm = Eigen::Vector3d::Zero();
   int num_intersections = 0;  // 0 (near miss within tolerance), 1 or 2
   double distance_to_reference_mm = std::numeric_limits<double>::infinity();
+  // The other intersection's distance to the reference (infinity when one).
+  double other_distance_to_reference_mm = std::numeric_limits<double>::infinity();
 };
 
 // Herda et al. 2.4 step 3: the camera ray through a centroid against the

@@ -16,6 +16,7 @@ TEST(MonocularOnSphereTest, PicksTheIntersectionNearestTheReference) {
   EXPECT_EQ(hit.num_intersections, 2);
   EXPECT_NEAR(hit.point_in_world_mm.x(), 40.0, 1e-9);
   EXPECT_NEAR(hit.distance_to_reference_mm, 5.0, 1e-9);
+  EXPECT_NEAR(hit.other_distance_to_reference_mm, 75.0, 1e-9);
   hit = MonocularOnSphere(ray, joint, 50.0, Eigen::Vector3d(-30.0, 5.0, 0.0));
   ASSERT_TRUE(hit.ok);
   EXPECT_NEAR(hit.point_in_world_mm.x(), -40.0, 1e-9);

@@ -59,7 +59,12 @@ void LabelHistory::Push(const std::vector<LabelEstimate>& labels,
     for (int k = kDepth - 1; k > 0; --k) {
       e.position[k] = e.position[k - 1];
       e.joint[k] = e.joint[k - 1];
+      e.measured[k] = e.measured[k - 1];
     }
+    e.measured[0] = estimate.source == MarkerSource::kTrinocular ||
+                    estimate.source == MarkerSource::kBinocular ||
+                    estimate.source == MarkerSource::kTracked ||
+                    estimate.source == MarkerSource::kClosestLimb;
     e.position[0] = estimate.position_in_world_mm;
     e.joint[0] = joint_in_world_mm[l];
     e.depth = std::min(kDepth, e.depth + 1);
@@ -69,6 +74,39 @@ void LabelHistory::Push(const std::vector<LabelEstimate>& labels,
       e.gap_frames = 0;
     }
   }
+}
+
+void LabelHistory::Push(const std::vector<LabelEstimate>& labels, const BodyState& body) {
+  std::vector<Eigen::Vector3d> joints(labels.size());
+  for (size_t l = 0; l < labels.size(); ++l) {
+    const bool anchored =
+        body.valid && l < body.anchors.size() && body.anchors[l].joint >= 0;
+    joints[l] =
+        anchored ? body.anchors[l].joint_in_world_mm : labels[l].position_in_world_mm;
+    if (!anchored || !labels[l].found || labels[l].source == MarkerSource::kPredicted)
+      continue;
+    const MarkerAnchor& anchor = body.anchors[l];
+    if (!anchor.has_segment_frame) continue;
+    entries_[l].has_local = true;
+    entries_[l].local_in_segment_mm =
+        anchor.world_from_segment.transpose() *
+        (labels[l].position_in_world_mm - anchor.segment_origin_in_world_mm);
+  }
+  Push(labels, joints);
+}
+
+bool LabelHistory::Measured(int label, int frames) const {
+  const Entry& e = entries_[label];
+  if (frames > e.depth) return false;
+  for (int k = 0; k < frames; ++k) {
+    if (!e.measured[k]) return false;
+  }
+  return true;
+}
+
+std::optional<Eigen::Vector3d> LabelHistory::LastLocal(int label) const {
+  if (!entries_[label].has_local) return std::nullopt;
+  return entries_[label].local_in_segment_mm;
 }
 
 const Eigen::Vector3d& LabelHistory::Position(int label, int age) const {

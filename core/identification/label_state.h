@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/identification/body_state.h"
 #include "core/io/track_result.h"
 #include "core/reconstruction/reconstructed_point.h"
 
@@ -55,6 +56,10 @@ class LabelHistory {
   // at that frame (NaN-free; pass the estimate's own position when unknown).
   void Push(const std::vector<LabelEstimate>& labels,
             const std::vector<Eigen::Vector3d>& joint_in_world_mm);
+  // Same, with the posture of that frame: joints from its anchors (the
+  // estimate's own position for labels without one), and every label a
+  // camera saw remembered in its segment's frame (LastLocal).
+  void Push(const std::vector<LabelEstimate>& labels, const BodyState& body);
 
   int NumLabels() const { return static_cast<int>(entries_.size()); }
   // Consecutive past frames (up to 3) with a position, observed or predicted.
@@ -67,6 +72,12 @@ class LabelHistory {
   int GapFrames(int label) const { return entries_[label].gap_frames; }
   // Whether the label was found (not predicted) in f-1.
   bool SeenLastFrame(int label) const { return entries_[label].gap_frames == 0; }
+  // True when the last `frames` positions (<= Depth) were all measured by
+  // stereo (trinocular, binocular, tracked or closest limb), not placed.
+  bool Measured(int label, int frames) const;
+  // The label's position in its segment's frame the last time a camera saw
+  // it (Push with a BodyState), or nullopt.
+  std::optional<Eigen::Vector3d> LastLocal(int label) const;
 
   // Kinematic prediction for this frame: constant acceleration from three
   // frames, constant velocity from two, the last position from one;
@@ -77,6 +88,9 @@ class LabelHistory {
   struct Entry {
     std::array<Eigen::Vector3d, kDepth> position{};  // [0] = f-1
     std::array<Eigen::Vector3d, kDepth> joint{};
+    std::array<bool, kDepth> measured{};
+    bool has_local = false;
+    Eigen::Vector3d local_in_segment_mm = Eigen::Vector3d::Zero();
     int depth = 0;
     int gap_frames = 1 << 20;
   };

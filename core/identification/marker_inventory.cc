@@ -59,6 +59,9 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
       {"closest-limb-gate",
        "A closest-limb point must lie this close to the marker's expected position", "mm",
        &O::closest_limb_gate_mm, 0.1, 2000.0},
+      {"closest-limb-lost-gate",
+       "Closest-limb gate of a label unseen for longer than model-placement-after", "mm",
+       &O::closest_limb_lost_gate_mm, 0.1, 5000.0},
       {"rigidity-tolerance", "Slack of the segment rigidity test", "mm",
        &O::rigidity_tolerance_mm, 0.0, 500.0},
       {"binding", "Bind markers straying beyond their joint sphere back onto it", "",
@@ -157,6 +160,10 @@ int MarkerInventory::Monocular(const FrameObservations& obs, const BodyState& bo
   std::vector<Candidate> candidates;
   for (int l = 0; l < static_cast<int>(labels->size()); ++l) {
     if ((*labels)[l].found || !HasAnchor(body, l)) continue;
+    if (history.GapFrames(l) + 1 > options_.monocular_max_gap_frames &&
+        !body.anchors[l].offset_reliable) {
+      continue;
+    }
     const std::optional<Eigen::Vector3d> reference = Reference(l, body, history);
     if (!reference) continue;
     const MarkerAnchor& anchor = body.anchors[l];
@@ -171,7 +178,18 @@ int MarkerInventory::Monocular(const FrameObservations& obs, const BodyState& bo
             const Ray3 ray = cameras_[c].BackProject(obs.pixels[c][index]);
             const MonocularHit hit = MonocularOnSphere(
                 ray, anchor.joint_in_world_mm, anchor.distance_mm, *reference, near_miss);
-            if (!hit.ok || hit.distance_to_reference_mm > options_.monocular_gate_mm) {
+            if (!hit.ok || hit.distance_to_reference_mm > options_.monocular_gate_mm ||
+                hit.other_distance_to_reference_mm - hit.distance_to_reference_mm <
+                    options_.monocular_min_separation_mm) {
+              return;
+            }
+            // Depth from a grazing ray is unreliable (a small radius error
+            // moves the point far along the ray).
+            const Eigen::Vector3d radial =
+                hit.point_in_world_mm - anchor.joint_in_world_mm;
+            if (hit.num_intersections > 0 &&
+                std::abs(radial.dot(ray.direction_in_world)) <
+                    options_.monocular_min_incidence * radial.norm()) {
               return;
             }
             candidates.push_back(
@@ -213,6 +231,11 @@ int MarkerInventory::ClosestLimb(const std::vector<ReconstructedPoint>& points,
     if (!(*labels)[l].found && HasAnchor(body, l))
       references[l] = Reference(l, body, history);
   }
+  // Labels unseen for long have an uncertain reference: a wide gate, after
+  // the recently seen ones (their cost is offset), and never when another
+  // lost label wants the same point about as much.
+  constexpr double kLostCostOffset = 1e6;
+  constexpr double kLostAmbiguityMm = 5.0;
   std::vector<Candidate> candidates;
   for (int i = 0; i < static_cast<int>(points.size()); ++i) {
     if ((*point_label)[i] != -1) continue;
@@ -226,8 +249,12 @@ int MarkerInventory::ClosestLimb(const std::vector<ReconstructedPoint>& points,
                            options_.spread_factor * anchor.distance_spread_mm) {
         continue;
       }
+      const bool lost = history.GapFrames(l) + 1 > options_.model_placement_after_frames;
       const double distance = (p - *references[l]).norm();
-      if (distance > options_.closest_limb_gate_mm) continue;
+      if (distance >
+          (lost ? options_.closest_limb_lost_gate_mm : options_.closest_limb_gate_mm)) {
+        continue;
+      }
       if (linked_labels != nullptr) {
         bool contradicted = false;
         for (const CentroidRef& ref : points[i].centroids) {
@@ -239,9 +266,22 @@ int MarkerInventory::ClosestLimb(const std::vector<ReconstructedPoint>& points,
           continue;
         }
       }
-      candidates.push_back({distance + sphere_off, l, -1, i, p});
+      const double cost =
+          lost ? kLostCostOffset + sphere_off + 0.25 * distance : distance + sphere_off;
+      candidates.push_back({cost, l, -1, i, p});
     }
   }
+  for (Candidate& a : candidates) {
+    if (a.cost < kLostCostOffset) continue;
+    for (const Candidate& b : candidates) {
+      if (b.index == a.index && b.label != a.label && b.cost >= kLostCostOffset &&
+          std::abs(b.cost - a.cost) < kLostAmbiguityMm) {
+        a.label = -1;
+        break;
+      }
+    }
+  }
+  std::erase_if(candidates, [](const Candidate& c) { return c.label < 0; });
   SortCandidates(&candidates);
   int accepted = 0;
   for (const Candidate& k : candidates) {
@@ -317,26 +357,20 @@ int MarkerInventory::Predict(const BodyState& body, const LabelHistory& history,
     LabelEstimate& estimate = (*labels)[l];
     if (estimate.found) continue;
     const bool anchored = HasAnchor(body, l);
-    const bool model_ok = anchored && body.anchors[l].offset_reliable;
     // Frames unseen including this one.
     const int gap = std::min(history.GapFrames(l), 1 << 20) + 1;
-    if (model_ok && gap > options_.model_placement_after_frames) {
+    const int depth = std::min(history.Depth(l), LabelHistory::kDepth);
+    std::optional<Eigen::Vector3d> position;
+    if (gap <= options_.model_placement_after_frames && depth >= 2 &&
+        history.Measured(l, depth)) {
+      position = history.Predict(l);
+    } else if (anchored) {
       if (deferred != nullptr) deferred->push_back(l);
       continue;
-    }
-    std::optional<Eigen::Vector3d> position;
-    if (anchored && gap > LabelHistory::kDepth && history.Depth(l) >= 1) {
-      // Extrapolating predictions compounds the acceleration: past a few
-      // frames the marker moves rigidly with its joint instead.
-      position = history.Position(l, 1) +
-                 (body.anchors[l].joint_in_world_mm - history.Joint(l, 1));
     } else {
       position = history.Predict(l);
     }
-    if (!position) {
-      if (model_ok && deferred != nullptr) deferred->push_back(l);
-      continue;
-    }
+    if (!position) continue;
     if (anchored) {
       const MarkerAnchor& anchor = body.anchors[l];
       *position =
@@ -356,6 +390,7 @@ int MarkerInventory::Predict(const BodyState& body, const LabelHistory& history,
 }
 
 int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
+                                    const LabelHistory& history,
                                     const std::vector<int>& deferred,
                                     std::vector<LabelEstimate>* labels) const {
   int placed = 0;
@@ -363,9 +398,21 @@ int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
     LabelEstimate& estimate = (*labels)[l];
     if (estimate.found || !HasAnchor(fitted_body, l)) continue;
     const MarkerAnchor& anchor = fitted_body.anchors[l];
-    if (!anchor.offset_reliable) continue;
+    std::optional<Eigen::Vector3d> position;
+    const std::optional<Eigen::Vector3d> local = history.LastLocal(l);
+    if (local && anchor.has_segment_frame) {
+      position = anchor.segment_origin_in_world_mm + anchor.world_from_segment * *local;
+    } else if (anchor.offset_reliable) {
+      position = anchor.model_in_world_mm;
+    } else if (history.Depth(l) >= 1) {
+      position =
+          history.Position(l, 1) + (anchor.joint_in_world_mm - history.Joint(l, 1));
+    }
+    if (!position) continue;
     estimate.found = true;
-    estimate.position_in_world_mm = anchor.model_in_world_mm;
+    estimate.position_in_world_mm =
+        ClampToJointDistance(*position, anchor.joint_in_world_mm,
+                             options_.prediction_joint_factor * anchor.distance_mm);
     estimate.source = MarkerSource::kPredicted;
     estimate.point = -1;
     estimate.centroids.clear();

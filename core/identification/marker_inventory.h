@@ -30,6 +30,16 @@ struct InventoryOptions {
   double monocular_gate_mm = 25.0;
   // A ray missing the joint sphere by at most this still gives a point. mm.
   double monocular_near_miss_mm = 3.0;
+  // A ray meeting the sphere at a grazing angle fixes the depth badly: the
+  // cosine between ray and sphere normal at the point must reach this, [0, 1].
+  double monocular_min_incidence = 0.2;
+  // The chosen intersection must be nearer the expected position than the
+  // other one by at least this (else the depth is ambiguous). mm, >= 0.
+  double monocular_min_separation_mm = 15.0;
+  // Labels unseen for longer than this (their expected position is only a
+  // prediction) are reconstructed from one camera only when their local
+  // offset is reliable. frames, >= 1.
+  int monocular_max_gap_frames = 3;
 
   // Step 4, identification by closest limb.
   bool closest_limb = true;
@@ -40,6 +50,11 @@ struct InventoryOptions {
   // 3-D tracking must agree: the point within this of the marker's
   // kinematic prediction (or of its model position without history). mm.
   double closest_limb_gate_mm = 40.0;
+  // A label unseen for longer than model_placement_after_frames has only an
+  // uncertain expected position: its gate is this wide, and it takes a point
+  // only after the labels seen recently and when no other such label wants
+  // it as much. mm.
+  double closest_limb_lost_gate_mm = 150.0;
   // Slack of the segment rigidity test (bone length +- both distances). mm.
   double rigidity_tolerance_mm = 10.0;
 
@@ -140,17 +155,23 @@ class MarkerInventory {
   // binding is off. Returns the count.
   int Bind(const BodyState& body, std::vector<LabelEstimate>* labels) const;
 
-  // Step 6, first part: kinematic prediction (constant acceleration, bound to
-  // the joint within prediction_joint_factor of the distance) for still-
-  // missing labels with a short gap; labels whose gap is long and whose
-  // offset is reliable are returned in `deferred` for PlaceFromModel after
-  // the skeleton fit. Returns the number predicted.
+  // Step 6, first part: kinematic prediction (constant acceleration from
+  // f-3, f-2, f-1, bound to the joint within prediction_joint_factor of the
+  // distance) for still-missing labels with a short gap whose last positions
+  // were measured; every other missing label with an anchor is returned in
+  // `deferred` for PlaceFromModel after the skeleton fit. Returns the number
+  // predicted.
   int Predict(const BodyState& body, const LabelHistory& history,
               std::vector<LabelEstimate>* labels, std::vector<int>* deferred) const;
 
-  // Step 6, second part: places deferred labels at their model position in
-  // the skeleton fitted to this frame's found markers. Returns the count.
-  int PlaceFromModel(const BodyState& fitted_body, const std::vector<int>& deferred,
+  // Step 6, second part: places deferred labels with the skeleton fitted to
+  // this frame's found markers: where the label was last seen in its
+  // segment's frame (it rides with the segment), else at its model position
+  // (reliable local offset), else moved with its joint from its last
+  // position; bound within prediction_joint_factor of the distance. Returns
+  // the count.
+  int PlaceFromModel(const BodyState& fitted_body, const LabelHistory& history,
+                     const std::vector<int>& deferred,
                      std::vector<LabelEstimate>* labels) const;
 
   // True when a label's estimate is reliable enough to stay untouched by

@@ -246,7 +246,8 @@ struct Walk {
 
 // Runs frames 0..39 with the marker observed in 0..9 only; returns the worst
 // error over the occluded frames.
-double RunOcclusion(bool offset_reliable, std::vector<LabelEstimate>* last) {
+double RunOcclusion(bool offset_reliable, std::vector<LabelEstimate>* last,
+                    bool segment_frames = false) {
   const MarkerInventory inventory({}, InventoryOptions{});
   LabelHistory history(1);
   double worst_mm = 0.0;
@@ -259,13 +260,20 @@ double RunOcclusion(bool offset_reliable, std::vector<LabelEstimate>* last) {
     body.anchors[0].model_in_world_mm = Walk::Marker(f);
     body.joint_in_world_mm = {Walk::Joint(f)};
     body.joint_parent = {-1};
+    if (segment_frames) {
+      // The segment turns with the marker about the joint.
+      body.anchors[0].has_segment_frame = true;
+      body.anchors[0].world_from_segment =
+          Eigen::AngleAxisd(0.003 * f, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      body.anchors[0].segment_origin_in_world_mm = Walk::Joint(f);
+    }
     std::vector<LabelEstimate> labels(1);
     if (f < 10) {
       labels[0] = Observed(Walk::Marker(f), MarkerSource::kTrinocular, 3);
     } else {
       std::vector<int> deferred;
       inventory.Predict(body, history, &labels, &deferred);
-      inventory.PlaceFromModel(body, deferred, &labels);
+      inventory.PlaceFromModel(body, history, deferred, &labels);
       EXPECT_TRUE(labels[0].found);
       EXPECT_EQ(labels[0].source, MarkerSource::kPredicted);
       EXPECT_TRUE(labels[0].flags & kFlagPredicted);
@@ -274,7 +282,11 @@ double RunOcclusion(bool offset_reliable, std::vector<LabelEstimate>* last) {
       worst_mm =
           std::max(worst_mm, (labels[0].position_in_world_mm - Walk::Marker(f)).norm());
     }
-    history.Push(labels, {Walk::Joint(f)});
+    if (segment_frames) {
+      history.Push(labels, body);
+    } else {
+      history.Push(labels, {Walk::Joint(f)});
+    }
     *last = labels;
   }
   return worst_mm;
@@ -288,6 +300,9 @@ TEST(MarkerInventoryTest, PredictionKeepsAMarkerThroughALongOcclusion) {
   // the gap) is what it misses.
   const double worst = RunOcclusion(false, &last);
   EXPECT_LT(worst, 6.0);
+  // Where the marker was last seen in its segment's frame, it rides with the
+  // segment (exactly, once past the first frames of kinematic prediction).
+  EXPECT_LT(RunOcclusion(false, &last, true), 0.2);
   // Plain constant-acceleration extrapolation over the same gap goes astray.
   Eigen::Vector3d p3 = Walk::Marker(7), p2 = Walk::Marker(8), p1 = Walk::Marker(9);
   double naive_worst = 0.0;

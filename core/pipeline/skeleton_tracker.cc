@@ -511,7 +511,7 @@ class PlaceStep : public TrackStep {
     Loop& L = loop_;
     FrameState& current = context.current;
     const BodyState& body = L.fitted_this_frame ? L.fitted_body : L.body;
-    const int placed = L.inventory.PlaceFromModel(body, L.deferred, &L.labels);
+    const int placed = L.inventory.PlaceFromModel(body, L.history, L.deferred, &L.labels);
     L.stats.inventory.model_placed += placed;
     // Back into the frame: points for labels found without one.
     std::vector<Eigen::Vector3d> joints(L.num_labels);
@@ -550,7 +550,7 @@ class PlaceStep : public TrackStep {
       current.point_of_label[l] = p;
       current.label_of_point[p] = l;
     }
-    L.history.Push(L.labels, joints);
+    L.history.Push(L.labels, body);
     return placed;
   }
 

@@ -51,7 +51,7 @@ TEST_F(SkeletonTrackerTest, BeatsTheBaselineOnASimulatedCapture) {
             << FormatEvaluationTable(skeleton_score) << "baseline:\n"
             << FormatEvaluationTable(baseline_score);
   EXPECT_GT(skeleton_score.accuracy, baseline_score.accuracy);
-  EXPECT_GE(skeleton_score.accuracy, 0.98);
+  EXPECT_GE(skeleton_score.accuracy, 0.995);
   EXPECT_EQ(skeleton_score.overall.ghost, 0);
   EXPECT_LE(skeleton_score.overall.swap, skeleton_score.overall.Scored() / 1000);
   EXPECT_LT(skeleton_score.overall.missing, baseline_score.overall.missing);

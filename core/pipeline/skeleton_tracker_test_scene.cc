@@ -16,8 +16,10 @@ TrackingScene MakeTrackingScene(int num_cameras, double duration_s) {
   const SubjectMotion calibration = AnimateSubject(
       subject, GenerateMotion(subject, MotionKind::kCalibration, calibration_motion),
       calibration_motion.frame_rate_hz);
+  CalibrationOptions calibration_options;
+  calibration_options.max_fit_frames = 60;  // enough for the test, and fast
   scene.model = Calibrate(calibration.markers, subject.ToMarkerSet(), DefaultSkeleton(),
-                          CalibrationOptions{}, "calibration")
+                          calibration_options, "calibration")
                     .model;
   MotionOptions karate;
   karate.frame_rate_hz = 100.0;
