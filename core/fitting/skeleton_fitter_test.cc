@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <iostream>
 #include <numbers>
 #include <random>
 
@@ -205,8 +204,8 @@ TEST_F(SkeletonFitterTest, SphereResidualsFitMarkerDistances) {
   // Spheres leave the posture partly free (Herda et al. 4.3.4); the distances
   // are met all the same, and the posture moves towards the truth.
   EXPECT_LT(summary.rms_residual_mm, 0.5);
-  std::cerr << "sphere fit: joint error " << start_error << " -> "
-            << MaxJointError(state, false) << " mm\n";
+  RecordProperty("sphere_fit_joint_error_mm",
+                 std::to_string(MaxJointError(state, false)));
   EXPECT_LT(MaxJointError(state, false), start_error);
 }
 
