@@ -25,6 +25,7 @@ skeltrack_add_library(calibration
 
 skeltrack_add_test(calibration_test
   SOURCES
+    calibration_model_test.cc
     calibrator_test.cc
     centre_of_rotation_test.cc
     joint_centres_test.cc

@@ -144,6 +144,8 @@ std::string JointCentreOptions::Check() const {
   if (!(extension_residual_mm > 0.0 && extension_residual_mm <= 1000.0)) {
     return "extension_residual_mm must be in (0, 1000]";
   }
+  if (max_relax_steps < 0 || max_relax_steps > 10)
+    return "max_relax_steps must be in [0, 10]";
   if (distance_frame_stride < 1 || distance_frame_stride > 1000) {
     return "distance_frame_stride must be in [1, 1000]";
   }
@@ -241,9 +243,22 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
       }
       const int parent_centre = centre_column[parent];
       if (parent_centre >= 0) parent_pool.push_back(parent_centre);
-      std::vector<int> parent_set =
-          PickCluster(augmented, parent_pool, parent_centre, on_segment[parent], options,
-                      &estimate.parent_rigidity_mm);
+      // Skin motion and a flexing spine loosen real marker sets: the rigid
+      // range is relaxed step by step until the parent set has 3 markers.
+      std::vector<int> parent_set;
+      JointCentreOptions relaxed = options;
+      for (int step = 0; step <= options.max_relax_steps; ++step) {
+        parent_set =
+            PickCluster(augmented, parent_pool, parent_centre, on_segment[parent],
+                        relaxed, &estimate.parent_rigidity_mm);
+        if (parent_set.size() >= 3) break;
+        relaxed.rigid.max_distance_range_mm *= 1.5;
+      }
+      if (relaxed.rigid.max_distance_range_mm > options.rigid.max_distance_range_mm &&
+          parent_set.size() >= 3) {
+        estimate.note = fmt::format("parent set rigid within {:.0f} mm (relaxed)",
+                                    relaxed.rigid.max_distance_range_mm);
+      }
       for (int m : parent_set) estimate.parent_markers.push_back(label_of(m));
 
       std::vector<int> primary;

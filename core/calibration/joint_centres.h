@@ -34,6 +34,9 @@ struct JointCentreOptions {
   // A marker of a child's child segment joins the child set when its own
   // sphere residual about the centre is below max(this, 2 x the set's), mm, (0, 1000].
   double extension_residual_mm = 3.0;
+  // When the parent set has fewer than 3 rigid markers, the rigid range is
+  // multiplied by 1.5 up to this many times (noted in the estimate), [0, 10].
+  int max_relax_steps = 3;
   // Pairwise-distance statistics use every n-th frame, [1, 1000].
   int distance_frame_stride = 2;
   // The joints estimated, in this order (parents before children). Default:
