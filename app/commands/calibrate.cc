@@ -13,7 +13,9 @@
 #include "core/io/capture.h"
 #include "core/io/markerset.h"
 #include "core/io/trajectory_io.h"
+#include "core/io/truth.h"
 #include "core/skeleton/bvh.h"
+#include "core/util/atomic_file.h"
 #include "core/util/error.h"
 
 namespace skeltrack {
@@ -75,7 +77,14 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
     nlohmann::json tracking_report = nlohmann::json::object();
     std::string source;
     if (!options.markers.empty()) {
-      trajectories = ReadTrajectories(options.markers);
+      // truth/markers.csv (frame,label,x,y,z, no source column) is read as
+      // truth; any other file by its extension.
+      const std::string header = ReadFileToString(options.markers).substr(0, 200);
+      const bool truth_csv =
+          LowerExtension(options.markers) == ".csv" &&
+          header.substr(0, header.find('\n')).find("source") == std::string::npos;
+      trajectories = truth_csv ? ReadTruthMarkers(options.markers)
+                               : ReadTrajectories(options.markers);
       source = options.markers;
     } else {
       const Capture capture = LoadCapture(options.capture);
