@@ -13,8 +13,10 @@ function(skeltrack_target_options target)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
   if(SKELTRACK_SANITIZE)
+    # -O1 with line tables only: the sanitizer build compiles in a fraction
+    # of the time of -O3 -g and still gives usable stack traces.
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined
-      -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+      -fno-omit-frame-pointer -fno-sanitize-recover=undefined -O1 -g1)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
 endfunction()
