@@ -10,7 +10,9 @@
 
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QDialog>
 #include <QDir>
+#include <QPointer>
 #include <QSurfaceFormat>
 #include <QTimer>
 #include <cstdlib>
@@ -56,8 +58,13 @@ int main(int argc, char** argv) {
       QStringLiteral("screenshot"),
       QStringLiteral("Write a picture of the main window after loading, then exit."),
       QStringLiteral("FILE.png"));
-  parser.addOptions(
-      {demo_option, result_option, frame_option, select_option, screenshot_option});
+  const QCommandLineOption dialog_option(
+      QStringLiteral("dialog"),
+      QStringLiteral("Open a dialog after loading: labelling, track, plots, or "
+                     "calibration:MODEL.json (--screenshot then pictures it)."),
+      QStringLiteral("NAME"));
+  parser.addOptions({demo_option, result_option, frame_option, select_option,
+                     screenshot_option, dialog_option});
   parser.process(app);
 
   std::filesystem::path path;
@@ -87,11 +94,16 @@ int main(int argc, char** argv) {
       window.SelectLabel(window.result()->result->FindLabel(select.toStdString()));
     }
     window.RedrawNow();
+    QPointer<QDialog> dialog;
+    if (parser.isSet(dialog_option)) {
+      dialog = window.OpenNamedDialog(parser.value(dialog_option));
+      if (!dialog) std::cerr << "skeltrack-studio: cannot open that dialog now\n";
+    }
     if (screenshot.isEmpty()) return;
-    // Let the layout settle and VTK render once more before grabbing.
-    QTimer::singleShot(700, &window, [&] {
+    // Let the layout settle, workers finish and VTK render before grabbing.
+    QTimer::singleShot(dialog ? 2500 : 700, &window, [&, dialog] {
       window.RedrawNow();
-      const QPixmap picture = window.grab();
+      const QPixmap picture = dialog ? dialog->grab() : window.grab();
       if (picture.isNull() || !picture.save(screenshot)) {
         std::cerr << "skeltrack-studio: could not write " << screenshot.toStdString()
                   << "\n";

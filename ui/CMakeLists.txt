@@ -2,7 +2,7 @@
 # folder (and app/studio_main.cc) includes Qt or VTK.
 set(SKELTRACK_UI_ENGINE_DEPS skeltrack::io skeltrack::geometry skeltrack::util)
 # Engine stages the studio calls, linked as they land.
-foreach(lib edits reconstruction tracking)
+foreach(lib edits reconstruction tracking evaluation skeleton calibration)
   if(TARGET skeltrack::${lib})
     list(APPEND SKELTRACK_UI_ENGINE_DEPS skeltrack::${lib})
   endif()
@@ -11,12 +11,15 @@ endforeach()
 skeltrack_add_library(ui
   SOURCES
     binocular_dialog.cc
+    calibration_dialog.cc
     camera_view.cc
+    chart_widget.cc
     colors.cc
     labelling_dialog.cc
     labelling_model.cc
     main_window.cc
     marker_list_model.cc
+    plots_dialog.cc
     review_session.cc
     scene_view.cc
     skeleton_sketch.cc
@@ -82,4 +85,7 @@ endif()
 if(TARGET skeltrack_ui_fixture)
   skeltrack_add_qt_test(labelling_dialog_test SOURCES labelling_dialog_test.cc
     DEPS skeltrack::ui_fixture)
+endif()
+if(TARGET skeltrack_ui_fixture)
+  skeltrack_add_qt_test(plots_dialog_test SOURCES plots_dialog_test.cc DEPS skeltrack::ui_fixture)
 endif()

@@ -27,9 +27,11 @@
 
 #include "core/io/trajectory_io.h"
 #include "core/util/error.h"
+#include "ui/calibration_dialog.h"
 #include "ui/camera_view.h"
 #include "ui/labelling_dialog.h"
 #include "ui/marker_list_model.h"
+#include "ui/plots_dialog.h"
 #include "ui/scene_view.h"
 #include "ui/timeline_widget.h"
 
@@ -794,22 +796,33 @@ void MainWindow::BuildEditMenu(QMenu* edit) {
   });
 }
 
-void MainWindow::OpenLabellingDialog() {
-  if (!capture_) return;
-  LabellingDialog dialog(capture_, capture_->marker_set, this);
-  connect(&dialog, &LabellingDialog::SeedWritten, this, [this](const QString& path) {
-    Log(QStringLiteral("seed written to ") + path);
-  });
-  dialog.exec();
+void MainWindow::OpenLabellingDialog() { OpenNamedDialog(QStringLiteral("labelling")); }
+
+QDialog* MainWindow::OpenNamedDialog(const QString& name) {
+  if (!capture_) return nullptr;
+  QDialog* dialog = nullptr;
+  if (name == QStringLiteral("labelling")) {
+    auto* labelling = new LabellingDialog(capture_, capture_->marker_set, this);
+    connect(labelling, &LabellingDialog::SeedWritten, this, [this](const QString& path) {
+      Log(QStringLiteral("seed written to ") + path);
+    });
+    dialog = labelling;
+  } else if (name == QStringLiteral("track")) {
+    auto* track = new TrackRunDialog(capture_, this);
+    connect(track, &TrackRunDialog::Finished, this, &MainWindow::AdoptRunResult);
+    dialog = track;
+  } else if (name == QStringLiteral("plots") && result_) {
+    dialog = new PlotsDialog(capture_, result_, this);
+  } else if (name.startsWith(QStringLiteral("calibration:"))) {
+    dialog = new CalibrationDialog(name.mid(12).toStdString(), this);
+  }
+  if (dialog == nullptr) return nullptr;
+  dialog->setAttribute(Qt::WA_DeleteOnClose);
+  dialog->show();
+  return dialog;
 }
 
-void MainWindow::OpenTrackDialog() {
-  if (!capture_) return;
-  auto* dialog = new TrackRunDialog(capture_, this);
-  dialog->setAttribute(Qt::WA_DeleteOnClose);
-  connect(dialog, &TrackRunDialog::Finished, this, &MainWindow::AdoptRunResult);
-  dialog->show();
-}
+void MainWindow::OpenTrackDialog() { OpenNamedDialog(QStringLiteral("track")); }
 
 void MainWindow::AdoptRunResult(std::shared_ptr<const ResultSnapshot> result) {
   if (!capture_ || !result) return;

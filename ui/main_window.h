@@ -15,6 +15,7 @@
 #include "ui/track_run_dialog.h"
 
 class QAction;
+class QDialog;
 class QLabel;
 class QListWidget;
 class QMenu;
@@ -66,6 +67,9 @@ class MainWindow : public QMainWindow {
   void OpenSession(const std::filesystem::path& path);
   // Replaces the shown result (from a run, an edit or a test).
   void SetResult(std::shared_ptr<const ResultSnapshot> result);
+  // Opens a dialog, non-modal: "labelling", "track", "plots", or
+  // "calibration:<MODEL.json>". Returns it (null when it cannot open yet).
+  QDialog* OpenNamedDialog(const QString& name);
   // Tracks the open capture in the background with its marker set and seed
   // (the demo's first run), writing to capture/out (or a cache folder when
   // that is read-only); TrackFinished() follows.
