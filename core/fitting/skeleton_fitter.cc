@@ -6,7 +6,11 @@
 #include <fmt/format.h>
 #include <glog/logging.h>
 
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <memory>
 
 #include "core/fitting/cost_functions.h"
 
@@ -62,9 +66,10 @@ ceres::LossFunction* MakeLoss(const FitterOptions& options) {
   return nullptr;
 }
 
-// One residual block to add: the cost, its chain, and how to score it after.
+// One residual block to add: the cost (owned here, lent to a ceres::Problem)
+// and its chain.
 struct Observation {
-  ceres::CostFunction* cost = nullptr;
+  std::unique_ptr<ceres::CostFunction> cost;
   ChainLayout layout;
 };
 
@@ -146,21 +151,23 @@ void SkeletonFitter::UseFewObservationActiveJoints() {
 namespace {
 
 // Adds residual blocks, priors, bounds and manifolds, solves, scores.
-FitSummary Solve(const SkeletonDefinition& skeleton, const FitterOptions& options,
-                 const std::vector<bool>& active, std::vector<Observation> observations,
-                 Parameters* p, const SkeletonState& initial) {
+FitSummary SolveWithCeres(const SkeletonDefinition& skeleton,
+                          const FitterOptions& options, const std::vector<bool>& active,
+                          const std::vector<Observation>& observations, Parameters* p,
+                          const SkeletonState& initial) {
   FitSummary summary;
   summary.num_observations = static_cast<int>(observations.size());
   ceres::Problem::Options problem_options;
   // The blocks are built here, consistently; skip Ceres' per-block validation.
   problem_options.disable_all_safety_checks = true;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
   // A loss object per residual block: the problem owns each.
-  for (Observation& o : observations) {
+  for (const Observation& o : observations) {
     const std::vector<double*> blocks =
         ChainBlocks(skeleton, o.layout, p->root_translation, p->root_quaternion,
                     p->joint_dofs.data(), p->bone_lengths.data());
-    problem.AddResidualBlock(o.cost, MakeLoss(options), blocks);
+    problem.AddResidualBlock(o.cost.get(), MakeLoss(options), blocks);
   }
   // Weak prior on every active joint's DOF (decides directions the
   // observations leave free, e.g. forearm twist from joint centres alone).
@@ -233,6 +240,385 @@ FitSummary Solve(const SkeletonDefinition& skeleton, const FitterOptions& option
   return summary;
 }
 
+// The dense Levenberg-Marquardt of the common per-frame case (Madsen, Nielsen
+// & Tingleff 2004, "Methods for non-linear least squares problems" 3.2; the
+// trust-region bookkeeping, robust-loss correction (Triggs et al. 2000,
+// "Bundle adjustment - a modern synthesis" 6.8) and stopping rules are those of
+// Ceres' LEVENBERG_MARQUARDT with DENSE_NORMAL_CHOLESKY, so it stops at the same
+// minimum). It skips Ceres' per-solve problem set-up and preprocessing, which
+// dominated a 41-marker frame. Tangent coordinates: root translation (3), the
+// root quaternion's QuaternionManifold tangent (3), then the joint DOF, i.e.
+// the DOF vector's indices. It gives up (returns false, *p untouched) when a
+// step would leave the joint limits, when bone lengths are fitted, or without
+// convergence; the caller then solves with Ceres from the same start.
+class DenseLevenbergMarquardt {
+ public:
+  DenseLevenbergMarquardt(const SkeletonDefinition& skeleton,
+                          const FitterOptions& options, const std::vector<bool>& active,
+                          const std::vector<Observation>& observations,
+                          const SkeletonState& initial)
+      : skeleton_(skeleton),
+        options_(options),
+        observations_(observations),
+        initial_(initial),
+        loss_(MakeLoss(options)),
+        compact_(skeleton.NumDofs(), -1) {
+    int n = 0;
+    if (active[0]) {
+      for (int t = 0; t < kNumRootDofs; ++t) compact_[t] = n++;
+    }
+    for (int j = 0; j < skeleton.NumJoints(); ++j) {
+      const JointDefinition& joint = skeleton.joint(j);
+      if (!active[j]) continue;
+      for (size_t k = 0; k < joint.dofs.size(); ++k) {
+        compact_[joint.first_dof + static_cast<int>(k)] = n++;
+      }
+    }
+    num_free_ = n;
+    jacobian_.setZero(3, skeleton.NumDofs());
+    columns_.assign(skeleton.NumDofs(), -1);
+  }
+
+  bool Solve(Parameters* p, FitSummary* summary) {
+    if (options_.fit_bone_lengths || num_free_ == 0) return false;
+    constexpr double kGradientTolerance = 1e-12;
+    constexpr double kParameterTolerance = 1e-10;
+    constexpr double kMinRelativeDecrease = 1e-3;
+    constexpr double kMinTrustRegionRadius = 1e-32;
+    constexpr double kMaxTrustRegionRadius = 1e16;
+    constexpr double kMinDiagonal = 1e-6;
+    constexpr double kMaxDiagonal = 1e32;
+    Parameters x = *p;
+    Eigen::MatrixXd hessian(num_free_, num_free_);
+    Eigen::VectorXd gradient(num_free_);
+    double cost = 0.0;
+    if (!Evaluate(x, &cost, &hessian, &gradient)) return false;
+    summary->initial_cost = cost;
+    // A joint DOF resting on a limit the descent presses it against stays
+    // there (the binding set of projected Newton, Bertsekas 1982); the KKT
+    // sign is checked again at the end.
+    pinned_.assign(num_free_, false);
+    for (int d = kNumRootDofs; d < skeleton_.NumDofs(); ++d) {
+      const int c = compact_[d];
+      if (c < 0) continue;
+      const double value = x.joint_dofs[d - kNumRootDofs];
+      if ((value <= skeleton_.DofLowerBounds()[d] && gradient[c] > 0.0) ||
+          (value >= skeleton_.DofUpperBounds()[d] && gradient[c] < 0.0)) {
+        pinned_[c] = true;
+      }
+    }
+    Parameters candidate = x;
+    Eigen::MatrixXd candidate_hessian(num_free_, num_free_);
+    Eigen::VectorXd candidate_gradient(num_free_);
+    Eigen::MatrixXd lhs(num_free_, num_free_);
+    Eigen::VectorXd step(num_free_);
+    Eigen::VectorXd rhs(num_free_);
+    double radius = 1e4;
+    double decrease_factor = 2.0;
+    int iterations = 1;  // as Ceres counts: the initial evaluation is iteration 0
+    bool converged = false;
+    std::string message;
+    if (ProjectedGradientNorm(gradient) <= kGradientTolerance) {
+      converged = true;
+      message = "Gradient tolerance reached (dense LM).";
+    }
+    while (!converged && iterations <= options_.max_iterations) {
+      ++iterations;
+      lhs = hessian;
+      rhs = -gradient;
+      for (int i = 0; i < num_free_; ++i) {
+        lhs(i, i) += std::clamp(hessian(i, i), kMinDiagonal, kMaxDiagonal) / radius;
+        if (!pinned_[i]) continue;
+        lhs.row(i).setZero();
+        lhs.col(i).setZero();
+        lhs(i, i) = 1.0;
+        rhs[i] = 0.0;
+      }
+      const Eigen::LLT<Eigen::MatrixXd> llt(lhs);
+      if (llt.info() != Eigen::Success) return false;
+      step = llt.solve(rhs);
+      if (!step.allFinite()) return false;
+      if (!Plus(x, step, &candidate)) return false;  // a joint limit: Ceres decides
+      const double step_norm = step.norm();
+      if (step_norm <= kParameterTolerance * (Norm(x) + kParameterTolerance)) {
+        converged = true;
+        message = "Parameter tolerance reached (dense LM).";
+        break;
+      }
+      double candidate_cost = 0.0;
+      const bool evaluated =
+          Evaluate(candidate, &candidate_cost, &candidate_hessian, &candidate_gradient);
+      const double model_decrease =
+          -(gradient.dot(step) + 0.5 * step.dot(hessian * step));
+      const double decrease = cost - candidate_cost;
+      const double ratio =
+          evaluated && model_decrease > 0.0 ? decrease / model_decrease : -1.0;
+      // Ceres' order: a negligible change ends the solve (keeping the better
+      // point), else a good step is taken and the trust region adapts.
+      const bool small_change =
+          evaluated && std::abs(decrease) <= options_.function_tolerance * cost;
+      if (ratio > kMinRelativeDecrease) {
+        std::swap(x, candidate);
+        std::swap(hessian, candidate_hessian);
+        std::swap(gradient, candidate_gradient);
+        cost = candidate_cost;
+        radius =
+            std::min(kMaxTrustRegionRadius,
+                     radius / std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * ratio - 1.0, 3)));
+        decrease_factor = 2.0;
+      } else {
+        radius /= decrease_factor;
+        decrease_factor *= 2.0;
+      }
+      if (small_change) {
+        converged = true;
+        message = "Function tolerance reached (dense LM).";
+      } else if (ProjectedGradientNorm(gradient) <= kGradientTolerance) {
+        converged = true;
+        message = "Gradient tolerance reached (dense LM).";
+      } else if (radius < kMinTrustRegionRadius) {
+        converged = true;
+        message = "Minimum trust region radius reached (dense LM).";
+      }
+    }
+    if (!converged || !std::isfinite(cost)) return false;
+    for (int c = 0; c < num_free_; ++c) {
+      if (!pinned_[c]) continue;
+      // Still pressed against its limit, else the box's KKT point is elsewhere.
+      const int d = static_cast<int>(std::find(compact_.begin(), compact_.end(), c) -
+                                     compact_.begin());
+      const double value = x.joint_dofs[d - kNumRootDofs];
+      if (value <= skeleton_.DofLowerBounds()[d] ? gradient[c] < 0.0
+                                                 : gradient[c] > 0.0) {
+        return false;
+      }
+    }
+    *p = x;
+    summary->converged = true;
+    summary->usable = true;
+    summary->iterations = iterations;
+    summary->final_cost = cost;
+    summary->message = message;
+    return true;
+  }
+
+ private:
+  static double Norm(const Parameters& x) {
+    double sum = 0.0;
+    for (const double v : x.root_translation) sum += v * v;
+    for (const double v : x.root_quaternion) sum += v * v;
+    for (const double v : x.joint_dofs) sum += v * v;
+    for (const double v : x.bone_lengths) sum += v * v;
+    return std::sqrt(sum);
+  }
+
+  // x [+] step on the manifold; false when a joint DOF leaves its limits.
+  bool Plus(const Parameters& x, const Eigen::VectorXd& step, Parameters* out) const {
+    *out = x;
+    if (compact_[0] >= 0) {
+      double delta[3];
+      for (int c = 0; c < 3; ++c) {
+        out->root_translation[c] = x.root_translation[c] + step[compact_[c]];
+        delta[c] = step[compact_[3 + c]];
+      }
+      quaternion_manifold_.Plus(x.root_quaternion, delta, out->root_quaternion);
+    }
+    for (int j = 0; j < skeleton_.NumJoints(); ++j) {
+      const JointDefinition& joint = skeleton_.joint(j);
+      for (size_t k = 0; k < joint.dofs.size(); ++k) {
+        const int d = joint.first_dof + static_cast<int>(k);
+        if (compact_[d] < 0) continue;
+        const double value = x.joint_dofs[d - kNumRootDofs] + step[compact_[d]];
+        if (value < joint.dofs[k].min_rad || value > joint.dofs[k].max_rad) return false;
+        out->joint_dofs[d - kNumRootDofs] = value;
+      }
+    }
+    return true;
+  }
+
+  // Ceres' gradient check |x - Project(x [-] gradient)|_inf: zero along a
+  // pinned DOF, the gradient elsewhere (a step onto another limit hands over
+  // to Ceres).
+  double ProjectedGradientNorm(const Eigen::VectorXd& gradient) const {
+    double norm = 0.0;
+    for (int c = 0; c < num_free_; ++c) {
+      if (!pinned_[c]) norm = std::max(norm, std::abs(gradient[c]));
+    }
+    return norm;
+  }
+
+  // Cost (Ceres' 1/2 sum rho(|r|^2)), Gauss-Newton Hessian J^T J and gradient
+  // J^T r of the robust-corrected residuals and the DOF prior, in the compact
+  // tangent coordinates.
+  bool Evaluate(const Parameters& x, double* cost, Eigen::MatrixXd* hessian,
+                Eigen::VectorXd* gradient) {
+    hessian->setZero();
+    gradient->setZero();
+    double total = 0.0;
+    double plus_jacobian[12];
+    quaternion_manifold_.PlusJacobian(x.root_quaternion, plus_jacobian);
+    const Eigen::Map<const Eigen::Matrix<double, 4, 3, Eigen::RowMajor>> plus(
+        plus_jacobian);
+    for (const Observation& o : observations_) {
+      const std::vector<int>& sizes = o.layout.block_sizes;
+      const int rows = o.cost->num_residuals();
+      CHECK_LE(sizes.size(), static_cast<size_t>(kMaxBlocks));
+      std::array<const double*, kMaxBlocks> blocks{};
+      std::array<double*, kMaxBlocks> jacobians{};
+      ChainBlocksInto(o.layout, x, blocks.data());
+      int offset = 0;
+      for (size_t b = 0; b < sizes.size(); ++b) {
+        jacobians[b] = jacobian_buffer_.data() + offset;
+        offset += rows * sizes[b];
+      }
+      CHECK_LE(offset, static_cast<int>(jacobian_buffer_.size()));
+      double residuals[3];
+      if (!o.cost->Evaluate(blocks.data(), residuals, jacobians.data())) return false;
+      const auto jacobian_block = [&](int b) {
+        return Eigen::Map<
+            const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+            jacobians[b], rows, sizes[b]);
+      };
+      // This block's Jacobian in the free tangent coordinates it touches.
+      int num_columns = 0;
+      const auto add_column = [&](int tangent_index, const auto& column) {
+        const int c = compact_[tangent_index];
+        if (c < 0) return;
+        columns_[num_columns] = c;
+        jacobian_.col(num_columns).head(rows) = column;
+        ++num_columns;
+      };
+      const auto translation = jacobian_block(0);
+      const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, 3, 3> rotation =
+          jacobian_block(1) * plus;
+      for (int c = 0; c < 3; ++c) add_column(c, translation.col(c));
+      for (int c = 0; c < 3; ++c) add_column(3 + c, rotation.col(c));
+      for (size_t i = 0; i < o.layout.joints.size(); ++i) {
+        if (o.layout.dof_block[i] < 0) continue;
+        const JointDefinition& joint = skeleton_.joint(o.layout.joints[i]);
+        const auto block = jacobian_block(o.layout.dof_block[i]);
+        for (int k = 0; k < static_cast<int>(block.cols()); ++k) {
+          add_column(joint.first_dof + k, block.col(k));
+        }
+      }
+      // Robust loss: Ceres' corrector (Triggs et al. 2000, 6.8).
+      Eigen::Map<Eigen::VectorXd> r(residuals, rows);
+      const double sq_norm = r.squaredNorm();
+      auto j = jacobian_.leftCols(num_columns);
+      if (loss_ != nullptr) {
+        double rho[3];
+        loss_->Evaluate(sq_norm, rho);
+        total += 0.5 * rho[0];
+        const double sqrt_rho1 = std::sqrt(rho[1]);
+        double residual_scaling = sqrt_rho1;
+        double alpha_sq_norm = 0.0;
+        if (sq_norm != 0.0 && rho[2] > 0.0) {
+          const double d = 1.0 + 2.0 * sq_norm * rho[2] / rho[1];
+          const double alpha = 1.0 - std::sqrt(d);
+          residual_scaling = sqrt_rho1 / (1.0 - alpha);
+          alpha_sq_norm = alpha / sq_norm;
+        }
+        if (alpha_sq_norm != 0.0) {
+          const Eigen::RowVectorXd rt_j = r.transpose() * j.topRows(rows);
+          j.topRows(rows) -= alpha_sq_norm * r * rt_j;
+        }
+        j.topRows(rows) *= sqrt_rho1;
+        r *= residual_scaling;
+      } else {
+        total += 0.5 * sq_norm;
+      }
+      // J^T J of a 1- or 3-row block by hand: Eigen's GEMM packing costs more
+      // than the product at this size.
+      const double* jd = jacobian_.data();  // column-major, 3 rows
+      for (int a = 0; a < num_columns; ++a) {
+        const double* ja = jd + 3 * a;
+        double* column =
+            hessian->data() + static_cast<Eigen::Index>(columns_[a]) * num_free_;
+        if (rows == 1) {
+          (*gradient)[columns_[a]] += ja[0] * r[0];
+          for (int b = 0; b <= a; ++b) column[columns_[b]] += ja[0] * jd[3 * b];
+        } else {
+          (*gradient)[columns_[a]] += ja[0] * r[0] + ja[1] * r[1] + ja[2] * r[2];
+          for (int b = 0; b <= a; ++b) {
+            const double* jb = jd + 3 * b;
+            column[columns_[b]] += ja[0] * jb[0] + ja[1] * jb[1] + ja[2] * jb[2];
+          }
+        }
+      }
+    }
+    // The weak DOF prior (a NormalPrior on every active joint).
+    const double prior_weight =
+        1.0 / (options_.dof_prior_sigma_rad * options_.dof_prior_sigma_rad);
+    for (int d = kNumRootDofs; d < skeleton_.NumDofs(); ++d) {
+      const int c = compact_[d];
+      if (c < 0) continue;
+      const double diff = x.joint_dofs[d - kNumRootDofs] - initial_.dofs[d];
+      total += 0.5 * prior_weight * diff * diff;
+      (*gradient)[c] += prior_weight * diff;
+      (*hessian)(c, c) += prior_weight;
+    }
+    // The lower triangle was accumulated (columns sorted or not): mirror it.
+    for (int a = 0; a < num_free_; ++a) {
+      for (int b = 0; b < a; ++b) {
+        const double v = (*hessian)(a, b) + (*hessian)(b, a);
+        (*hessian)(a, b) = v;
+        (*hessian)(b, a) = v;
+      }
+    }
+    *cost = total;
+    return std::isfinite(total);
+  }
+
+  // ChainBlocks() without the allocation.
+  void ChainBlocksInto(const ChainLayout& layout, const Parameters& at,
+                       const double** blocks) const {
+    blocks[0] = at.root_translation;
+    blocks[1] = at.root_quaternion;
+    for (size_t i = 0; i < layout.joints.size(); ++i) {
+      const JointDefinition& joint = skeleton_.joint(layout.joints[i]);
+      if (layout.dof_block[i] >= 0) {
+        blocks[layout.dof_block[i]] =
+            at.joint_dofs.data() + (joint.first_dof - kNumRootDofs);
+      }
+      if (layout.bone_block[i] >= 0) {
+        blocks[layout.bone_block[i]] = at.bone_lengths.data() + joint.bone;
+      }
+    }
+  }
+
+  static constexpr int kMaxBlocks = 2 * kMaxJoints + 2;
+
+  const SkeletonDefinition& skeleton_;
+  const FitterOptions& options_;
+  const std::vector<Observation>& observations_;
+  const SkeletonState& initial_;
+  std::unique_ptr<ceres::LossFunction> loss_;
+  ceres::QuaternionManifold quaternion_manifold_;
+  std::vector<int> compact_;  // DOF-vector index -> free coordinate, -1 when fixed
+  int num_free_ = 0;
+  std::vector<bool> pinned_;  // per free coordinate: held on its joint limit
+  // Per-block scratch: Ceres-layout Jacobians, and the block's Jacobian in
+  // the free coordinates (columns_ says which).
+  std::array<double, 3 * (3 * kMaxJoints + 7)> jacobian_buffer_{};
+  Eigen::Matrix<double, 3, Eigen::Dynamic> jacobian_;
+  std::vector<int> columns_;
+};
+
+// The fast dense LM for analytic Jacobians (falls back to Ceres when it gives
+// up); Ceres for the autodiff reference and bone-length fits.
+FitSummary Solve(const SkeletonDefinition& skeleton, const FitterOptions& options,
+                 const std::vector<bool>& active,
+                 const std::vector<Observation>& observations, Parameters* p,
+                 const SkeletonState& initial) {
+  if (options.analytic_jacobians && !options.fit_bone_lengths) {
+    FitSummary summary;
+    summary.num_observations = static_cast<int>(observations.size());
+    DenseLevenbergMarquardt solver(skeleton, options, active, observations, initial);
+    if (solver.Solve(p, &summary)) return summary;
+  }
+  return SolveWithCeres(skeleton, options, active, observations, p, initial);
+}
+
 void CheckState(const SkeletonDefinition& skeleton, const SkeletonState& state) {
   CHECK_EQ(state.dofs.size(), skeleton.NumDofs());
   CHECK_EQ(state.bone_lengths_mm.size(), skeleton.NumBones());
@@ -257,16 +643,17 @@ FitSummary SkeletonFitter::FitJoints(const std::vector<JointObservation>& observ
     Observation c;
     c.layout = MakeChainLayout(skeleton_, o.joint, false, options_.fit_bone_lengths,
                                state->bone_lengths_mm);
-    c.cost = options_.analytic_jacobians
-                 ? AnalyticChainCost::CreateJointCentre(
-                       skeleton_, c.layout, o.position_in_world_mm, o.weight * inv_sigma)
-                 : JointCentreCost::Create(skeleton_, c.layout, o.position_in_world_mm,
-                                           o.weight * inv_sigma);
+    c.cost.reset(
+        options_.analytic_jacobians
+            ? AnalyticChainCost::CreateJointCentre(
+                  skeleton_, c.layout, o.position_in_world_mm, o.weight * inv_sigma)
+            : JointCentreCost::Create(skeleton_, c.layout, o.position_in_world_mm,
+                                      o.weight * inv_sigma));
     costs.push_back(std::move(c));
   }
   const SkeletonState initial = *state;
   Parameters p = ToParameters(skeleton_, *state);
-  FitSummary summary = Solve(skeleton_, options_, active_, std::move(costs), &p, initial);
+  FitSummary summary = Solve(skeleton_, options_, active_, costs, &p, initial);
   if (summary.usable) FromParameters(skeleton_, p, state);
   const Pose pose = ComputePose(skeleton_, state->dofs, state->bone_lengths_mm);
   double sum = 0.0;
@@ -297,23 +684,23 @@ FitSummary SkeletonFitter::FitMarkers(const MarkerModel& model,
       const int frame_joint = skeleton_.segments()[m.segment].joint;
       c.layout = MakeChainLayout(skeleton_, frame_joint, true, options_.fit_bone_lengths,
                                  state->bone_lengths_mm);
-      c.cost =
+      c.cost.reset(
           options_.analytic_jacobians
               ? AnalyticChainCost::CreateMarkerOffset(
                     skeleton_, c.layout, m.offset_in_segment_mm, o.position_in_world_mm,
                     o.weight * inv_sigma)
               : MarkerOffsetCost::Create(skeleton_, c.layout, m.offset_in_segment_mm,
-                                         o.position_in_world_mm, o.weight * inv_sigma);
+                                         o.position_in_world_mm, o.weight * inv_sigma));
     } else if (m.has_distance) {
       c.layout = MakeChainLayout(skeleton_, m.joint, false, options_.fit_bone_lengths,
                                  state->bone_lengths_mm);
-      c.cost =
+      c.cost.reset(
           options_.analytic_jacobians
               ? AnalyticChainCost::CreateMarkerSphere(
                     skeleton_, c.layout, m.distance_to_joint_mm, o.position_in_world_mm,
                     o.weight * inv_sigma)
               : MarkerSphereCost::Create(skeleton_, c.layout, m.distance_to_joint_mm,
-                                         o.position_in_world_mm, o.weight * inv_sigma);
+                                         o.position_in_world_mm, o.weight * inv_sigma));
     } else {
       continue;  // a marker without statistics says nothing about the posture
     }
@@ -329,7 +716,7 @@ FitSummary SkeletonFitter::FitMarkers(const MarkerModel& model,
   }
   const SkeletonState initial = *state;
   Parameters p = ToParameters(skeleton_, *state);
-  FitSummary summary = Solve(skeleton_, options_, active_, std::move(costs), &p, initial);
+  FitSummary summary = Solve(skeleton_, options_, active_, costs, &p, initial);
   if (summary.usable) FromParameters(skeleton_, p, state);
   const Pose pose = ComputePose(skeleton_, state->dofs, state->bone_lengths_mm);
   summary.residuals_mm.assign(observations.size(), std::nan(""));

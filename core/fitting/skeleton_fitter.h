@@ -41,8 +41,10 @@ struct FitterOptions {
   bool use_marker_offsets = true;
   // Noise of an observation, mm, (0, 1000]: residuals are divided by it.
   double observation_sigma_mm = 5.0;
-  // Analytic Jacobians (fast, the default) or Ceres autodiff of the templated
-  // functors (the reference); both give the same fit.
+  // Analytic Jacobians (fast, the default: solved by the fitter's dense
+  // Levenberg-Marquardt, handing over to Ceres at a joint limit it cannot
+  // settle or without convergence) or Ceres autodiff of the templated functors
+  // (the reference, always Ceres); both give the same fit.
   bool analytic_jacobians = true;
 
   // "" when valid, else a readable message naming the field.
@@ -90,7 +92,10 @@ struct FitSummary {
 // 2.4 "fit the skeleton"). The root rotation is a unit quaternion on
 // ceres::QuaternionManifold; joint DOF are bounded by the joint limits; each
 // observation has its own robust loss; DOF of inactive joints stay at their
-// warm-start values. One fitter is reused frame after frame; not thread-safe.
+// warm-start values. Bone-length fits and the autodiff reference run Ceres;
+// the per-frame case runs a dense LM with Ceres' rules and falls back to
+// Ceres (see analytic_jacobians). A fit keeps no state between calls, so a
+// reused fitter gives what a fresh one gives; not thread-safe.
 class SkeletonFitter {
  public:
   SkeletonFitter(const SkeletonDefinition& skeleton, const FitterOptions& options);

@@ -269,5 +269,131 @@ TEST_F(SkeletonFitterTest, AnalyticAndAutodiffFitsAgree) {
   EXPECT_LT(MaxJointError(b), 1e-2);
 }
 
+// A motion frame of the tests below: the truth blended towards a second
+// posture, and the observed subset of the 41 markers (one in `drop_every`
+// left out, a different subset every frame; all markers when 0).
+struct SequenceFrame {
+  Eigen::VectorXd dofs;
+  std::vector<MarkerObservation> observations;
+};
+
+std::vector<SequenceFrame> MakeSequence(const SkeletonDefinition& s,
+                                        const Eigen::VectorXd& lengths,
+                                        const MarkerModel& model, int num_frames,
+                                        uint32_t seed) {
+  const Eigen::VectorXd a = RandomPosture(s, Eigen::Vector3d(0, 0, 950), 0.4, seed);
+  const Eigen::VectorXd b =
+      RandomPosture(s, Eigen::Vector3d(300, 100, 950), 0.4, seed + 1);
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> drop(3, 8);
+  std::vector<SequenceFrame> frames;
+  for (int f = 0; f < num_frames; ++f) {
+    const double t = static_cast<double>(f) / num_frames;
+    SequenceFrame frame;
+    frame.dofs = (1.0 - t) * a + t * b;
+    frame.dofs.segment<3>(3) = a.segment<3>(3);
+    const Pose pose = ComputePose(s, frame.dofs, lengths);
+    // Every 4th frame sees all markers; the others lose one marker in 3..8,
+    // from a random phase, as occlusions come and go.
+    const int every = f % 4 == 0 ? 0 : drop(rng);
+    const int phase = every == 0 ? 0 : static_cast<int>(rng() % every);
+    for (int m = 0; m < model.NumMarkers(); ++m) {
+      if (every > 0 && m % every == phase) continue;
+      frame.observations.push_back({m, PredictMarker(s, pose, model.markers[m]), 1.0});
+    }
+    frames.push_back(std::move(frame));
+  }
+  return frames;
+}
+
+TEST_F(SkeletonFitterTest, ReusedFitterMatchesFreshFitterAsObservedMarkersChange) {
+  const std::vector<SequenceFrame> frames = MakeSequence(s_, lengths_, model_, 24, 40);
+  SkeletonFitter reused(s_, FitterOptions{});
+  SkeletonState state{frames[0].dofs, lengths_};
+  size_t previous_count = 0;
+  int subset_changes = 0;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    // The active joints change too, half way through.
+    if (f == frames.size() / 2) reused.SetActiveJoints({});
+    const SkeletonState start = state;
+    const FitSummary summary = reused.FitMarkers(model_, frames[f].observations, &state);
+    SkeletonState fresh_state = start;
+    const FitSummary fresh =
+        SkeletonFitter(s_, FitterOptions{})
+            .FitMarkers(model_, frames[f].observations, &fresh_state);
+    ASSERT_TRUE(summary.usable) << "frame " << f << ": " << summary.message;
+    EXPECT_EQ(summary.num_observations, fresh.num_observations);
+    EXPECT_EQ(summary.iterations, fresh.iterations) << "frame " << f;
+    EXPECT_LT((state.dofs - fresh_state.dofs).cwiseAbs().maxCoeff(), 1e-12)
+        << "frame " << f;
+    EXPECT_NEAR(summary.final_cost, fresh.final_cost, 1e-12 + 1e-9 * fresh.final_cost);
+    ASSERT_EQ(summary.residuals_mm.size(), frames[f].observations.size());
+    EXPECT_LT(summary.rms_residual_mm, 1e-2) << "frame " << f;
+    // The truth is recovered whichever markers are missing.
+    const Pose fitted = ComputePose(s_, state.dofs, lengths_);
+    const Pose truth = ComputePose(s_, frames[f].dofs, lengths_);
+    for (int j = 0; j < s_.NumJoints(); ++j) {
+      EXPECT_LT((fitted.joint_in_world_mm[j] - truth.joint_in_world_mm[j]).norm(), 0.05)
+          << "frame " << f << " " << s_.joint(j).name;
+    }
+    if (frames[f].observations.size() != previous_count) ++subset_changes;
+    previous_count = frames[f].observations.size();
+  }
+  EXPECT_GE(subset_changes, 10);  // the sequence did vary the observed subset
+}
+
+TEST_F(SkeletonFitterTest, FastSolverMatchesCeresReferenceAcrossSequence) {
+  // The analytic path runs the in-house dense LM; the autodiff path always
+  // runs Ceres. From the same warm starts they reach the same minimum, with
+  // markers missing, a wrong marker under the robust loss, and spheres.
+  const std::vector<SequenceFrame> frames = MakeSequence(s_, lengths_, model_, 16, 50);
+  for (const bool offsets : {true, false}) {
+    FitterOptions fast;
+    fast.use_marker_offsets = offsets;
+    FitterOptions reference = fast;
+    reference.analytic_jacobians = false;
+    const SkeletonFitter fast_fitter(s_, fast);
+    const SkeletonFitter reference_fitter(s_, reference);
+    SkeletonState state{frames[0].dofs, lengths_};
+    state.dofs[0] += 20.0;
+    for (size_t f = 0; f < frames.size(); ++f) {
+      std::vector<MarkerObservation> obs = frames[f].observations;
+      if (f % 5 == 2) obs[3].position_in_world_mm += Eigen::Vector3d(80.0, -60.0, 40.0);
+      SkeletonState reference_state = state;
+      const FitSummary reference_summary =
+          reference_fitter.FitMarkers(model_, obs, &reference_state);
+      const FitSummary summary = fast_fitter.FitMarkers(model_, obs, &state);
+      ASSERT_TRUE(summary.usable) << summary.message;
+      ASSERT_TRUE(reference_summary.usable) << reference_summary.message;
+      if (offsets) {
+        EXPECT_TRUE(summary.converged) << summary.message;
+      }
+      EXPECT_NEAR(summary.initial_cost, reference_summary.initial_cost,
+                  1e-9 * (1.0 + reference_summary.initial_cost));
+      EXPECT_NEAR(summary.final_cost, reference_summary.final_cost,
+                  1e-6 * (1.0 + reference_summary.final_cost))
+          << "frame " << f;
+      const Pose a = ComputePose(s_, state.dofs, lengths_);
+      const Pose b = ComputePose(s_, reference_state.dofs, lengths_);
+      double worst_mm = 0.0;
+      for (int j = 0; j < s_.NumJoints(); ++j) {
+        worst_mm =
+            std::max(worst_mm, (a.joint_in_world_mm[j] - b.joint_in_world_mm[j]).norm());
+      }
+      // Both stop at the relative cost change function_tolerance (1e-7), so
+      // they agree to what that leaves: ~1 um and ~1e-5 rad with offsets.
+      // Spheres leave directions nearly free (Herda et al. 4.3.4): only the
+      // joint positions, not every DOF, are pinned down there.
+      EXPECT_LT(worst_mm, offsets ? 5e-3 : 0.5) << "frame " << f;
+      if (offsets) {
+        EXPECT_LT((state.dofs - reference_state.dofs).cwiseAbs().maxCoeff(), 5e-5)
+            << "frame " << f;
+      }
+      // Continue both from the same state.
+      state = reference_state;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace skeltrack
