@@ -315,15 +315,16 @@ class DenseLevenbergMarquardt {
     Eigen::VectorXd rhs(num_free_);
     double radius = 1e4;
     double decrease_factor = 2.0;
-    int iterations = 1;  // as Ceres counts: the initial evaluation is iteration 0
+    // Ceres' count: the initial evaluation is iteration 0, and the step that
+    // ends the solve on a tolerance is not recorded.
+    int steps = 0;
     bool converged = false;
     std::string message;
     if (ProjectedGradientNorm(gradient) <= kGradientTolerance) {
       converged = true;
       message = "Gradient tolerance reached (dense LM).";
     }
-    while (!converged && iterations <= options_.max_iterations) {
-      ++iterations;
+    while (!converged && steps < options_.max_iterations) {
       lhs = hessian;
       rhs = -gradient;
       for (int i = 0; i < num_free_; ++i) {
@@ -373,7 +374,10 @@ class DenseLevenbergMarquardt {
       if (small_change) {
         converged = true;
         message = "Function tolerance reached (dense LM).";
-      } else if (ProjectedGradientNorm(gradient) <= kGradientTolerance) {
+        break;
+      }
+      ++steps;
+      if (ProjectedGradientNorm(gradient) <= kGradientTolerance) {
         converged = true;
         message = "Gradient tolerance reached (dense LM).";
       } else if (radius < kMinTrustRegionRadius) {
@@ -396,7 +400,7 @@ class DenseLevenbergMarquardt {
     *p = x;
     summary->converged = true;
     summary->usable = true;
-    summary->iterations = iterations;
+    summary->iterations = 1 + steps;
     summary->final_cost = cost;
     summary->message = message;
     return true;

@@ -367,6 +367,8 @@ TEST_F(SkeletonFitterTest, FastSolverMatchesCeresReferenceAcrossSequence) {
       ASSERT_TRUE(reference_summary.usable) << reference_summary.message;
       if (offsets) {
         EXPECT_TRUE(summary.converged) << summary.message;
+        EXPECT_LE(std::abs(summary.iterations - reference_summary.iterations), 2)
+            << "frame " << f;
       }
       EXPECT_NEAR(summary.initial_cost, reference_summary.initial_cost,
                   1e-9 * (1.0 + reference_summary.initial_cost));
