@@ -79,6 +79,17 @@ int RunTrack(const TrackCommandOptions& options, std::ostream& out, std::ostream
     if (const std::string problem = options.Check(); !problem.empty()) {
       throw InputError("", 0, "", problem);
     }
+    if (!options.no_skeleton) {
+      // The skeleton-based tracker (app/commands/track_model.cc).
+      const bool show =
+          options.progress > 0 || (options.progress < 0 && isatty(fileno(stderr)) != 0);
+      ProgressLine line(err);
+      TrackProgressCallback progress;
+      if (show) progress = [&](int done, int total) { line.Update(done, total); };
+      const int code = RunTrackWithModel(options, out, err, stop, progress);
+      if (show && code == 130) line.Finish();
+      return code;
+    }
     const Capture capture = LoadCapture(options.capture);
     const MarkerSet markerset = LoadMarkerSet(options.markerset);
     std::vector<SeedMarker> seed = LoadSeed(options.seed);

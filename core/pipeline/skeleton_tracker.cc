@@ -78,6 +78,10 @@ const OptionRegistry<SkeletonTrackerOptions>& SkeletonTrackerOptions::Registry()
        &O::min_fit_markers, 1.0, 1000.0},
       {"fit-interval", "Fit the skeleton at least every this many frames", "frames",
        &O::fit_interval_frames, 1.0, 1e6},
+      {"max-trusted-fit-rms",
+       "A posture whose fit RMS exceeds this does not judge points (visibility, "
+       "off-body)",
+       "mm", &O::max_trusted_fit_rms_mm, 0.0, 1e6},
   }};
   return registry;
 }
@@ -179,6 +183,12 @@ struct SkeletonTracker::Loop {
     return dofs;
   }
 
+  // True when the last fit follows its markers well enough to judge points
+  // by the posture (visibility tests, off-body guard).
+  bool PostureTrusted() const {
+    return last_fit && last_fit_rms_mm <= options.max_trusted_fit_rms_mm;
+  }
+
   // Counts a frame's points that are correct stereo matches (Fig. 8).
   void ScoreMatches(int frame, const std::vector<ReconstructedPoint>& points,
                     StereoMatchCounts* counts) const {
@@ -220,6 +230,7 @@ struct SkeletonTracker::Loop {
     Eigen::VectorXd dofs;
   };
   std::optional<Fit> last_fit, before_last_fit;
+  double last_fit_rms_mm = 0.0;
   SkeletonState state;
 
   // This frame.
@@ -296,7 +307,7 @@ class VisibilityStep : public TrackStep {
     FrameState& current = context.current;
     L.ScoreMatches(current.frame, current.points, &L.stats.without_tests);
     int rejected = 0;
-    if (L.body.valid && !L.expected.empty()) {
+    if (L.body.valid && !L.expected.empty() && L.PostureTrusted()) {
       const OcclusionQuery occlusion = [&L](const Eigen::Vector3d& from,
                                             const Eigen::Vector3d& to, int segment,
                                             int joint) {
@@ -487,6 +498,7 @@ class FitStep : public TrackStep {
     if (!summary.usable) return 0;
     L.before_last_fit = L.last_fit;
     L.last_fit = Loop::Fit{L.frame, L.state.dofs};
+    L.last_fit_rms_mm = summary.rms_residual_mm;
     const Pose pose = ComputePose(L.skeleton, L.state.dofs, L.bone_lengths_mm);
     L.fitted_body = MakeBodyState(L.skeleton, pose, L.marker_model, L.model_of_label,
                                   L.options.reliable_offset_spread_mm);

@@ -43,6 +43,9 @@ struct SkeletonTrackerOptions {
   // Fit at least every this many frames; a frame where a marker was not
   // reliably found (or had to be placed) is always fitted. frames, >= 1.
   int fit_interval_frames = 1;
+  // The visibility tests and the off-body guard judge points by the posture
+  // only while the last fit's RMS marker residual is at most this. mm, >= 0.
+  double max_trusted_fit_rms_mm = 8.0;
 
   // "" when valid, else a readable message naming the first bad field.
   std::string Check() const;

@@ -22,3 +22,9 @@ if(TARGET simulator_bench)
   target_compile_definitions(simulator_bench PRIVATE
     SKELTRACK_SHARED_DATA_DIR="${SKELTRACK_SHARED_DATA_DIR}")
 endif()
+
+skeltrack_add_benchmark(pipeline_bench
+  SOURCES
+    pipeline_bench.cc
+    ${PROJECT_SOURCE_DIR}/core/pipeline/skeleton_tracker_test_scene.cc
+  DEPS skeltrack::skeleton_tracker skeltrack::simulation)
