@@ -225,49 +225,4 @@ void BuildOccluders(const std::vector<OccluderPart>& parts, const JointStream& j
   }
 }
 
-Eigen::Vector3d ClosestPointOnSegment(const Eigen::Vector3d& point,
-                                      const Eigen::Vector3d& a,
-                                      const Eigen::Vector3d& b) {
-  const Eigen::Vector3d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  if (len2 <= 1e-12) return a;
-  const double t = std::clamp((point - a).dot(ab) / len2, 0.0, 1.0);
-  return a + t * ab;
-}
-
-double SegmentSegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
-                              const Eigen::Vector3d& q0, const Eigen::Vector3d& q1) {
-  const Eigen::Vector3d d1 = p1 - p0;
-  const Eigen::Vector3d d2 = q1 - q0;
-  const Eigen::Vector3d r = p0 - q0;
-  const double a = d1.squaredNorm();
-  const double e = d2.squaredNorm();
-  const double f = d2.dot(r);
-  constexpr double kEps = 1e-12;
-  double s = 0.0;
-  double t = 0.0;
-  if (a <= kEps && e <= kEps) return r.norm();
-  if (a <= kEps) {
-    t = std::clamp(f / e, 0.0, 1.0);
-  } else {
-    const double c = d1.dot(r);
-    if (e <= kEps) {
-      s = std::clamp(-c / a, 0.0, 1.0);
-    } else {
-      const double b = d1.dot(d2);
-      const double denom = a * e - b * b;
-      s = denom > kEps ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
-      t = (b * s + f) / e;
-      if (t < 0.0) {
-        t = 0.0;
-        s = std::clamp(-c / a, 0.0, 1.0);
-      } else if (t > 1.0) {
-        t = 1.0;
-        s = std::clamp((b - c) / a, 0.0, 1.0);
-      }
-    }
-  }
-  return ((p0 + s * d1) - (q0 + t * d2)).norm();
-}
-
 }  // namespace skeltrack

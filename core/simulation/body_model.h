@@ -76,12 +76,4 @@ struct OccluderCapsule {
 void BuildOccluders(const std::vector<OccluderPart>& parts, const JointStream& joints,
                     int frame, std::vector<OccluderCapsule>* solids);
 
-// Smallest distance between segments p0..p1 and q0..q1 (Ericson, Real-Time
-// Collision Detection 5.1.9), mm.
-double SegmentSegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
-                              const Eigen::Vector3d& q0, const Eigen::Vector3d& q1);
-// Closest point to `point` on segment a..b.
-Eigen::Vector3d ClosestPointOnSegment(const Eigen::Vector3d& point,
-                                      const Eigen::Vector3d& a, const Eigen::Vector3d& b);
-
 }  // namespace skeltrack

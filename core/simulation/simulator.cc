@@ -10,6 +10,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "core/geometry/intersection.h"
 #include "core/simulation/random.h"
 #include "core/simulation/rig.h"
 #include "core/util/atomic_file.h"
@@ -292,7 +293,8 @@ Simulation Simulate(const MarkerTrajectories& markers, const MarkerSet& marker_s
         Eigen::Vector3d origin = Eigen::Vector3d::Zero();
         for (const OccluderCapsule& s : solids) {
           if (!(own_parts[m] & (1u << s.part))) continue;
-          const Eigen::Vector3d q = ClosestPointOnSegment(p, s.a_mm, s.b_mm);
+          const Eigen::Vector3d q =
+              s.a_mm + ClosestSegmentParameter(p, s.a_mm, s.b_mm) * (s.b_mm - s.a_mm);
           const double d = (p - q).squaredNorm();
           if (d < best) {
             best = d;
@@ -322,11 +324,9 @@ Simulation Simulate(const MarkerTrajectories& markers, const MarkerSet& marker_s
             if (own_parts[m] & (1u << s.part)) continue;
             // A solid that contains the marker is one it sits on (estimated
             // joints are approximate); it cannot hide it.
-            const double r2 = s.radius_mm * s.radius_mm;
-            if ((p - ClosestPointOnSegment(p, s.a_mm, s.b_mm)).squaredNorm() < r2)
-              continue;
-            if (SegmentSegmentDistance(p, camera_centers[c], s.a_mm, s.b_mm) <
-                s.radius_mm) {
+            if (PointSegmentDistanceMm(p, s.a_mm, s.b_mm) < s.radius_mm) continue;
+            if (ClosestPointsBetweenSegments(p, camera_centers[c], s.a_mm, s.b_mm)
+                    .distance_mm < s.radius_mm) {
               hidden = true;
               break;
             }
