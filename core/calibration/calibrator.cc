@@ -47,9 +47,6 @@ std::string CalibrationOptions::Check() const {
   }
   if (min_marker_frames < 1) return "min_marker_frames must be at least 1";
   if (offset_rounds < 0 || offset_rounds > 10) return "offset_rounds must be in [0, 10]";
-  if (!(unmeasured_bone_prior_fraction > 0.0 && unmeasured_bone_prior_fraction <= 10.0)) {
-    return "unmeasured_bone_prior_fraction must be in (0, 10]";
-  }
   if (!(outlier_frame_margin_mm >= 0.0 && outlier_frame_margin_mm <= 1000.0)) {
     return "outlier_frame_margin_mm must be in [0, 1000]";
   }
@@ -163,12 +160,7 @@ CalibrationResult Calibrate(const MarkerTrajectories& trajectories,
     if (bone.child_joint < 0) continue;
     const JointCentreEstimate* a = centre_of[bone.parent_joint];
     const JointCentreEstimate* c = centre_of[bone.child_joint];
-    // Only functional centres measure a bone; a fallback (marker midpoint)
-    // leaves it to the anthropometric table.
-    if (a == nullptr || c == nullptr || a->method == JointCentreMethod::kMarkerMidpoint ||
-        c->method == JointCentreMethod::kMarkerMidpoint) {
-      continue;
-    }
+    if (a == nullptr || c == nullptr) continue;
     std::vector<double> d;
     for (int f = 0; f < trajectories.num_frames; ++f) {
       if (a->position_in_world[f] && c->position_in_world[f]) {
@@ -406,24 +398,6 @@ CalibrationResult Calibrate(const MarkerTrajectories& trajectories,
     }
   };
 
-  // Bones the joint centres did not measure keep close to the anthropometric
-  // prior: the markers alone cannot tell a joint's place along an unmoved
-  // or rigid chain (a still ankle, the lumbar joint inside a rigid torso).
-  Eigen::VectorXd prior_fraction = Eigen::VectorXd::Constant(
-      skeleton.NumBones(), options.global_fit.bone_prior_fraction);
-  for (int b = 0; b < skeleton.NumBones(); ++b) {
-    if (!(measured(b) > 0.0)) prior_fraction(b) = options.unmeasured_bone_prior_fraction;
-  }
-  // Fallback centres only seed postures; they do not pull the global fit.
-  for (auto& centres : frame_centres) {
-    centres.erase(std::remove_if(centres.begin(), centres.end(),
-                                 [&](const FitObservation& o) {
-                                   return centre_of[o.target]->method ==
-                                          JointCentreMethod::kMarkerMidpoint;
-                                 }),
-                  centres.end());
-  }
-
   // 4b. Global fit: bone lengths, marker offsets and every frame's DOF, in two
   // passes, the outlier frames of the first left out of the second.
   for (int pass = 0; pass < 2; ++pass) {
@@ -446,7 +420,7 @@ CalibrationResult Calibrate(const MarkerTrajectories& trajectories,
     if (pass > 0) global.max_iterations = std::max(1, global.max_iterations / 3);
     const SkeletonFitSummary summary =
         FitSkeleton(skeleton, marker_obs, centre_obs, global, &result.fit_dofs,
-                    &result.bone_lengths_mm, &result.fit_markers, prior, prior_fraction);
+                    &result.bone_lengths_mm, &result.fit_markers, prior);
     LOG(INFO) << "calibration global fit: " << summary.message;
   }
 

@@ -32,10 +32,6 @@ struct CalibrationOptions {
   double outlier_frame_factor = 3.0;
   // ... and the median + this margin, mm, [0, 1000].
   double outlier_frame_margin_mm = 3.0;
-  // Prior scale (fraction of the anthropometric length) in the global fit of
-  // bones no functional joint centres measured, (0, 10]; measured bones use
-  // global_fit.bone_prior_fraction.
-  double unmeasured_bone_prior_fraction = 0.03;
   // Frames of the motion used in the global fit (evenly spread), [5, 100000].
   int max_fit_frames = 150;
   // A frame enters the fit only if this fraction of the markers is valid, [0, 1].

@@ -109,8 +109,7 @@ SkeletonFitSummary FitSkeleton(const SkeletonDefinition& skeleton,
                                std::vector<Eigen::VectorXd>* frame_dofs,
                                Eigen::VectorXd* bone_lengths_mm,
                                std::vector<FitMarker>* markers,
-                               const Eigen::VectorXd& bone_prior_mm,
-                               const Eigen::VectorXd& bone_prior_fraction) {
+                               const Eigen::VectorXd& bone_prior_mm) {
   CHECK_EQ(options.Check(), "");
   CHECK(frame_dofs != nullptr && bone_lengths_mm != nullptr);
   CHECK_EQ(bone_lengths_mm->size(), skeleton.NumBones());
@@ -199,18 +198,13 @@ SkeletonFitSummary FitSkeleton(const SkeletonDefinition& skeleton,
     }
     ordering->AddElementToGroup(p, 0);
   }
-  auto fraction = [&](int b) {
-    return bone_prior_fraction.size() == skeleton.NumBones()
-               ? bone_prior_fraction(b)
-               : options.bone_prior_fraction;
-  };
   if (options.fit_bone_lengths && bone_prior_mm.size() == skeleton.NumBones()) {
     for (int b = 0; b < skeleton.NumBones(); ++b) {
       double* p = bone_lengths_mm->data() + b;
       if (!problem.HasParameterBlock(p) || !(bone_prior_mm(b) > 0.0)) continue;
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<BonePriorResidual, 1, 1>(new BonePriorResidual{
-              bone_prior_mm(b), 1.0 / (fraction(b) * bone_prior_mm(b))}),
+              bone_prior_mm(b), 1.0 / (options.bone_prior_fraction * bone_prior_mm(b))}),
           nullptr, p);
     }
   }

@@ -61,16 +61,15 @@ struct SkeletonFitSummary {
 // Fits `frame_dofs` (per frame, NumDofs() each, updated in place), and when
 // the options say so `bone_lengths_mm` (NumBones()) and the markers' offsets,
 // to the marker and joint-centre observations. `bone_prior_mm` (NumBones(),
-// or empty) pulls bone lengths weakly toward the anthropometric prior, with
-// per-bone scale `bone_prior_fraction` (or options.bone_prior_fraction).
-SkeletonFitSummary FitSkeleton(
-    const SkeletonDefinition& skeleton,
-    const std::vector<FitObservation>& marker_observations,
-    const std::vector<FitObservation>& joint_observations,
-    const SkeletonFitOptions& options, std::vector<Eigen::VectorXd>* frame_dofs,
-    Eigen::VectorXd* bone_lengths_mm, std::vector<FitMarker>* markers,
-    const Eigen::VectorXd& bone_prior_mm = Eigen::VectorXd(),
-    const Eigen::VectorXd& bone_prior_fraction = Eigen::VectorXd());
+// or empty) pulls bone lengths weakly toward the anthropometric prior.
+SkeletonFitSummary FitSkeleton(const SkeletonDefinition& skeleton,
+                               const std::vector<FitObservation>& marker_observations,
+                               const std::vector<FitObservation>& joint_observations,
+                               const SkeletonFitOptions& options,
+                               std::vector<Eigen::VectorXd>* frame_dofs,
+                               Eigen::VectorXd* bone_lengths_mm,
+                               std::vector<FitMarker>* markers,
+                               const Eigen::VectorXd& bone_prior_mm = Eigen::VectorXd());
 
 // A first guess of the root DOF (translation and rotation vector) from the
 // pelvis centre, the left and right hip centres and a point above the pelvis

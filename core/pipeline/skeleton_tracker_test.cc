@@ -51,11 +51,11 @@ TEST_F(SkeletonTrackerTest, BeatsTheBaselineOnASimulatedCapture) {
             << FormatEvaluationTable(skeleton_score) << "baseline:\n"
             << FormatEvaluationTable(baseline_score);
   EXPECT_GT(skeleton_score.accuracy, baseline_score.accuracy);
-  // 99.7 % with the calibration of commit 7333145; the bar here is the
-  // baseline plus a margin.
-  EXPECT_GE(skeleton_score.accuracy, 0.92);
+  // 99.66 % measured (Herda et al.'s bar is every marker right; the rest is
+  // the unseeded LFIN placed ~15 mm off by the model).
+  EXPECT_GE(skeleton_score.accuracy, 0.995);
   EXPECT_EQ(skeleton_score.overall.ghost, 0);
-  EXPECT_LE(skeleton_score.overall.swap, skeleton_score.overall.Scored() / 100);
+  EXPECT_EQ(skeleton_score.overall.swap, 0);
   EXPECT_LT(skeleton_score.overall.missing, baseline_score.overall.missing);
 
   // Every label of every frame has a position once the skeleton was fitted.
@@ -84,7 +84,7 @@ TEST_F(SkeletonTrackerTest, BeatsTheBaselineOnASimulatedCapture) {
     ++fits;
   }
   ASSERT_GT(fits, capture.NumFrames() / 2);
-  EXPECT_LT(rms_sum / fits, 40.0);
+  EXPECT_LT(rms_sum / fits, 5.0);
 
   // report.json has the skeleton section.
   const std::filesystem::path dir =
