@@ -162,6 +162,9 @@ FitSummary SolveWithCeres(const SkeletonDefinition& skeleton,
   problem_options.disable_all_safety_checks = true;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
+  // The problem borrows every cost function; the priors built here live in
+  // `priors` until the solve is done.
+  std::vector<std::unique_ptr<ceres::CostFunction>> priors;
   // A loss object per residual block: the problem owns each.
   for (const Observation& o : observations) {
     const std::vector<double*> blocks =
@@ -179,7 +182,8 @@ FitSummary SolveWithCeres(const SkeletonDefinition& skeleton,
     const Eigen::Map<const Eigen::VectorXd> start(initial.dofs.data() + joint.first_dof,
                                                   n);
     const ceres::Matrix a = ceres::Matrix::Identity(n, n) / options.dof_prior_sigma_rad;
-    problem.AddResidualBlock(new ceres::NormalPrior(a, start), nullptr, block);
+    priors.push_back(std::make_unique<ceres::NormalPrior>(a, start));
+    problem.AddResidualBlock(priors.back().get(), nullptr, block);
   }
   if (options.fit_bone_lengths) {
     for (int b = 0; b < skeleton.NumBones(); ++b) {
@@ -187,8 +191,8 @@ FitSummary SolveWithCeres(const SkeletonDefinition& skeleton,
       const ceres::Matrix a =
           ceres::Matrix::Identity(1, 1) / options.bone_length_prior_sigma_mm;
       const ceres::Vector prior = ceres::Vector::Constant(1, initial.bone_lengths_mm[b]);
-      problem.AddResidualBlock(new ceres::NormalPrior(a, prior), nullptr,
-                               &p->bone_lengths[b]);
+      priors.push_back(std::make_unique<ceres::NormalPrior>(a, prior));
+      problem.AddResidualBlock(priors.back().get(), nullptr, &p->bone_lengths[b]);
       const double bound =
           options.bone_length_relative_bound * initial.bone_lengths_mm[b];
       problem.SetParameterLowerBound(&p->bone_lengths[b], 0,
