@@ -25,23 +25,6 @@ double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-template <typename Options>
-void AppendSettings(const OptionRegistry<Options>& registry, const Options& options,
-                    std::vector<std::pair<std::string, std::string>>* settings) {
-  for (const auto& field : registry.fields) {
-    std::string value;
-    if (auto* d = std::get_if<double Options::*>(&field.member)) {
-      value = fmt::format("{}", options.*(*d));
-    } else if (auto* i = std::get_if<int Options::*>(&field.member)) {
-      value = fmt::format("{}", options.*(*i));
-    } else if (auto* b = std::get_if<bool Options::*>(&field.member)) {
-      value = options.*(*b) ? "true" : "false";
-    }
-    settings->emplace_back(field.name,
-                           value + (field.unit.empty() ? "" : " " + field.unit));
-  }
-}
-
 // The source the baseline writes for a point (TrackController::WriteFrame).
 MarkerSource PointSource(const ReconstructedPoint& point) {
   if (point.NumCameras() >= 3) return MarkerSource::kTrinocular;

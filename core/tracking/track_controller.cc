@@ -16,24 +16,6 @@ double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// name = value of every field of a registry, for the report's settings.
-template <typename Options>
-void AppendSettings(const OptionRegistry<Options>& registry, const Options& options,
-                    std::vector<std::pair<std::string, std::string>>* settings) {
-  for (const auto& field : registry.fields) {
-    std::string value;
-    if (auto* d = std::get_if<double Options::*>(&field.member)) {
-      value = fmt::format("{}", options.*(*d));
-    } else if (auto* i = std::get_if<int Options::*>(&field.member)) {
-      value = fmt::format("{}", options.*(*i));
-    } else if (auto* b = std::get_if<bool Options::*>(&field.member)) {
-      value = options.*(*b) ? "true" : "false";
-    }
-    settings->emplace_back(field.name,
-                           value + (field.unit.empty() ? "" : " " + field.unit));
-  }
-}
-
 }  // namespace
 
 std::string TrackControllerOptions::Check() const {

@@ -1,6 +1,9 @@
 #pragma once
 
+#include <fmt/format.h>
+
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -51,5 +54,24 @@ struct OptionRegistry {
     return "";
   }
 };
+
+// Appends "name" -> "value unit" for every field of `registry`, as the
+// settings section of a run's report.
+template <typename Options>
+void AppendSettings(const OptionRegistry<Options>& registry, const Options& options,
+                    std::vector<std::pair<std::string, std::string>>* settings) {
+  for (const auto& field : registry.fields) {
+    std::string value;
+    if (auto* d = std::get_if<double Options::*>(&field.member)) {
+      value = fmt::format("{}", options.*(*d));
+    } else if (auto* i = std::get_if<int Options::*>(&field.member)) {
+      value = fmt::format("{}", options.*(*i));
+    } else if (auto* b = std::get_if<bool Options::*>(&field.member)) {
+      value = options.*(*b) ? "true" : "false";
+    }
+    settings->emplace_back(field.name,
+                           value + (field.unit.empty() ? "" : " " + field.unit));
+  }
+}
 
 }  // namespace skeltrack
