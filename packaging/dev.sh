@@ -76,7 +76,12 @@ cmd_bench() {
   for b in "$build_dir"/bin/bench/*; do
     [ -x "$b" ] || continue
     echo "== $(basename "$b")"
-    "$b" --benchmark_min_time=0.2 "$@"
+    if [ "$(basename "$b")" = studio_bench ] && [ -z "${DISPLAY:-}" ]; then
+      # The studio needs a display with OpenGL.
+      xvfb-run -a -s '-screen 0 1920x1080x24' "$b" --benchmark_min_time=0.2 "$@"
+    else
+      "$b" --benchmark_min_time=0.2 "$@"
+    fi
   done
 }
 

@@ -8,6 +8,7 @@
 
 #include "core/io/c3d.h"
 #include "core/io/trajectory_io.h"
+#include "tests/support/scratch_dir.h"
 
 namespace skeltrack {
 namespace {
@@ -19,7 +20,7 @@ long CountLines(const std::string& text) {
 }
 
 fs::path TmpDir() {
-  const fs::path dir = fs::path(SKELTRACK_TEST_TMP_DIR) / "convert_test";
+  const fs::path dir = testing_support::TestScratchDir("convert_test");
   fs::create_directories(dir);
   return dir;
 }

@@ -9,6 +9,7 @@
 #include "core/io/c3d.h"
 #include "core/io/capture.h"
 #include "core/util/atomic_file.h"
+#include "tests/support/scratch_dir.h"
 
 namespace skeltrack {
 namespace {
@@ -20,7 +21,7 @@ long CountLines(const std::string& text) {
 }
 
 fs::path TmpDir() {
-  const fs::path dir = fs::path(SKELTRACK_TEST_TMP_DIR) / "inspect_test";
+  const fs::path dir = testing_support::TestScratchDir("inspect_test");
   fs::create_directories(dir);
   return dir;
 }

@@ -11,6 +11,7 @@
 #include "core/simulation/motion_generator.h"
 #include "core/simulation/procedural_subject.h"
 #include "core/util/atomic_file.h"
+#include "tests/support/scratch_dir.h"
 
 namespace skeltrack {
 namespace {
@@ -19,7 +20,7 @@ TEST(ModelScoring, CalibrationOfTheProceduralSubjectIsScoredAgainstItsTruth) {
   const ProceduralSubject subject = MakeDefaultSubject(SubjectOptions{});
   const SubjectMotion motion = AnimateSubject(
       subject, GenerateMotion(subject, MotionKind::kCalibration, MotionOptions{}), 100.0);
-  const auto dir = std::filesystem::path(SKELTRACK_TEST_TMP_DIR) / "model_scoring_test";
+  const auto dir = testing_support::TestScratchDir("model_scoring_test");
   std::filesystem::create_directories(dir);
   WriteSubjectTruth(dir, subject, motion, "calibration");
   const CalibrationResult calibration = Calibrate(

@@ -10,6 +10,7 @@
 
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
+#include "tests/support/scratch_dir.h"
 
 namespace skeltrack {
 namespace {
@@ -19,7 +20,7 @@ namespace fs = std::filesystem;
 fs::path SharedData() { return fs::path(SKELTRACK_SHARED_DATA_DIR); }
 
 fs::path TmpDir() {
-  const fs::path dir = fs::path(SKELTRACK_TEST_TMP_DIR) / "c3d_test";
+  const fs::path dir = testing_support::TestScratchDir("c3d_test");
   fs::create_directories(dir);
   return dir;
 }

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "core/util/error.h"
+#include "tests/support/scratch_dir.h"
 
 namespace skeltrack {
 namespace {
@@ -13,7 +14,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path ScratchFile(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::path(SKELTRACK_TEST_TMP_DIR) / "io_markerset_test";
+  const fs::path dir = testing_support::TestScratchDir("io_markerset_test");
   fs::create_directories(dir);
   const fs::path path = dir / name;
   std::ofstream(path, std::ios::binary) << text;

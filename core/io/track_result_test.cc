@@ -7,6 +7,7 @@
 
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
+#include "tests/support/scratch_dir.h"
 
 namespace skeltrack {
 namespace {
@@ -14,7 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path TmpFile(const std::string& name) {
-  const fs::path dir = fs::path(SKELTRACK_TEST_TMP_DIR) / "track_result_test";
+  const fs::path dir = testing_support::TestScratchDir("track_result_test");
   fs::create_directories(dir);
   return dir / name;
 }

@@ -6,6 +6,7 @@
 
 #include "core/io/c3d.h"
 #include "core/util/error.h"
+#include "tests/support/scratch_dir.h"
 
 namespace skeltrack {
 namespace {
@@ -13,7 +14,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path TmpFile(const std::string& name) {
-  const fs::path dir = fs::path(SKELTRACK_TEST_TMP_DIR) / "trajectory_io_test";
+  const fs::path dir = testing_support::TestScratchDir("trajectory_io_test");
   fs::create_directories(dir);
   return dir / name;
 }

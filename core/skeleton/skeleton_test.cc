@@ -9,6 +9,7 @@
 
 #include "core/util/error.h"
 #include "core/util/resources.h"
+#include "tests/support/scratch_dir.h"
 
 namespace skeltrack {
 namespace {
@@ -77,9 +78,7 @@ TEST(SkeletonTest, AnthropometricBoneLengths) {
 }
 
 std::filesystem::path WriteScratch(const std::string& name, const std::string& text) {
-  const std::filesystem::path dir =
-      std::filesystem::path(SKELTRACK_TEST_TMP_DIR) / "skeleton";
-  std::filesystem::create_directories(dir);
+  const std::filesystem::path dir = testing_support::TestScratchDir("skeleton");
   std::ofstream(dir / "ratios.toml")
       << "[ratios]\nbone = { ratio = 0.2, source = \"t\" }\n";
   const std::filesystem::path path = dir / name;

@@ -4,12 +4,13 @@
 #include <stdlib.h>
 
 #include "core/util/error.h"
+#include "tests/support/scratch_dir.h"
 
 namespace skeltrack {
 namespace {
 
 TEST(Resources, EnvironmentOverridesAndMissingFilesAreNamed) {
-  const auto dir = std::filesystem::path(SKELTRACK_TEST_TMP_DIR) / "resources_test";
+  const auto dir = testing_support::TestScratchDir("resources_test");
   std::filesystem::create_directories(dir / "skeleton");
   ::setenv("SKELTRACK_RESOURCES", dir.c_str(), 1);
   EXPECT_EQ(ResourceDir(), dir);

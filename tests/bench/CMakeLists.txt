@@ -28,3 +28,12 @@ skeltrack_add_benchmark(pipeline_bench
     pipeline_bench.cc
     ${PROJECT_SOURCE_DIR}/core/pipeline/skeleton_tracker_test_scene.cc
   DEPS skeltrack::skeleton_tracker skeltrack::simulation)
+
+if(SKELTRACK_GUI AND TARGET skeltrack::ui)
+  skeltrack_add_benchmark(studio_bench
+    SOURCES studio_bench.cc
+    DEPS skeltrack::ui Qt5::Test)
+  if(TARGET studio_bench)
+    add_dependencies(studio_bench demo)
+  endif()
+endif()
