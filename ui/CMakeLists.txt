@@ -2,7 +2,8 @@
 # folder (and app/studio_main.cc) includes Qt or VTK.
 set(SKELTRACK_UI_ENGINE_DEPS skeltrack::io skeltrack::geometry skeltrack::util)
 # Engine stages the studio calls, linked as they land.
-foreach(lib edits reconstruction tracking evaluation skeleton calibration)
+foreach(lib edits reconstruction tracking evaluation skeleton calibration identification
+    skeleton_tracker commands)
   if(TARGET skeltrack::${lib})
     list(APPEND SKELTRACK_UI_ENGINE_DEPS skeltrack::${lib})
   endif()
@@ -22,6 +23,7 @@ skeltrack_add_library(ui
     plots_dialog.cc
     review_session.cc
     scene_view.cc
+    skeleton_motion.cc
     skeleton_sketch.cc
     studio_data.cc
     studio_paths.cc
@@ -72,7 +74,8 @@ skeltrack_add_qt_test(review_session_test SOURCES review_session_test.cc)
 if(TARGET skeltrack::tracking AND TARGET skeltrack::synthetic_scene)
   skeltrack_add_library(ui_fixture
     SOURCES studio_fixture.cc
-    DEPS skeltrack::tracking skeltrack::synthetic_scene skeltrack::io fmt::fmt)
+    DEPS skeltrack::tracking skeltrack::synthetic_scene skeltrack::io skeltrack::commands
+      skeltrack::simulation fmt::fmt)
 endif()
 if(TARGET skeltrack_ui_fixture)
   skeltrack_add_qt_test(main_window_test SOURCES main_window_test.cc DEPS skeltrack::ui_fixture)
@@ -85,6 +88,11 @@ endif()
 if(TARGET skeltrack_ui_fixture)
   skeltrack_add_qt_test(labelling_dialog_test SOURCES labelling_dialog_test.cc
     DEPS skeltrack::ui_fixture)
+endif()
+if(TARGET skeltrack_ui_fixture)
+  # Tracks a simulated capture with the skeleton and calibrates a short motion.
+  skeltrack_add_qt_test(skeleton_view_test SOURCES skeleton_view_test.cc
+    DEPS skeltrack::ui_fixture LABELS slow)
 endif()
 if(TARGET skeltrack_ui_fixture)
   skeltrack_add_qt_test(plots_dialog_test SOURCES plots_dialog_test.cc DEPS skeltrack::ui_fixture)

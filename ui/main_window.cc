@@ -26,6 +26,7 @@
 #include <chrono>
 
 #include "core/io/trajectory_io.h"
+#include "core/skeleton/bvh.h"
 #include "core/util/error.h"
 #include "ui/calibration_dialog.h"
 #include "ui/camera_view.h"
@@ -55,8 +56,22 @@ fs::path FindResultBeside(const fs::path& capture_dir) {
   return {};
 }
 
+// The result's fitted skeleton, when it has one (a skeleton-based run).
+void LoadSkeletonInto(LoadOutcome* outcome, const fs::path& model_hint) {
+  if (!outcome->result || !outcome->capture) return;
+  try {
+    std::string note;
+    outcome->skeleton =
+        LoadSkeletonMotion(*outcome->result, outcome->capture->dir, model_hint, &note);
+    outcome->skeleton_note = QString::fromStdString(note);
+  } catch (const std::exception& e) {
+    outcome->skeleton_note = QStringLiteral("skeleton not loaded: ") + e.what();
+  }
+}
+
 LoadOutcome LoadInBackground(const fs::path& capture_dir, const fs::path& result_dir,
-                             const std::vector<TrackEdit>& edits = {}) {
+                             const std::vector<TrackEdit>& edits = {},
+                             const fs::path& model_hint = {}) {
   LoadOutcome outcome;
   outcome.session.capture_dir = capture_dir;
   outcome.session.edits = edits;
@@ -78,6 +93,7 @@ LoadOutcome LoadInBackground(const fs::path& capture_dir, const fs::path& result
       capture->scene = EstimateSceneFrame(capture->capture, outcome.result->result.get(),
                                           capture->truth ? &*capture->truth : nullptr);
       outcome.capture = std::move(capture);
+      LoadSkeletonInto(&outcome, model_hint);
     }
   } catch (const std::exception& e) {
     outcome.error = QString::fromStdString(e.what());
@@ -89,7 +105,8 @@ LoadOutcome LoadSessionInBackground(const fs::path& path) {
   LoadOutcome outcome;
   try {
     const Session session = LoadSession(path);
-    outcome = LoadInBackground(session.capture_dir, session.result_dir, session.edits);
+    outcome = LoadInBackground(session.capture_dir, session.result_dir, session.edits,
+                               session.model);
     outcome.session.marker_set = session.marker_set;
     outcome.session.model = session.model;
     outcome.session.frame = session.frame;
@@ -100,10 +117,41 @@ LoadOutcome LoadSessionInBackground(const fs::path& path) {
   return outcome;
 }
 
-// markers.csv keeps every source; C3D and TRC keep positions and residuals.
-void ExportTrackResult(const fs::path& path, const TrackResult& result) {
-  if (LowerExtension(path) == ".csv") {
+// markers.csv keeps every source; C3D and TRC keep positions and residuals;
+// BVH is the fitted skeleton's motion (frames before the first fit hold the
+// first fitted posture, as `track --model` writes it).
+void ExportTrackResult(const fs::path& path, const TrackResult& result,
+                       const SkeletonMotion* skeleton, double frame_rate_hz) {
+  const std::string extension = LowerExtension(path);
+  if (extension == ".csv") {
     WriteMarkersCsv(path, result);
+  } else if (extension == ".bvh") {
+    if (skeleton == nullptr || !skeleton->model) {
+      throw InputError(path.string(), 0, "",
+                       "BVH export needs the fitted skeleton (a track --model result "
+                       "with its MODEL.json)");
+    }
+    const SkeletonDefinition& definition = DefaultSkeleton();
+    std::vector<Eigen::VectorXd> motion;
+    Eigen::VectorXd last;
+    for (size_t f = 0; f < skeleton->poses.size(); ++f) {
+      if (f < skeleton->dofs.size() && skeleton->dofs[f].size() > 0) {
+        last = skeleton->dofs[f];
+      }
+      motion.push_back(last);
+    }
+    Eigen::VectorXd first = RestDofs(definition);
+    for (const Eigen::VectorXd& d : motion) {
+      if (d.size() > 0) {
+        first = d;
+        break;
+      }
+    }
+    for (Eigen::VectorXd& d : motion) {
+      if (d.size() == 0) d = first;
+    }
+    WriteBvh(path, definition, skeleton->model->BoneLengths(definition), motion,
+             1.0 / frame_rate_hz);
   } else {
     WriteTrajectories(path, TrajectoriesFromTrackResult(result));
   }
@@ -163,6 +211,14 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     AdoptRunResult(outcome.result);
     emit TrackFinished(true);
   });
+  skeleton_watcher_ = new QFutureWatcher<LoadOutcome>(this);
+  connect(skeleton_watcher_, &QFutureWatcher<LoadOutcome>::finished, this, [this] {
+    const LoadOutcome outcome = skeleton_watcher_->result();
+    // A newer result replaced the one this skeleton belongs to.
+    if (outcome.result != result_) return;
+    if (!outcome.skeleton_note.isEmpty()) Log(outcome.skeleton_note);
+    SetSkeleton(outcome.skeleton);
+  });
   connect(undo_stack_, &QUndoStack::cleanChanged, this, [this] { UpdateTitle(); });
 
   play_timer_ = new QTimer(this);
@@ -200,6 +256,8 @@ MainWindow::~MainWindow() {
   edit_watcher_->waitForFinished();
   track_watcher_->disconnect(this);
   track_watcher_->waitForFinished();
+  skeleton_watcher_->disconnect(this);
+  skeleton_watcher_->waitForFinished();
   // The commands point into the review session: drop them first.
   undo_stack_->clear();
 }
@@ -272,9 +330,8 @@ void MainWindow::BuildActions() {
   file->addAction(QStringLiteral("Save session &as..."), this,
                   &MainWindow::SaveSessionAs);
   file->addSeparator();
-  file->addAction(
-      QStringLiteral("&Export labelled trajectories (markers.csv, C3D, TRC)..."), this,
-      &MainWindow::ExportMarkersCsv);
+  file->addAction(QStringLiteral("&Export (labelled C3D, TRC, BVH, markers.csv)..."),
+                  this, &MainWindow::ExportMarkersCsv);
   file->addSeparator();
   QAction* quit = file->addAction(QStringLiteral("&Quit"), this, &QWidget::close);
   quit->setShortcut(QKeySequence::Quit);
@@ -294,6 +351,17 @@ void MainWindow::BuildActions() {
                  &MainWindow::OpenLabellingDialog);
   run->addAction(QStringLiteral("&Track (no skeleton)..."), this,
                  &MainWindow::OpenTrackDialog);
+  run->addAction(QStringLiteral("&Calibrate the skeleton model..."), this,
+                 [this] { OpenNamedDialog(QStringLiteral("calibrate")); });
+  run->addAction(QStringLiteral("Track with the skeleton &model..."), this,
+                 [this] { OpenNamedDialog(QStringLiteral("track-model")); });
+  run->addSeparator();
+  run->addAction(QStringLiteral("&Inspect a calibration (MODEL.json)..."), this, [this] {
+    const QString path =
+        QFileDialog::getOpenFileName(this, QStringLiteral("Open MODEL.json"), QString(),
+                                     QStringLiteral("Model (*.json)"));
+    if (!path.isEmpty()) OpenNamedDialog(QStringLiteral("calibration:") + path);
+  });
 
   QMenu* view = menuBar()->addMenu(QStringLiteral("&View"));
   color_by_source_action_ = view->addAction(QStringLiteral("Colour by &source"));
@@ -316,6 +384,14 @@ void MainWindow::BuildActions() {
   show_truth_action_->setShortcut(QKeySequence(Qt::Key_T));
   connect(show_truth_action_, &QAction::toggled, this, [this](bool on) {
     state_.show_truth = on;
+    MarkDirty();
+  });
+  show_skeleton_action_ = view->addAction(QStringLiteral("Show s&keleton"));
+  show_skeleton_action_->setCheckable(true);
+  show_skeleton_action_->setChecked(true);
+  show_skeleton_action_->setShortcut(QKeySequence(Qt::Key_K));
+  connect(show_skeleton_action_, &QAction::toggled, this, [this](bool on) {
+    scene_view_->SetSkeletonVisible(on);
     MarkDirty();
   });
   QAction* trails = view->addAction(QStringLiteral("T&rails"));
@@ -381,6 +457,7 @@ void MainWindow::BuildActions() {
   toolbar->addAction(color_by_source_action_);
   toolbar->addAction(all_labels_action_);
   toolbar->addAction(show_truth_action_);
+  toolbar->addAction(show_skeleton_action_);
   toolbar->addAction(reset);
 }
 
@@ -477,6 +554,8 @@ void MainWindow::OnLoadFinished() {
     show_truth_action_->setChecked(true);
   }
   SetResult(outcome.result);
+  if (!outcome.skeleton_note.isEmpty()) Log(outcome.skeleton_note);
+  SetSkeleton(outcome.skeleton);
   if (outcome.session.frame > 0) SetFrame(outcome.session.frame);
   UpdateTitle();
   Redraw();
@@ -494,6 +573,13 @@ void MainWindow::SetResult(std::shared_ptr<const ResultSnapshot> result) {
     state_.selected_label = -1;
   }
   MarkDirty();
+}
+
+void MainWindow::SetSkeleton(std::shared_ptr<const SkeletonMotion> skeleton) {
+  skeleton_ = std::move(skeleton);
+  scene_view_->SetSkeleton(skeleton_);
+  MarkDirty();
+  emit SkeletonLoaded(skeleton_ != nullptr);
 }
 
 void MainWindow::UpdateFlaggedQueue() {
@@ -599,7 +685,7 @@ void MainWindow::Redraw() {
   const auto t1 = std::chrono::steady_clock::now();
   camera_grid_->ShowFrame(frame_view, result_, state_);
   const auto t2 = std::chrono::steady_clock::now();
-  scene_view_->ShowFrame(state_, body_);
+  scene_view_->ShowFrame(state_);
   const auto t3 = std::chrono::steady_clock::now();
   if (qEnvironmentVariableIsSet("SKELTRACK_STUDIO_TIMING")) {
     qInfo("frame view %.2f ms, cameras %.2f ms, 3-D %.2f ms",
@@ -657,23 +743,89 @@ void MainWindow::LoadResultDialog() {
 void MainWindow::ExportMarkersCsv() {
   if (!result_) return;
   const QString path = QFileDialog::getSaveFileName(
-      this, QStringLiteral("Export labelled trajectories"), QStringLiteral("markers.csv"),
-      QStringLiteral("markers.csv (*.csv);;C3D (*.c3d);;TRC (*.trc)"));
-  if (path.isEmpty()) return;
-  // Written on a worker; the message comes back to the log.
+      this, QStringLiteral("Export"), QStringLiteral("labelled.c3d"),
+      QStringLiteral("Labelled C3D (*.c3d);;TRC (*.trc);;BVH of the fitted skeleton "
+                     "(*.bvh);;markers.csv (*.csv)"));
+  if (!path.isEmpty()) ExportTo(path.toStdString());
+}
+
+void MainWindow::ExportTo(const fs::path& path) {
+  if (!result_ || !capture_) {
+    emit Exported(ToQString(path), QStringLiteral("no track result to export"));
+    return;
+  }
+  // Written on a worker from the immutable snapshots; the message comes back.
   auto* watcher = new QFutureWatcher<QString>(this);
-  connect(watcher, &QFutureWatcher<QString>::finished, this, [this, watcher] {
-    Log(watcher->result());
+  const QString name = ToQString(path);
+  connect(watcher, &QFutureWatcher<QString>::finished, this, [this, watcher, name] {
+    const QString error = watcher->result();
+    Log(error.isEmpty() ? QStringLiteral("wrote ") + name
+                        : QStringLiteral("export failed: ") + error);
     watcher->deleteLater();
+    emit Exported(name, error);
   });
-  watcher->setFuture(QtConcurrent::run([result = result_->result, path]() -> QString {
-    try {
-      ExportTrackResult(path.toStdString(), *result);
-      return QStringLiteral("wrote ") + path;
-    } catch (const std::exception& e) {
-      return QStringLiteral("error: ") + QString::fromStdString(e.what());
-    }
-  }));
+  watcher->setFuture(
+      QtConcurrent::run([result = result_->result, skeleton = skeleton_,
+                         rate = capture_->capture.frame_rate_hz, path]() -> QString {
+        try {
+          ExportTrackResult(path, *result, skeleton.get(), rate);
+          return QString();
+        } catch (const std::exception& e) {
+          return QString::fromStdString(e.what());
+        }
+      }));
+}
+
+void MainWindow::FillGapFromSkeleton(int label, int frame) {
+  if (!result_ || label < 0 || label >= result_->result->NumLabels()) {
+    emit EditFailed(QStringLiteral("select a marker first"));
+    return;
+  }
+  const TrackResult& track = *result_->result;
+  frame = std::clamp(frame, 0, track.num_frames - 1);
+  const QString name = QString::fromStdString(track.labels[label]);
+  if (track.At(frame, label).source != MarkerSource::kMissing) {
+    const QString message = QStringLiteral("%1 is not missing in this frame").arg(name);
+    statusBar()->showMessage(message, 3000);
+    emit EditFailed(message);
+    return;
+  }
+  if (!skeleton_ || !skeleton_->model) {
+    const QString message = QStringLiteral(
+        "no fitted skeleton with its MODEL.json: track with the skeleton model first");
+    Log(message);
+    emit EditFailed(message);
+    return;
+  }
+  int first = frame;
+  int last = frame;
+  while (first > 0 && track.At(first - 1, label).source == MarkerSource::kMissing)
+    --first;
+  while (last + 1 < track.num_frames &&
+         track.At(last + 1, label).source == MarkerSource::kMissing)
+    ++last;
+  // The prediction: the model's placement of the marker on the fitted
+  // posture of every frame of the gap (core/skeleton PredictMarker).
+  const std::vector<std::optional<Eigen::Vector3d>> predicted =
+      PredictLabel(*skeleton_, label, first, last);
+  TrackEdit edit{EditKind::kFillPredicted, track.labels[label], "", first, last};
+  int placed = 0;
+  for (const auto& p : predicted) {
+    edit.positions_mm.push_back(
+        p ? *p : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+    placed += p.has_value();
+  }
+  if (placed == 0) {
+    const QString message =
+        QStringLiteral("the model has no placement for %1 in frames %2..%3")
+            .arg(name)
+            .arg(first)
+            .arg(last);
+    Log(message);
+    emit EditFailed(message);
+    return;
+  }
+  RequestEdit(edit);
 }
 
 void MainWindow::SaveSessionAs() {
@@ -780,6 +932,9 @@ void MainWindow::BuildEditMenu(QMenu* edit) {
           ++last;
         RequestEdit({EditKind::kFillGap, label, "", first, last});
       });
+  add(QStringLiteral("Fill gap at this frame (skeleton prediction)"),
+      QKeySequence(QStringLiteral("Shift+F")),
+      [this] { FillGapFromSkeleton(state_.selected_label, state_.frame); });
   add(QStringLiteral("Fill every gap of selected (spline)"), QKeySequence(), [this] {
     const std::string label = SelectedLabelName();
     if (!label.empty()) RequestEdit({EditKind::kFillGap, label, "", 0, -1});
@@ -807,9 +962,17 @@ QDialog* MainWindow::OpenNamedDialog(const QString& name) {
       Log(QStringLiteral("seed written to ") + path);
     });
     dialog = labelling;
-  } else if (name == QStringLiteral("track")) {
-    auto* track = new TrackRunDialog(capture_, this);
+  } else if (name == QStringLiteral("track") || name == QStringLiteral("track-model") ||
+             name == QStringLiteral("calibrate")) {
+    const RunKind kind = name == QStringLiteral("track")         ? RunKind::kTrack
+                         : name == QStringLiteral("track-model") ? RunKind::kTrackModel
+                                                                 : RunKind::kCalibrate;
+    auto* track = new TrackRunDialog(capture_, kind, this);
     connect(track, &TrackRunDialog::Finished, this, &MainWindow::AdoptRunResult);
+    connect(track, &TrackRunDialog::Calibrated, this, [this](const QString& model) {
+      Log(QStringLiteral("calibrated: ") + model);
+      OpenNamedDialog(QStringLiteral("calibration:") + model);
+    });
     dialog = track;
   } else if (name == QStringLiteral("plots") && result_) {
     dialog = new PlotsDialog(capture_, result_, this);
@@ -839,7 +1002,16 @@ void MainWindow::AdoptRunResult(std::shared_ptr<const ResultSnapshot> result) {
   capture_ = capture;
   show_truth_action_->setChecked(false);
   SetResult(std::move(result));
+  SetSkeleton(nullptr);
   UpdateTitle();
+  // A skeleton-based run's posture curves and model, read on a worker.
+  LoadOutcome job;
+  job.capture = capture_;
+  job.result = result_;
+  skeleton_watcher_->setFuture(QtConcurrent::run([job]() mutable {
+    LoadSkeletonInto(&job, {});
+    return job;
+  }));
 }
 
 void MainWindow::TrackInBackground() {

@@ -11,6 +11,7 @@
 #include "core/pipeline/session.h"
 #include "ui/display_state.h"
 #include "ui/review_session.h"
+#include "ui/skeleton_motion.h"
 #include "ui/studio_data.h"
 #include "ui/track_run_dialog.h"
 
@@ -30,12 +31,13 @@ class CameraGrid;
 class MarkerListModel;
 class SceneView;
 class TimelineWidget;
-struct BodyPose;
 
 // What a background load produced: snapshots, or the error to show.
 struct LoadOutcome {
   std::shared_ptr<const CaptureSnapshot> capture;
-  std::shared_ptr<const ResultSnapshot> result;  // edit log replayed
+  std::shared_ptr<const ResultSnapshot> result;    // edit log replayed
+  std::shared_ptr<const SkeletonMotion> skeleton;  // the result's fitted skeleton
+  QString skeleton_note;                           // what was loaded, or why not
   Session session;                     // what was opened (edits: the log replayed)
   std::filesystem::path session_file;  // empty: a default beside the result
   QString error;
@@ -67,8 +69,9 @@ class MainWindow : public QMainWindow {
   void OpenSession(const std::filesystem::path& path);
   // Replaces the shown result (from a run, an edit or a test).
   void SetResult(std::shared_ptr<const ResultSnapshot> result);
-  // Opens a dialog, non-modal: "labelling", "track", "plots", or
-  // "calibration:<MODEL.json>". Returns it (null when it cannot open yet).
+  // Opens a dialog, non-modal: "labelling", "track", "track-model",
+  // "calibrate", "plots", or "calibration:<MODEL.json>". Returns it (null when
+  // it cannot open yet).
   QDialog* OpenNamedDialog(const QString& name);
   // Tracks the open capture in the background with its marker set and seed
   // (the demo's first run), writing to capture/out (or a cache folder when
@@ -84,6 +87,9 @@ class MainWindow : public QMainWindow {
   const DisplayState& display_state() const { return state_; }
   std::shared_ptr<const CaptureSnapshot> capture() const { return capture_; }
   std::shared_ptr<const ResultSnapshot> result() const { return result_; }
+  std::shared_ptr<const SkeletonMotion> skeleton() const { return skeleton_; }
+  // Installs the fitted skeleton of the shown result (null: none).
+  void SetSkeleton(std::shared_ptr<const SkeletonMotion> skeleton);
   SceneView* scene_view() const { return scene_view_; }
   CameraGrid* camera_grid() const { return camera_grid_; }
   bool loading() const { return loading_; }
@@ -98,6 +104,14 @@ class MainWindow : public QMainWindow {
   double RedrawNow();
   // Appends a line to the log pane.
   void Log(const QString& line);
+  // Writes the current result on a worker: labelled .c3d, .trc, markers.csv
+  // (core/io writers) or .bvh (the fitted skeleton's motion, core/skeleton);
+  // Exported() follows.
+  void ExportTo(const std::filesystem::path& path);
+  // Fills the selected label's gap around the current frame with the
+  // skeleton prediction (the model's placement on the fitted postures), as
+  // an undoable edit; EditApplied() or EditFailed() follows.
+  void FillGapFromSkeleton(int label, int frame);
 
  signals:
   void Loaded();
@@ -106,6 +120,10 @@ class MainWindow : public QMainWindow {
   void EditApplied();
   void TrackFinished(bool ok);
   void EditFailed(const QString& message);
+  // The fitted skeleton of the result was loaded (or found absent: null).
+  void SkeletonLoaded(bool present);
+  // An export finished: `error` is empty on success.
+  void Exported(const QString& path, const QString& error);
 
  private:
   void BuildActions();
@@ -152,7 +170,9 @@ class MainWindow : public QMainWindow {
   // Data (immutable snapshots) and what the user looks at.
   std::shared_ptr<const CaptureSnapshot> capture_;
   std::shared_ptr<const ResultSnapshot> result_;
-  std::shared_ptr<const BodyPose> body_;
+  std::shared_ptr<const SkeletonMotion> skeleton_;
+  QAction* show_skeleton_action_ = nullptr;
+  QFutureWatcher<LoadOutcome>* skeleton_watcher_ = nullptr;
   DisplayState state_;
   bool dirty_ = false;
 

@@ -104,39 +104,57 @@ struct GlyphLayer {
   }
 };
 
-}  // namespace
+// Cylinders around line segments (vtkTubeFilter, radius per point), one
+// colour for the layer.
+struct TubeLayer {
+  vtkNew<vtkPolyData> poly;
+  vtkNew<vtkTubeFilter> tube;
+  vtkNew<vtkPolyDataMapper> mapper;
+  vtkNew<vtkActor> actor;
 
-MarkerRays ClassifyMarkerRays(const CaptureSnapshot& snapshot,
-                              const ResultSnapshot& result, int frame, int label) {
-  MarkerRays rays;
-  const Capture& capture = snapshot.capture;
-  const TrackResult& track = *result.result;
-  rays.visibility.assign(capture.cameras.size(), RayVisibility::kNotSeen);
-  rays.solid_hit_in_world.assign(capture.cameras.size(), std::nullopt);
-  if (frame < 0 || frame >= track.num_frames || label < 0 || label >= track.NumLabels()) {
-    return rays;
+  void Init(vtkRenderer* renderer, const QColor& color, double opacity) {
+    tube->SetInputData(poly);
+    tube->SetNumberOfSides(18);
+    tube->SetVaryRadiusToVaryRadiusByAbsoluteScalar();
+    tube->CappingOn();
+    mapper->SetInputConnection(tube->GetOutputPort());
+    mapper->ScalarVisibilityOff();
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetColor(color.redF(), color.greenF(), color.blueF());
+    actor->GetProperty()->SetOpacity(opacity);
+    actor->PickableOff();
+    actor->VisibilityOff();
+    renderer->AddActor(actor);
   }
-  const LabelledPoint& point = track.At(frame, label);
-  rays.marker_in_world = point.position_mm;
-  for (int rc : point.cameras) {
-    if (rc < 0 || rc >= static_cast<int>(result.capture_camera_of.size())) continue;
-    const int c = result.capture_camera_of[rc];
-    if (c >= 0) rays.visibility[c] = RayVisibility::kSeen;
-  }
-  for (const auto& [rc, index] : point.centroids) {
-    if (rc < 0 || rc >= static_cast<int>(result.capture_camera_of.size())) continue;
-    const int c = result.capture_camera_of[rc];
-    if (c >= 0) rays.visibility[c] = RayVisibility::kSeen;
-  }
-  for (int c = 0; c < capture.NumCameras(); ++c) {
-    if (rays.visibility[c] == RayVisibility::kSeen) continue;
-    const auto pixel = capture.cameras[c].Project(point.position_mm);
-    if (!pixel || !capture.cameras[c].InImage(*pixel)) {
-      rays.visibility[c] = RayVisibility::kOutOfView;
+  // Returns the number of cylinders set.
+  int Set(const std::vector<BodyPose::Cylinder>& cylinders,
+          const std::vector<int>& segments, bool keep) {
+    vtkNew<vtkPoints> points;
+    vtkNew<vtkCellArray> lines;
+    auto radii = vtkSmartPointer<vtkDoubleArray>::New();
+    radii->SetName("radius");
+    int count = 0;
+    for (const BodyPose::Cylinder& c : cylinders) {
+      const bool listed =
+          std::find(segments.begin(), segments.end(), c.segment) != segments.end();
+      if (listed != keep) continue;
+      const vtkIdType ids[2] = {points->InsertNextPoint(c.from_in_world.data()),
+                                points->InsertNextPoint(c.to_in_world.data())};
+      radii->InsertNextValue(c.radius_mm);
+      radii->InsertNextValue(c.radius_mm);
+      lines->InsertNextCell(2, ids);
+      ++count;
     }
+    poly->SetPoints(points);
+    poly->SetLines(lines);
+    poly->GetPointData()->SetScalars(radii);
+    poly->Modified();
+    actor->SetVisibility(count > 0);
+    return count;
   }
-  return rays;
-}
+};
+
+}  // namespace
 
 struct SceneView::Impl {
   vtkNew<vtkGenericOpenGLRenderWindow> window;
@@ -149,11 +167,13 @@ struct SceneView::Impl {
   LineLayer rays;
   LineLayer frusta;
   LineLayer grid;
-  // Bones: lines through a tube filter (cylinders), head as a sphere.
-  vtkNew<vtkPolyData> bones_poly;
-  vtkNew<vtkTubeFilter> bones_tube;
-  vtkNew<vtkPolyDataMapper> bones_mapper;
-  vtkNew<vtkActor> bones_actor;
+  // The skeleton: bones as lines, joints as small spheres; body solids as
+  // translucent tubes (cylinders), those hit by a ray in a second, red layer;
+  // the head as a sphere.
+  LineLayer bones;
+  GlyphLayer joints;
+  TubeLayer solids;
+  TubeLayer hit_solids;
   vtkNew<vtkSphereSource> head_source;
   vtkNew<vtkPolyDataMapper> head_mapper;
   vtkNew<vtkActor> head_actor;
@@ -164,7 +184,13 @@ struct SceneView::Impl {
 
   std::shared_ptr<const CaptureSnapshot> capture;
   std::shared_ptr<const ResultSnapshot> result;
+  std::shared_ptr<const SkeletonMotion> skeleton;
+  bool skeleton_visible = true;
   DisplayState state;
+  MarkerRays drawn_rays;
+  int drawn_bones = 0;
+  int drawn_solids = 0;
+  int highlighted_solids = 0;
   // Screen-space picking: the labels drawn and where.
   std::vector<int> drawn_labels;
   std::vector<Eigen::Vector3d> drawn_positions;
@@ -211,23 +237,19 @@ SceneView::SceneView(QWidget* parent)
   impl_->selection.actor->GetProperty()->SetOpacity(0.35);
   impl_->hits.Init(impl_->renderer, 0.8 * kMarkerRadiusMm);
 
-  impl_->bones_tube->SetInputData(impl_->bones_poly);
-  impl_->bones_tube->SetNumberOfSides(14);
-  impl_->bones_tube->SetVaryRadiusToVaryRadiusByAbsoluteScalar();
-  impl_->bones_tube->CappingOn();
-  impl_->bones_mapper->SetInputConnection(impl_->bones_tube->GetOutputPort());
-  impl_->bones_mapper->ScalarVisibilityOff();
-  impl_->bones_actor->SetMapper(impl_->bones_mapper);
-  impl_->bones_actor->GetProperty()->SetColor(0.85, 0.78, 0.68);
-  impl_->bones_actor->GetProperty()->SetOpacity(0.45);
-  impl_->bones_actor->VisibilityOff();
-  impl_->renderer->AddActor(impl_->bones_actor);
+  impl_->bones.Init(impl_->renderer, 4.0);
+  impl_->bones.actor->PickableOff();
+  impl_->joints.Init(impl_->renderer, 0.55 * kMarkerRadiusMm);
+  impl_->joints.actor->PickableOff();
+  impl_->solids.Init(impl_->renderer, QColor(217, 199, 173), 0.28);
+  impl_->hit_solids.Init(impl_->renderer, QColor(235, 60, 60), 0.55);
   impl_->head_source->SetThetaResolution(24);
   impl_->head_source->SetPhiResolution(16);
   impl_->head_mapper->SetInputConnection(impl_->head_source->GetOutputPort());
   impl_->head_actor->SetMapper(impl_->head_mapper);
   impl_->head_actor->GetProperty()->SetColor(0.85, 0.78, 0.68);
-  impl_->head_actor->GetProperty()->SetOpacity(0.45);
+  impl_->head_actor->GetProperty()->SetOpacity(0.28);
+  impl_->head_actor->PickableOff();
   impl_->head_actor->VisibilityOff();
   impl_->renderer->AddActor(impl_->head_actor);
 
@@ -254,6 +276,70 @@ void SceneView::SetResult(std::shared_ptr<const ResultSnapshot> result) {
 
 int SceneView::DrawnMarkerCount() const {
   return static_cast<int>(impl_->drawn_labels.size());
+}
+
+void SceneView::SetSkeleton(std::shared_ptr<const SkeletonMotion> skeleton) {
+  impl_->skeleton = std::move(skeleton);
+}
+
+void SceneView::SetSkeletonVisible(bool visible) { impl_->skeleton_visible = visible; }
+
+int SceneView::DrawnBoneCount() const { return impl_->drawn_bones; }
+int SceneView::DrawnSolidCount() const { return impl_->drawn_solids; }
+int SceneView::HighlightedSolidCount() const { return impl_->highlighted_solids; }
+const MarkerRays& SceneView::DrawnRays() const { return impl_->drawn_rays; }
+
+void SceneView::DrawBody(const BodyPose* body, const std::vector<int>& hit_segments) {
+  Impl& d = *impl_;
+  vtkNew<vtkPoints> bone_points;
+  vtkNew<vtkCellArray> bone_lines;
+  auto bone_colors = NewColors("colors");
+  vtkNew<vtkPoints> joint_points;
+  auto joint_colors = NewColors("colors");
+  d.drawn_bones = 0;
+  d.drawn_solids = 0;
+  d.highlighted_solids = 0;
+  static const std::vector<BodyPose::Cylinder> kNoCylinders;
+  const bool show = body != nullptr && d.skeleton_visible;
+  if (show) {
+    for (const BodyPose::Bone& bone : body->bones) {
+      const vtkIdType ids[2] = {bone_points->InsertNextPoint(bone.from_in_world.data()),
+                                bone_points->InsertNextPoint(bone.to_in_world.data())};
+      bone_lines->InsertNextCell(2, ids);
+      AddColor(bone_colors, QColor(240, 226, 200));
+      ++d.drawn_bones;
+    }
+    for (const Eigen::Vector3d& joint : body->joints_in_world) {
+      joint_points->InsertNextPoint(joint.data());
+      AddColor(joint_colors, QColor(250, 245, 235));
+    }
+  }
+  d.bones.Set(bone_points, bone_lines, bone_colors);
+  d.joints.Set(joint_points, joint_colors);
+  const auto& cylinders = show ? body->cylinders : kNoCylinders;
+  const int plain = d.solids.Set(cylinders, hit_segments, /*keep=*/false);
+  const int hit = d.hit_solids.Set(cylinders, hit_segments, /*keep=*/true);
+  d.drawn_solids = plain + hit;
+  d.highlighted_solids = hit;
+  if (show && body->head_center_in_world) {
+    const Eigen::Vector3d& head = *body->head_center_in_world;
+    d.head_source->SetCenter(head.x(), head.y(), head.z());
+    d.head_source->SetRadius(body->head_radius_mm);
+    const bool head_hit = std::find(hit_segments.begin(), hit_segments.end(),
+                                    body->head_segment) != hit_segments.end();
+    if (head_hit) {
+      d.head_actor->GetProperty()->SetColor(0.92, 0.24, 0.24);
+      d.head_actor->GetProperty()->SetOpacity(0.55);
+      ++d.highlighted_solids;
+    } else {
+      d.head_actor->GetProperty()->SetColor(0.85, 0.78, 0.68);
+      d.head_actor->GetProperty()->SetOpacity(0.28);
+    }
+    d.head_actor->VisibilityOn();
+    ++d.drawn_solids;
+  } else {
+    d.head_actor->VisibilityOff();
+  }
 }
 
 void SceneView::RebuildStatic() {
@@ -476,12 +562,13 @@ void SceneView::ShowFrame(const DisplayState& state,
     vtkNew<vtkPoints> hit_points;
     auto hit_colors = NewColors("colors");
     const int label = state.selected_label;
+    MarkerRays rays;
     if (have_frame && label >= 0 && label < track->NumLabels() &&
         track->At(frame, label).source != MarkerSource::kMissing && d.capture) {
       const LabelledPoint& p = track->At(frame, label);
       sel_points->InsertNextPoint(p.position_mm.data());
       AddColor(sel_colors, QColor(255, 255, 255));
-      const MarkerRays rays = ClassifyMarkerRays(*d.capture, *d.result, frame, label);
+      rays = ClassifyMarkerRays(*d.capture, *d.result, frame, label, d.skeleton.get());
       for (int c = 0; c < d.capture->capture.NumCameras(); ++c) {
         QColor color;
         switch (rays.visibility[c]) {
@@ -515,6 +602,7 @@ void SceneView::ShowFrame(const DisplayState& state,
     d.selection.Set(sel_points, sel_colors);
     d.rays.Set(ray_points, ray_lines, ray_colors);
     d.hits.Set(hit_points, hit_colors);
+    d.drawn_rays = std::move(rays);
   }
   // Labels: selected, hovered, or all.
   {
@@ -537,40 +625,19 @@ void SceneView::ShowFrame(const DisplayState& state,
     for (size_t i = used; i < d.label_actors.size(); ++i)
       d.label_actors[i]->VisibilityOff();
   }
-  // Skeleton.
-  if (body && !body->bones.empty()) {
-    vtkNew<vtkPoints> points;
-    vtkNew<vtkCellArray> lines;
-    auto radii = vtkSmartPointer<vtkDoubleArray>::New();
-    radii->SetName("radius");
-    for (const BodyPose::Bone& bone : body->bones) {
-      const vtkIdType ids[2] = {points->InsertNextPoint(bone.from_in_world.data()),
-                                points->InsertNextPoint(bone.to_in_world.data())};
-      radii->InsertNextValue(bone.radius_mm);
-      radii->InsertNextValue(bone.radius_mm);
-      lines->InsertNextCell(2, ids);
-    }
-    d.bones_poly->SetPoints(points);
-    d.bones_poly->SetLines(lines);
-    d.bones_poly->GetPointData()->SetScalars(radii);
-    d.bones_poly->Modified();
-    d.bones_actor->VisibilityOn();
-  } else {
-    d.bones_actor->VisibilityOff();
+  // Skeleton: the given body, else the fitted posture of this frame.
+  if (!body && d.skeleton) body = d.skeleton->BodyAt(frame);
+  std::vector<int> hit_segments;
+  for (int segment : d.drawn_rays.hit_segment) {
+    if (segment >= 0) hit_segments.push_back(segment);
   }
-  if (body && body->head_center_in_world) {
-    const Eigen::Vector3d& head = *body->head_center_in_world;
-    d.head_source->SetCenter(head.x(), head.y(), head.z());
-    d.head_source->SetRadius(body->head_radius_mm);
-    d.head_actor->VisibilityOn();
-  } else {
-    d.head_actor->VisibilityOff();
-  }
+  DrawBody(body.get(), hit_segments);
   d.renderer->ResetCameraClippingRange();
   renderWindow()->Render();
 }
 
-void SceneView::ShowPoints(const PointsLayer& layer) {
+void SceneView::ShowPoints(const PointsLayer& layer,
+                           std::shared_ptr<const BodyPose> body) {
   Impl& d = *impl_;
   d.points_mode = true;
   d.drawn_labels.clear();
@@ -611,8 +678,8 @@ void SceneView::ShowPoints(const PointsLayer& layer) {
   d.rays.Set(empty, no_lines, no_colors);
   d.truth.Set(empty, no_colors);
   d.hits.Set(empty, no_colors);
-  d.bones_actor->VisibilityOff();
-  d.head_actor->VisibilityOff();
+  d.drawn_rays = MarkerRays{};
+  DrawBody(body.get(), {});
   d.renderer->ResetCameraClippingRange();
   renderWindow()->Render();
 }

@@ -45,6 +45,8 @@ struct ResultSnapshot {
   std::filesystem::path dir;  // empty for a result made in the studio
   std::shared_ptr<const TrackResult> result;
   std::string report_json;  // report.json text ("" when absent)
+  // The MODEL.json of a skeleton-based run made in the studio ("" unknown).
+  std::filesystem::path model_path;
   // result camera index -> capture camera index (-1: not in the capture).
   std::vector<int> capture_camera_of;
   std::vector<int> flagged_frames;          // sorted, frames with any flag

@@ -2,6 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <sstream>
+#include <stdexcept>
+
+#include "app/commands/simulate.h"
+#include "app/commands/track.h"
+#include "core/calibration/calibration_model.h"
+#include "core/simulation/procedural_subject.h"
+
 #include "core/io/capture.h"
 #include "core/io/markerset.h"
 #include "core/io/track_result.h"
@@ -63,6 +71,99 @@ StudioFixture WriteStudioFixture(const fs::path& dir, int num_cameras, int num_m
   WriteMarkersCsv(fixture.result_dir / "markers.csv", result);
   WriteTrackReportJson(fixture.result_dir / "report.json", controller.report());
   return fixture;
+}
+
+namespace {
+
+void Simulate(const SimulateCommandOptions& options) {
+  std::ostringstream out, err;
+  if (RunSimulate(options, out, err) != 0) {
+    throw std::runtime_error("simulate failed: " + err.str());
+  }
+}
+
+// The default procedural subject's exact model (what calibration estimates).
+CalibrationModel ExactModel(const ProceduralSubject& subject) {
+  const SkeletonDefinition& skeleton = *subject.skeleton;
+  CalibrationModel model;
+  model.skeleton_name = skeleton.name();
+  model.height_mm = subject.options.height_mm;
+  for (int b = 0; b < skeleton.NumBones(); ++b) {
+    model.bone_names.push_back(skeleton.bones()[b].name);
+    model.bone_lengths_mm.push_back(subject.bone_lengths_mm[b]);
+  }
+  for (const SubjectMarker& m : subject.markers) {
+    const int segment_joint = skeleton.segments()[m.segment_index].joint;
+    // The offset from the segment's origin, as the marker model keeps it.
+    Eigen::Vector3d offset = m.offset_mm;
+    if (m.joint_index != segment_joint) {
+      const JointDefinition& joint = skeleton.joint(m.joint_index);
+      offset += joint.direction_in_parent * subject.bone_lengths_mm[joint.bone];
+    }
+    MarkerAttachment a;
+    a.label = m.label;
+    a.joint = m.joint_index;
+    a.segment = m.segment_index;
+    a.distance_to_joint_mm = m.offset_mm.norm();
+    a.distance_spread_mm = 1.0;
+    a.offset_in_segment_mm = offset;
+    a.offset_spread_mm = Eigen::Vector3d::Constant(1.0);
+    a.has_distance = true;
+    a.has_offset = true;
+    a.num_samples = 100;
+    model.marker_model.markers.push_back(a);
+  }
+  model.source = "procedural subject (exact)";
+  return model;
+}
+
+}  // namespace
+
+SkeletonFixture WriteSkeletonFixture(const fs::path& dir, int num_frames) {
+  SkeletonFixture fixture{dir / "karate", dir / "karate" / "out", dir / "MODEL.json"};
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  SimulateCommandOptions simulate;
+  simulate.subject = "default";
+  simulate.motion = "karate";
+  simulate.num_frames = num_frames;
+  simulate.output = fixture.capture_dir.string();
+  simulate.rig.num_cameras = 8;
+  simulate.rig.seed = 7;
+  simulate.simulator.seed = 2002;
+  Simulate(simulate);
+  const ProceduralSubject subject = MakeDefaultSubject(simulate.subject_options);
+  SaveModel(fixture.model_path, *subject.skeleton, ExactModel(subject));
+
+  TrackCommandOptions track;
+  track.capture = fixture.capture_dir.string();
+  track.markerset = (fixture.capture_dir / "markerset.toml").string();
+  track.seed = (fixture.capture_dir / "seed.csv").string();
+  track.output = fixture.result_dir.string();
+  track.model = fixture.model_path.string();
+  track.progress = 0;
+  std::ostringstream out, err;
+  if (RunTrack(track, out, err) != 0) {
+    throw std::runtime_error("track --model failed: " + err.str());
+  }
+  return fixture;
+}
+
+fs::path WriteCalibrationCapture(const fs::path& dir, int num_frames) {
+  fs::remove_all(dir);
+  fs::create_directories(dir.parent_path());
+  SimulateCommandOptions simulate;
+  simulate.subject = "default";
+  simulate.motion = "calibration";
+  simulate.num_frames = num_frames;
+  simulate.output = dir.string();
+  simulate.rig.num_cameras = 8;
+  simulate.rig.seed = 7;
+  simulate.simulator.seed = 2001;
+  simulate.motion_options.frame_rate_hz = 50.0;
+  simulate.motion_options.speed = 2.0;
+  Simulate(simulate);
+  return dir;
 }
 
 }  // namespace skeltrack::ui

@@ -16,11 +16,16 @@
 #include <QtConcurrent/QtConcurrent>
 #include <chrono>
 
+#include <sstream>
+
+#include "app/commands/track.h"
+#include "app/commands/track_model.h"
 #include "core/io/c3d.h"
 #include "core/io/trajectory_io.h"
 #include "core/tracking/track_report.h"
 #include "core/util/atomic_file.h"
 #include "ui/options_form.h"
+#include "ui/skeleton_motion.h"
 
 namespace skeltrack::ui {
 
@@ -49,7 +54,8 @@ TrackRunOutcome RunTrackJob(std::shared_ptr<const CaptureSnapshot> capture,
           if (done < total && now - last_report < std::chrono::milliseconds(50)) return;
           last_report = now;
           const double s = std::chrono::duration<double>(now - start).count();
-          if (progress) progress({done, total, s > 0 ? done / s : 0.0});
+          if (progress)
+            progress({done, total, s > 0 ? done / s : 0.0, QStringLiteral("tracking")});
         },
         stop));
     const TrackReport& report = controller.report();
@@ -80,14 +86,191 @@ TrackRunOutcome RunTrackJob(std::shared_ptr<const CaptureSnapshot> capture,
   return outcome;
 }
 
+std::string ToString(RunKind kind) {
+  switch (kind) {
+    case RunKind::kTrack:
+      return "track";
+    case RunKind::kTrackModel:
+      return "track-model";
+    case RunKind::kCalibrate:
+      return "calibrate";
+  }
+  return "track";
+}
+
+namespace {
+
+// A progress callback for the engine's per-frame loop: at most every ~50 ms
+// (and at the end), with frames/s since `start`.
+TrackProgressCallback FrameProgress(
+    const std::function<void(const TrackRunProgress&)>& progress, const QString& phase) {
+  const auto start = std::chrono::steady_clock::now();
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>(start);
+  return [progress, phase, start, last](int done, int total) {
+    const auto now = std::chrono::steady_clock::now();
+    if (done < total && now - *last < std::chrono::milliseconds(50)) return;
+    *last = now;
+    const double s = std::chrono::duration<double>(now - start).count();
+    if (progress) progress({done, total, s > 0 ? done / s : 0.0, phase});
+  };
+}
+
+}  // namespace
+
+TrackRunOutcome RunModelTrackJob(
+    std::shared_ptr<const CaptureSnapshot> capture, const TrackRunRequest& request,
+    const std::function<void(const TrackRunProgress&)>& progress,
+    const std::atomic<bool>* stop) {
+  TrackRunOutcome outcome;
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    TrackCommandOptions options;
+    options.capture = capture->dir.string();
+    options.markerset = request.markerset.string();
+    options.seed = request.seed.string();
+    options.output = request.output_dir.string();
+    options.model = request.model.string();
+    options.skeleton = request.skeleton;
+    options.tracking = request.options;
+    options.progress = 0;
+    std::ostringstream out, err;
+    const int code = RunTrackWithModel(
+        options, out, err, stop, FrameProgress(progress, QStringLiteral("tracking")));
+    outcome.stopped = code == 130;
+    outcome.log = QString::fromStdString(err.str() + out.str());
+    auto loaded = LoadResultSnapshot(request.output_dir, capture->capture);
+    auto result = std::make_shared<ResultSnapshot>(*loaded);
+    result->model_path = request.model;
+    outcome.frames_done = result->result->num_frames;
+    if (outcome.stopped) {
+      int done = 0;
+      for (const Eigen::VectorXd& d :
+           DofsFromReportJson(result->report_json, DefaultSkeleton().NumDofs(),
+                              (request.output_dir / "report.json").string())) {
+        done += d.size() > 0;
+      }
+      outcome.frames_done = done;
+    }
+    outcome.result = std::move(result);
+  } catch (const std::exception& e) {
+    outcome.error = QString::fromStdString(e.what());
+  }
+  outcome.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return outcome;
+}
+
+TrackRunOutcome RunCalibrateJob(
+    std::shared_ptr<const CaptureSnapshot> capture, const TrackRunRequest& request,
+    const std::function<void(const TrackRunProgress&)>& progress,
+    const std::atomic<bool>* stop) {
+  const auto start = std::chrono::steady_clock::now();
+  TrackRunRequest track = request;
+  track.kind = RunKind::kTrack;
+  track.output_dir = request.output_dir / "track";
+  TrackRunOutcome outcome = RunTrackJob(capture, track, progress, stop);
+  outcome.result.reset();
+  if (!outcome.error.isEmpty() || outcome.stopped || (stop != nullptr && *stop)) {
+    outcome.stopped = outcome.error.isEmpty();
+    return outcome;
+  }
+  if (progress) progress({0, 0, 0.0, QStringLiteral("calibrating")});
+  CalibrateCommandOptions options = request.calibrate;
+  options.capture.clear();
+  options.markers = (track.output_dir / "markers.csv").string();
+  options.markerset = request.markerset.string();
+  options.seed.clear();
+  options.output = (request.output_dir / "MODEL.json").string();
+  options.report = (request.output_dir / "report").string();
+  options.tracking = request.options;
+  std::ostringstream out, err;
+  const int code = RunCalibrate(options, out, err);
+  outcome.log += QString::fromStdString(out.str() + err.str());
+  if (code != 0) {
+    outcome.error = QString::fromStdString(err.str()).trimmed();
+    if (outcome.error.isEmpty()) outcome.error = QStringLiteral("calibrate failed");
+  } else {
+    outcome.model_path = options.output;
+  }
+  outcome.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return outcome;
+}
+
+TrackRunOutcome RunJob(std::shared_ptr<const CaptureSnapshot> capture,
+                       const TrackRunRequest& request,
+                       const std::function<void(const TrackRunProgress&)>& progress,
+                       const std::atomic<bool>* stop) {
+  switch (request.kind) {
+    case RunKind::kTrackModel:
+      return RunModelTrackJob(std::move(capture), request, progress, stop);
+    case RunKind::kCalibrate:
+      return RunCalibrateJob(std::move(capture), request, progress, stop);
+    case RunKind::kTrack:
+      break;
+  }
+  return RunTrackJob(std::move(capture), request, progress, stop);
+}
+
+namespace {
+
+// A spin box row for a CLI option that has no registry entry (calibrate's
+// --fit-frames, --min-coverage, --rigid-range, --motion-stride), bound to it.
+void AddNumberRow(QFormLayout* form, const QString& name, const QString& help,
+                  double* value, double min, double max, const QString& unit) {
+  auto* spin = new QDoubleSpinBox;
+  spin->setDecimals(2);
+  spin->setRange(min, max);
+  spin->setValue(*value);
+  if (!unit.isEmpty()) spin->setSuffix(QStringLiteral(" ") + unit);
+  spin->setToolTip(help);
+  spin->setObjectName(name);
+  QObject::connect(spin, qOverload<double>(&QDoubleSpinBox::valueChanged),
+                   [value](double v) { *value = v; });
+  auto* label = new QLabel(name);
+  label->setToolTip(help);
+  form->addRow(label, spin);
+}
+
+void AddIntRow(QFormLayout* form, const QString& name, const QString& help, int* value,
+               int min, int max) {
+  auto* spin = new QSpinBox;
+  spin->setRange(min, max);
+  spin->setValue(*value);
+  spin->setToolTip(help);
+  spin->setObjectName(name);
+  QObject::connect(spin, qOverload<int>(&QSpinBox::valueChanged),
+                   [value](int v) { *value = v; });
+  auto* label = new QLabel(name);
+  label->setToolTip(help);
+  form->addRow(label, spin);
+}
+
+}  // namespace
+
 TrackRunDialog::TrackRunDialog(std::shared_ptr<const CaptureSnapshot> capture,
-                               QWidget* parent)
+                               RunKind kind, QWidget* parent)
     : QDialog(parent), capture_(std::move(capture)) {
-  setWindowTitle(QStringLiteral("Track (no skeleton)"));
+  request_.kind = kind;
+  switch (kind) {
+    case RunKind::kTrack:
+      setWindowTitle(QStringLiteral("Track (no skeleton)"));
+      break;
+    case RunKind::kTrackModel:
+      setWindowTitle(QStringLiteral("Track with the skeleton model"));
+      break;
+    case RunKind::kCalibrate:
+      setWindowTitle(QStringLiteral("Calibrate the skeleton-and-marker model"));
+      break;
+  }
   resize(760, 820);
   request_.markerset = capture_->marker_set_path;
   request_.seed = capture_->seed_path;
-  request_.output_dir = capture_->dir / "out";
+  request_.output_dir =
+      kind == RunKind::kCalibrate ? capture_->dir : capture_->dir / "out";
+  if (kind == RunKind::kTrackModel) {
+    request_.model = FindModelFile(request_.output_dir, capture_->dir);
+  }
 
   auto* layout = new QVBoxLayout(this);
   auto* files = new QFormLayout;
@@ -109,11 +292,47 @@ TrackRunDialog::TrackRunDialog(std::shared_ptr<const CaptureSnapshot> capture,
   };
   markerset_edit_ = add_path(QStringLiteral("Marker set"), &request_.markerset, false);
   seed_edit_ = add_path(QStringLiteral("Seed"), &request_.seed, false);
+  if (kind == RunKind::kTrackModel) {
+    add_path(QStringLiteral("Model (MODEL.json)"), &request_.model, false);
+  }
   output_edit_ = add_path(QStringLiteral("Output folder"), &request_.output_dir, true);
   layout->addLayout(files);
 
   auto* options_widget = new QWidget;
   auto* form = new QFormLayout(options_widget);
+  if (kind == RunKind::kTrackModel) {
+    AddOptionRows(form, QStringLiteral("Skeleton tracking"),
+                  SkeletonTrackerOptions::Registry(), &request_.skeleton);
+    AddOptionRows(form, QStringLiteral("Visibility and occlusion tests"),
+                  VisibilityOptions::Registry(), &request_.skeleton.visibility);
+    AddOptionRows(form, QStringLiteral("Marker inventory"), InventoryOptions::Registry(),
+                  &request_.skeleton.inventory);
+    AddOptionRows(form, QStringLiteral("Skeleton fit"), FitterOptions::Registry(),
+                  &request_.skeleton.fitter);
+  } else if (kind == RunKind::kCalibrate) {
+    CalibrateCommandOptions& c = request_.calibrate;
+    form->addRow(new QLabel(QStringLiteral("<b>Calibration</b>")));
+    AddIntRow(form, QStringLiteral("fit-frames"),
+              QStringLiteral("Frames in the global fit of bones and marker offsets"),
+              &c.calibration.max_fit_frames, 5, 100000);
+    AddNumberRow(form, QStringLiteral("min-coverage"),
+                 QStringLiteral("Coverage below which a joint uses its fallback centre"),
+                 &c.calibration.joint_centres.min_coverage_deg, 0.0, 180.0,
+                 QStringLiteral("deg"));
+    AddNumberRow(
+        form, QStringLiteral("rigid-range"),
+        QStringLiteral("Largest distance range of markers counted as one rigid set"),
+        &c.calibration.joint_centres.rigid.max_distance_range_mm, 0.1, 1000.0,
+        QStringLiteral("mm"));
+    AddIntRow(form, QStringLiteral("stride"),
+              QStringLiteral("Use every n-th input frame"), &c.frame_stride, 1, 1000);
+    AddIntRow(
+        form, QStringLiteral("motion-stride"),
+        QStringLiteral("Fit every n-th frame for skeleton.bvh and the motion residuals"),
+        &c.motion_stride, 1, 1000);
+    AddOptionRows(form, QStringLiteral("Per-frame fit"), FitterOptions::Registry(),
+                  &c.calibration.per_frame_fit);
+  }
   AddOptionRows(form, QStringLiteral("Tracking loop"), TrackControllerOptions::Registry(),
                 &request_.options);
   AddOptionRows(form, QStringLiteral("Reconstruction"), ReconstructionOptions::Registry(),
@@ -177,13 +396,14 @@ void TrackRunDialog::Start() {
   run_->setEnabled(false);
   cancel_->setEnabled(true);
   bar_->setValue(0);
-  Log(QStringLiteral("tracking %1 into %2")
-          .arg(QString::fromStdString(capture_->dir.string()),
+  Log(QStringLiteral("%1 %2 into %3")
+          .arg(QString::fromStdString(ToString(request_.kind)),
+               QString::fromStdString(capture_->dir.string()),
                QString::fromStdString(request_.output_dir.string())));
   QPointer<TrackRunDialog> self(this);
   watcher_->setFuture(
       QtConcurrent::run([self, capture = capture_, request = request_, stop = &stop_] {
-        return RunTrackJob(
+        return RunJob(
             capture, request,
             [self](const TrackRunProgress& progress) {
               // Published to the GUI thread as a value; the worker never waits.
@@ -205,24 +425,41 @@ void TrackRunDialog::Cancel() {
 }
 
 void TrackRunDialog::OnProgress(const TrackRunProgress& progress) {
+  if (progress.num_frames <= 0) {
+    // A phase without frame counts (the calibration fit): a busy bar.
+    bar_->setRange(0, 0);
+    rate_->setText(progress.phase + QStringLiteral("..."));
+    if (progress.phase == QStringLiteral("calibrating")) {
+      cancel_->setEnabled(false);
+      Log(
+          QStringLiteral("tracked; calibrating (joint centres, global fit): this step "
+                         "cannot be cancelled"));
+    }
+    return;
+  }
+  bar_->setMinimum(0);
   bar_->setMaximum(std::max(1, progress.num_frames));
   bar_->setValue(progress.frames_done);
   const double remaining_s =
       progress.frames_per_s > 0
           ? (progress.num_frames - progress.frames_done) / progress.frames_per_s
           : 0.0;
-  rate_->setText(QStringLiteral("%1 frames/s, %2 s left")
+  rate_->setText(QStringLiteral("%1: %2 frames/s, %3 s left")
+                     .arg(progress.phase)
                      .arg(progress.frames_per_s, 0, 'f', 0)
                      .arg(remaining_s, 0, 'f', 1));
 }
 
 void TrackRunDialog::OnFinished() {
-  const TrackRunOutcome outcome = watcher_->result();
+  outcome_ = watcher_->result();
+  const TrackRunOutcome& outcome = outcome_;
   run_->setEnabled(true);
   cancel_->setEnabled(false);
+  bar_->setRange(0, std::max(1, capture_->capture.NumFrames()));
   if (!outcome.error.isEmpty()) {
     Log(QStringLiteral("error: ") + outcome.error);
     rate_->setText(QStringLiteral("failed"));
+    emit Done(false);
     return;
   }
   if (!outcome.log.isEmpty()) Log(outcome.log.trimmed());
@@ -233,9 +470,24 @@ void TrackRunDialog::OnFinished() {
                      .arg(outcome.seconds, 0, 'f', 2)
                      .arg(rate, 0, 'f', 0)
                      .arg(outcome.stopped ? QStringLiteral(", stopped") : QString()));
-  Log(QStringLiteral("wrote markers.csv, labelled.c3d, report.json to ") +
+  if (request_.kind == RunKind::kCalibrate) {
+    if (outcome.model_path.empty()) {
+      Log(QStringLiteral("stopped before calibrating"));
+    } else {
+      Log(QStringLiteral("wrote ") + QString::fromStdString(outcome.model_path.string()) +
+          QStringLiteral(" and the report in ") +
+          QString::fromStdString((request_.output_dir / "report").string()));
+      emit Calibrated(QString::fromStdString(outcome.model_path.string()));
+    }
+    emit Done(true);
+    return;
+  }
+  Log(QStringLiteral("wrote markers.csv, labelled.c3d, report.json%1 to ")
+          .arg(request_.kind == RunKind::kTrackModel ? QStringLiteral(", skeleton.bvh")
+                                                     : QString()) +
       QString::fromStdString(request_.output_dir.string()));
   emit Finished(outcome.result);
+  emit Done(true);
 }
 
 void TrackRunDialog::Log(const QString& line) {

@@ -90,13 +90,16 @@ std::string_view ToString(EditKind kind) {
       return "fill_gap";
     case EditKind::kConfirm:
       return "confirm";
+    case EditKind::kFillPredicted:
+      return "fill_predicted";
   }
   return "confirm";
 }
 
 std::optional<EditKind> EditKindFromString(std::string_view text) {
-  for (EditKind kind : {EditKind::kRelabel, EditKind::kSwap, EditKind::kUnlabel,
-                        EditKind::kFillGap, EditKind::kConfirm}) {
+  for (EditKind kind :
+       {EditKind::kRelabel, EditKind::kSwap, EditKind::kUnlabel, EditKind::kFillGap,
+        EditKind::kConfirm, EditKind::kFillPredicted}) {
     if (ToString(kind) == text) return kind;
   }
   return std::nullopt;
@@ -118,6 +121,9 @@ std::string Describe(const TrackEdit& edit) {
       return fmt::format("fill gaps of {} {}", edit.label, range);
     case EditKind::kConfirm:
       return fmt::format("confirm {} {}", edit.label, range);
+    case EditKind::kFillPredicted:
+      return fmt::format("fill gaps of {} {} by the skeleton prediction", edit.label,
+                         range);
   }
   return {};
 }
@@ -193,6 +199,23 @@ void ApplyEdit(const TrackEdit& edit, TrackResult* result) {
         result->At(f, label).flagged = false;
       }
       break;
+    case EditKind::kFillPredicted: {
+      const size_t expected = footprint.last_frame - footprint.first_frame + 1;
+      if (edit.positions_mm.size() != expected) {
+        throw InputError("", 0, "positions_mm",
+                         fmt::format("{} positions for the {} frames of the range",
+                                     edit.positions_mm.size(), expected));
+      }
+      for (int f = footprint.first_frame; f <= footprint.last_frame; ++f) {
+        const Eigen::Vector3d& position = edit.positions_mm[f - footprint.first_frame];
+        LabelledPoint& p = result->At(f, label);
+        if (Present(p) || !position.allFinite()) continue;
+        p = LabelledPoint{};
+        p.position_mm = position;
+        p.source = MarkerSource::kEdited;
+      }
+      break;
+    }
   }
 }
 
@@ -225,6 +248,17 @@ nlohmann::json EditToJson(const TrackEdit& edit) {
                          {"last_frame", edit.last_frame}};
   if (edit.kind == EditKind::kRelabel || edit.kind == EditKind::kSwap) {
     json["other_label"] = edit.other_label;
+  }
+  if (edit.kind == EditKind::kFillPredicted) {
+    nlohmann::json positions = nlohmann::json::array();
+    for (const Eigen::Vector3d& p : edit.positions_mm) {
+      if (p.allFinite()) {
+        positions.push_back({p.x(), p.y(), p.z()});
+      } else {
+        positions.push_back(nullptr);
+      }
+    }
+    json["positions_mm"] = std::move(positions);
   }
   return json;
 }
@@ -264,6 +298,25 @@ TrackEdit EditFromJson(const nlohmann::json& json, const std::string& file,
   edit.first_frame = integer("first_frame", 0);
   if (edit.first_frame < 0) fail("first_frame", "negative");
   edit.last_frame = integer("last_frame", -1);
+  if (edit.kind == EditKind::kFillPredicted) {
+    const auto it = json.find("positions_mm");
+    if (it == json.end() || !it->is_array()) fail("positions_mm", "expected an array");
+    for (size_t i = 0; i < it->size(); ++i) {
+      const nlohmann::json& p = (*it)[i];
+      const std::string field = fmt::format("positions_mm[{}]", i);
+      if (p.is_null()) {
+        edit.positions_mm.push_back(
+            Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+        continue;
+      }
+      if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() ||
+          !p[2].is_number()) {
+        fail(field, "expected [x, y, z] or null");
+      }
+      edit.positions_mm.emplace_back(p[0].get<double>(), p[1].get<double>(),
+                                     p[2].get<double>());
+    }
+  }
   return edit;
 }
 

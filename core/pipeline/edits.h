@@ -1,5 +1,6 @@
 #pragma once
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -20,6 +21,10 @@ enum class EditKind {
   kUnlabel,  // `label` becomes missing in the range (a ghost was labelled)
   kFillGap,  // gaps of `label` inside the range filled by a cubic spline
   kConfirm,  // `label`'s doubtful frames in the range confirmed (flag cleared)
+  // `label`'s missing frames in the range take the given `positions_mm` (the
+  // skeleton prediction the studio computed from the fitted postures), so the
+  // log replays without the model.
+  kFillPredicted,
 };
 std::string_view ToString(EditKind kind);
 std::optional<EditKind> EditKindFromString(std::string_view text);
@@ -31,6 +36,9 @@ struct TrackEdit {
   std::string other_label;  // kRelabel: the new label; kSwap: the other one
   int first_frame = 0;
   int last_frame = -1;
+  // kFillPredicted: one position per frame of the range (first .. last), mm;
+  // a NaN position leaves its frame as it is.
+  std::vector<Eigen::Vector3d> positions_mm;
 
   bool operator==(const TrackEdit& other) const = default;
 };

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <random>
 
 #include "core/io/trc.h"
@@ -177,6 +178,30 @@ TEST(EditsTest, ReplayOfJsonLogMatchesDirectApplication) {
     EXPECT_EQ(a.points[i].source, b.points[i].source);
   }
   EXPECT_EQ(a.At(13, 2).source, MarkerSource::kEdited);  // gap made, then filled
+}
+
+TEST(EditsTest, FillPredictedPlacesGivenPositionsInGapsOnlyAndReplaysFromJson) {
+  const TrackResult base = MakeResult(20);
+  TrackResult result = base;
+  ApplyEdit({EditKind::kUnlabel, "RKNE", "", 5, 7}, &result);
+  TrackEdit fill{EditKind::kFillPredicted, "RKNE", "", 4, 8};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  fill.positions_mm = {{1, 2, 3}, {10, 20, 30}, {nan, nan, nan}, {12, 22, 32}, {4, 5, 6}};
+  const TrackEdit parsed =
+      EditFromJson(nlohmann::json::parse(EditToJson(fill).dump()), "s.json", "edits[0]");
+  ASSERT_EQ(parsed.positions_mm.size(), size_t{5});
+  EXPECT_EQ(parsed.positions_mm[1], Eigen::Vector3d(10, 20, 30));
+  EXPECT_FALSE(parsed.positions_mm[2].allFinite());
+  ApplyEdit(parsed, &result);
+  // Present frames keep their points; the missing ones take the prediction.
+  EXPECT_EQ(result.At(4, 1).position_mm, base.At(4, 1).position_mm);
+  EXPECT_EQ(result.At(8, 1).position_mm, base.At(8, 1).position_mm);
+  EXPECT_EQ(result.At(5, 1).position_mm, Eigen::Vector3d(10, 20, 30));
+  EXPECT_EQ(result.At(5, 1).source, MarkerSource::kEdited);
+  EXPECT_EQ(result.At(6, 1).source, MarkerSource::kMissing);  // no prediction
+  EXPECT_EQ(result.At(7, 1).position_mm, Eigen::Vector3d(12, 22, 32));
+  fill.positions_mm.pop_back();
+  EXPECT_THROW(ApplyEdit(fill, &result), InputError);
 }
 
 TEST(EditsTest, BadEditsAreInputErrorsNamingTheField) {
