@@ -52,6 +52,11 @@ skeltrack_add_test(commands_test
     commands/inspect_test.cc
   DEPS skeltrack::commands)
 
+skeltrack_add_test(evaluate_command_test
+  SOURCES
+    commands/evaluate_test.cc
+  DEPS skeltrack::commands nlohmann_json::nlohmann_json)
+
 skeltrack_add_test(calibrate_command_test
   SOURCES
     commands/calibrate_test.cc

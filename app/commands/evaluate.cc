@@ -5,7 +5,10 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <ostream>
+#include <string>
+#include <vector>
 
 #include "app/commands/command.h"
 #include "app/commands/option_flags.h"
@@ -28,6 +31,60 @@ nlohmann::json ReadJson(const fs::path& path) {
   }
 }
 
+// Scores OUT/markers.csv (or `result_path`) against the capture's truth.
+Evaluation EvaluateResult(const fs::path& capture_dir, const fs::path& result_path,
+                          const EvaluationOptions& options, std::ostream& err) {
+  const fs::path truth_dir = capture_dir / "truth";
+  const TrackResult result = ReadMarkersCsv(result_path);
+  const MarkerTrajectories truth = ReadTruthMarkers(truth_dir / "markers.csv");
+  const Capture capture = LoadCapture(capture_dir);
+  std::optional<TruthCentroids> centroids;
+  if (fs::exists(truth_dir / "centroids.csv")) {
+    std::vector<std::string> names;
+    for (const Camera& c : capture.cameras) names.push_back(c.name);
+    centroids = ReadTruthCentroids(truth_dir / "centroids.csv", names);
+  }
+  if (result.num_frames != capture.NumFrames()) {
+    err << fmt::format("skeltrack evaluate: warning: {} has {} frames, the capture {}\n",
+                       result_path.string(), result.num_frames, capture.NumFrames());
+  }
+  return Evaluate(result, truth, centroids ? &*centroids : nullptr, &capture, options);
+}
+
+// Side by side: every output's markers.csv scored, its evaluation.json
+// written, one table.
+int RunCompare(const EvaluateCommandOptions& options, std::ostream& out,
+               std::ostream& err) {
+  if (!options.result.empty() || !options.json.empty() || !options.model.empty()) {
+    throw InputError("", 0, "--compare",
+                     "side by side scores OUTPUT/markers.csv of each output; --result, "
+                     "--json and --model take one output");
+  }
+  const fs::path capture_dir(options.capture);
+  std::vector<std::string> outputs = {options.output};
+  outputs.insert(outputs.end(), options.compare.begin(), options.compare.end());
+  std::vector<Evaluation> runs;
+  for (const std::string& output : outputs) {
+    const fs::path result_path = fs::path(output) / "markers.csv";
+    if (!fs::exists(result_path)) {
+      throw InputError(result_path.string(), 0, "", "no track result to compare");
+    }
+    runs.push_back(EvaluateResult(capture_dir, result_path, options.evaluation, err));
+    nlohmann::json json = ToJson(runs.back());
+    json["capture"] = capture_dir.string();
+    json["result"] = result_path.string();
+    WriteFileAtomically(fs::path(output) / "evaluation.json", json.dump(2) + "\n");
+  }
+  out << fmt::format("frames {}, tolerance {} mm, {} runs side by side\n",
+                     runs.front().num_frames, options.evaluation.tolerance_mm,
+                     runs.size());
+  out << FormatComparisonTable(outputs, runs);
+  for (const std::string& output : outputs) {
+    out << fmt::format("wrote {}\n", (fs::path(output) / "evaluation.json").string());
+  }
+  return 0;
+}
+
 }  // namespace
 
 std::string EvaluateCommandOptions::Check() const {
@@ -48,6 +105,7 @@ int RunEvaluate(const EvaluateCommandOptions& options, std::ostream& out,
       throw InputError((truth_dir / "markers.csv").string(), 0, "",
                        "no truth: evaluate needs a capture made by skeltrack simulate");
     }
+    if (!options.compare.empty()) return RunCompare(options, out, err);
     const fs::path result_path = options.result.empty()
                                      ? fs::path(options.output) / "markers.csv"
                                      : fs::path(options.result);
@@ -57,22 +115,7 @@ int RunEvaluate(const EvaluateCommandOptions& options, std::ostream& out,
     Evaluation evaluation;
     evaluation.options = options.evaluation;
     if (have_result) {
-      const TrackResult result = ReadMarkersCsv(result_path);
-      const MarkerTrajectories truth = ReadTruthMarkers(truth_dir / "markers.csv");
-      const Capture capture = LoadCapture(capture_dir);
-      std::optional<TruthCentroids> centroids;
-      if (fs::exists(truth_dir / "centroids.csv")) {
-        std::vector<std::string> names;
-        for (const Camera& c : capture.cameras) names.push_back(c.name);
-        centroids = ReadTruthCentroids(truth_dir / "centroids.csv", names);
-      }
-      if (result.num_frames != capture.NumFrames()) {
-        err << fmt::format(
-            "skeltrack evaluate: warning: the result has {} frames, the capture {}\n",
-            result.num_frames, capture.NumFrames());
-      }
-      evaluation = Evaluate(result, truth, centroids ? &*centroids : nullptr, &capture,
-                            options.evaluation);
+      evaluation = EvaluateResult(capture_dir, result_path, options.evaluation, err);
     }
     if (!options.model.empty()) {
       if (fs::exists(truth_dir / "subject.json")) {
@@ -118,10 +161,17 @@ void AddEvaluateCommand(CLI::App& app, int* exit_code) {
       "evaluate",
       "Score a track output (OUT/markers.csv) against a simulated capture's truth: "
       "correct / missing / wrong / swapped / ghost rows overall and per source, unbroken "
-      "trajectories from frame 0, and a calibration model; writes OUT/evaluation.json");
+      "trajectories from frame 0, and a calibration model; writes OUT/evaluation.json. "
+      "With several outputs (CAPTURE OUT_A OUT_B, or --compare OUT_B): each scored, "
+      "side by side per marker");
   sub->add_option("capture", options->capture, "Capture directory made by simulate")
       ->required();
   sub->add_option("output", options->output, "Track output directory")->required();
+  auto more_outputs = std::make_shared<std::vector<std::string>>();
+  sub->add_option("more_outputs", *more_outputs,
+                  "More track output directories: all side by side, per marker");
+  sub->add_option("--compare", options->compare,
+                  "Another track output to show side by side (repeatable)");
   sub->add_option("--result", options->result,
                   "markers.csv to score (default: OUTPUT/markers.csv)");
   sub->add_option("--model", options->model,
@@ -129,8 +179,11 @@ void AddEvaluateCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--json", options->json,
                   "Where to write the scores (default: OUTPUT/evaluation.json)");
   AddRegistryOptions(sub, EvaluationOptions::Registry(), &options->evaluation, "Scoring");
-  sub->callback(
-      [options, exit_code] { *exit_code = RunEvaluate(*options, std::cout, std::cerr); });
+  sub->callback([options, more_outputs, exit_code] {
+    options->compare.insert(options->compare.begin(), more_outputs->begin(),
+                            more_outputs->end());
+    *exit_code = RunEvaluate(*options, std::cout, std::cerr);
+  });
 }
 
 }  // namespace skeltrack

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "core/evaluation/evaluation.h"
 
@@ -11,13 +12,16 @@ namespace skeltrack {
 // `skeltrack evaluate CAPTURE OUT`: scores a track output (OUT/markers.csv)
 // against the capture's truth (CAPTURE/truth) and, when given, a calibration
 // model against CAPTURE/truth/subject.json; prints a table and writes
-// OUT/evaluation.json (issue 3).
+// OUT/evaluation.json (issue 3). `skeltrack evaluate CAPTURE OUT_A OUT_B ...`
+// (or --compare OUT_B) scores every output the same way, writes each one's
+// evaluation.json and prints them side by side per marker (issue 6).
 struct EvaluateCommandOptions {
-  std::string capture;  // the simulated capture directory (with truth/)
-  std::string output;   // the track output directory
-  std::string result;   // markers.csv to score (default OUT/markers.csv)
-  std::string model;    // MODEL.json to score (optional)
-  std::string json;     // where to write the JSON (default OUT/evaluation.json)
+  std::string capture;               // the simulated capture directory (with truth/)
+  std::string output;                // the track output directory
+  std::vector<std::string> compare;  // more track output directories, side by side
+  std::string result;                // markers.csv to score (default OUT/markers.csv)
+  std::string model;                 // MODEL.json to score (optional)
+  std::string json;  // where to write the JSON (default OUT/evaluation.json)
   EvaluationOptions evaluation;
 
   std::string Check() const;

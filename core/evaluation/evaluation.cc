@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 #include <unordered_map>
 
 #include "core/io/markerset.h"
@@ -543,6 +544,65 @@ ModelEvaluation EvaluateModel(const nlohmann::json& model,
                                out.bones.size(), out.marker_distances.size(),
                                out.joint_centre_samples)
                  : "no bone of the model matches the subject truth by name";
+  return out;
+}
+
+std::string FormatComparisonTable(const std::vector<std::string>& names,
+                                  const std::vector<Evaluation>& runs) {
+  if (names.size() != runs.size()) {
+    throw std::invalid_argument(fmt::format("FormatComparisonTable: {} names for {} runs",
+                                            names.size(), runs.size()));
+  }
+  std::vector<std::string> labels;
+  for (const Evaluation& run : runs) {
+    for (const LabelEvaluation& label : run.labels) {
+      if (std::find(labels.begin(), labels.end(), label.label) == labels.end())
+        labels.push_back(label.label);
+    }
+  }
+  constexpr int kColumn = 32;  // "accuracy swap ghost missing" of one run
+  std::string out;
+  out += fmt::format("{:<8}", "");
+  for (const std::string& name : names) {
+    const std::string shown = name.size() > kColumn - 1
+                                  ? "..." + name.substr(name.size() - (kColumn - 4))
+                                  : name;
+    out += fmt::format(" | {:<{}}", shown, kColumn);
+  }
+  out += "\n";
+  out += fmt::format("{:<8}", "label");
+  for (size_t r = 0; r < runs.size(); ++r) {
+    out +=
+        fmt::format(" | {:>9} {:>6} {:>6} {:>8}", "accuracy", "swap", "ghost", "missing");
+  }
+  out += "\n";
+  auto cells = [](const OutcomeCounts& c) {
+    return fmt::format(" | {:>8.2f}% {:>6} {:>6} {:>8}",
+                       100.0 * Ratio(c.correct, c.Scored()), c.swap, c.ghost, c.missing);
+  };
+  for (const std::string& label : labels) {
+    out += fmt::format("{:<8}", label);
+    for (const Evaluation& run : runs) {
+      const auto it =
+          std::find_if(run.labels.begin(), run.labels.end(),
+                       [&](const LabelEvaluation& e) { return e.label == label; });
+      if (it == run.labels.end()) {
+        out += fmt::format(" | {:>9} {:>6} {:>6} {:>8}", "-", "-", "-", "-");
+      } else {
+        out += cells(it->counts);
+      }
+    }
+    out += "\n";
+  }
+  out += fmt::format("{:<8}", "all");
+  for (const Evaluation& run : runs) out += cells(run.overall);
+  out += "\n";
+  out += fmt::format("{:<8}", "unbroken");
+  for (const Evaluation& run : runs) {
+    out += fmt::format(" | {:>8.1f}% {:>23}", 100.0 * run.mean_unbroken_fraction,
+                       "mean of the trial");
+  }
+  out += "\n";
   return out;
 }
 

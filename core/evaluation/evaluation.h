@@ -151,4 +151,11 @@ nlohmann::json ToJson(const Evaluation& evaluation);
 // A human-readable table of the headline numbers.
 std::string FormatEvaluationTable(const Evaluation& evaluation);
 
+// Several runs on one capture side by side (issue 6: `track --model` against
+// `--no-skeleton`): one row per label (labels of the first run, then any the
+// others add) and a total row; per run its accuracy, swapped, ghost and
+// missing label-frames. `names` label the runs' columns (same size as `runs`).
+std::string FormatComparisonTable(const std::vector<std::string>& names,
+                                  const std::vector<Evaluation>& runs);
+
 }  // namespace skeltrack

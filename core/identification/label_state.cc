@@ -13,6 +13,7 @@ std::string FlagsToString(uint32_t flags) {
       {kFlagPredicted, "predicted"},
       {kFlagBound, "bound"},
       {kFlagEnvelope, "off_body"},
+      {kFlagFitRejected, "fit_rejected"},
   };
   std::string text;
   for (const auto& [bit, name] : kNames) {

@@ -23,6 +23,7 @@ enum LabelFlag : uint32_t {
   kFlagPredicted = 1u << 2,        // no camera data: predicted or placed by the model
   kFlagBound = 1u << 3,            // pulled back onto its joint sphere
   kFlagEnvelope = 1u << 4,         // the point tracking gave was off the body: dropped
+  kFlagFitRejected = 1u << 5,      // the fitted skeleton disagreed with the tracked point
 };
 // "binocular_only;rigidity_failure;..." for report.json and markers.csv.
 std::string FlagsToString(uint32_t flags);

@@ -81,6 +81,18 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
        "mm", &O::envelope_tolerance_mm, 0.1, 1000.0},
       {"spread-factor", "Spreads of the marker model added to the tolerances", "",
        &O::spread_factor, 0.0, 100.0},
+      {"fit-check", "The fitted skeleton checks the labels and identifies left points",
+       "", &O::fit_check, 0.0, 1.0},
+      {"fit-reject",
+       "A label this far from its model position in the fitted skeleton is dropped", "mm",
+       &O::fit_reject_mm, 0.1, 1000.0},
+      {"fit-take",
+       "A label without a point takes an anonymous point this close to its model "
+       "position",
+       "mm", &O::fit_take_mm, 0.1, 1000.0},
+      {"fit-ambiguity",
+       "A point about as near (within this) to two labels' model positions is left", "mm",
+       &O::fit_ambiguity_mm, 0.0, 1000.0},
   }};
   return registry;
 }
@@ -95,6 +107,8 @@ InventoryStepStats& InventoryStepStats::operator+=(const InventoryStepStats& o) 
   predicted += o.predicted;
   model_placed += o.model_placed;
   still_missing += o.still_missing;
+  fit_rejected += o.fit_rejected;
+  fit_identified += o.fit_identified;
   return *this;
 }
 
@@ -109,6 +123,25 @@ bool MarkerInventory::Reliable(const LabelEstimate& estimate) {
   return estimate.found && estimate.centroids.size() >= 3 &&
          (estimate.source == MarkerSource::kTrinocular ||
           estimate.source == MarkerSource::kTracked);
+}
+
+std::optional<Eigen::Vector3d> MarkerInventory::ModelPosition(
+    int label, const BodyState& body, const LabelHistory& history) const {
+  if (!HasAnchor(body, label)) return std::nullopt;
+  const MarkerAnchor& anchor = body.anchors[label];
+  const std::optional<Eigen::Vector3d> local =
+      label < history.NumLabels() ? history.LastLocal(label) : std::nullopt;
+  if (local && anchor.has_segment_frame) {
+    const Eigen::Vector3d carried =
+        anchor.segment_origin_in_world_mm + anchor.world_from_segment * *local;
+    if (!anchor.offset_reliable ||
+        (carried - anchor.model_in_world_mm).norm() <=
+            options_.fit_reject_mm + options_.spread_factor * anchor.offset_spread_mm) {
+      return carried;
+    }
+  }
+  if (anchor.offset_reliable) return anchor.model_in_world_mm;
+  return std::nullopt;
 }
 
 std::optional<Eigen::Vector3d> MarkerInventory::Reference(
@@ -398,13 +431,8 @@ int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
     LabelEstimate& estimate = (*labels)[l];
     if (estimate.found || !HasAnchor(fitted_body, l)) continue;
     const MarkerAnchor& anchor = fitted_body.anchors[l];
-    std::optional<Eigen::Vector3d> position;
-    const std::optional<Eigen::Vector3d> local = history.LastLocal(l);
-    if (local && anchor.has_segment_frame) {
-      position = anchor.segment_origin_in_world_mm + anchor.world_from_segment * *local;
-    } else if (anchor.offset_reliable) {
-      position = anchor.model_in_world_mm;
-    } else if (history.Depth(l) >= 1) {
+    std::optional<Eigen::Vector3d> position = ModelPosition(l, fitted_body, history);
+    if (!position && history.Depth(l) >= 1) {
       position =
           history.Position(l, 1) + (anchor.joint_in_world_mm - history.Joint(l, 1));
     }
@@ -421,6 +449,103 @@ int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
     ++placed;
   }
   return placed;
+}
+
+int MarkerInventory::RejectByFit(const BodyState& fitted_body,
+                                 const LabelHistory& history,
+                                 std::vector<LabelEstimate>* labels,
+                                 std::vector<int>* point_label) const {
+  if (!options_.fit_check || !fitted_body.valid) return 0;
+  int rejected = 0;
+  for (int l = 0; l < static_cast<int>(labels->size()); ++l) {
+    LabelEstimate& estimate = (*labels)[l];
+    if (!estimate.found || estimate.point < 0 || !HasAnchor(fitted_body, l)) continue;
+    const MarkerAnchor& anchor = fitted_body.anchors[l];
+    const double spread = options_.spread_factor * anchor.offset_spread_mm;
+    bool off = false;
+    const std::optional<Eigen::Vector3d> local =
+        l < history.NumLabels() ? history.LastLocal(l) : std::nullopt;
+    if (local && anchor.has_segment_frame) {
+      const Eigen::Vector3d carried =
+          anchor.segment_origin_in_world_mm + anchor.world_from_segment * *local;
+      off = (estimate.position_in_world_mm - carried).norm() > options_.fit_reject_mm;
+    }
+    if (anchor.offset_reliable) {
+      const double limit = (local ? 2.0 : 1.0) * options_.fit_reject_mm + spread;
+      off = off ||
+            (estimate.position_in_world_mm - anchor.model_in_world_mm).norm() > limit;
+    } else if (!local) {
+      off = std::abs((estimate.position_in_world_mm - anchor.joint_in_world_mm).norm() -
+                     anchor.distance_mm) >
+            options_.fit_reject_mm + options_.spread_factor * anchor.distance_spread_mm;
+    }
+    if (!off) continue;
+    if (point_label != nullptr &&
+        estimate.point < static_cast<int>(point_label->size()) &&
+        (*point_label)[estimate.point] == l) {
+      (*point_label)[estimate.point] = -1;
+    }
+    estimate.Clear();
+    estimate.flags |= kFlagFitRejected;
+    ++rejected;
+  }
+  return rejected;
+}
+
+int MarkerInventory::IdentifyByFit(const std::vector<ReconstructedPoint>& points,
+                                   const BodyState& fitted_body,
+                                   const LabelHistory& history,
+                                   std::vector<int>* point_label,
+                                   std::vector<LabelEstimate>* labels) const {
+  if (!options_.fit_check || !fitted_body.valid) return 0;
+  const int num_labels = static_cast<int>(labels->size());
+  std::vector<Candidate> candidates;
+  for (int l = 0; l < num_labels; ++l) {
+    const LabelEstimate& estimate = (*labels)[l];
+    if (estimate.found && estimate.source != MarkerSource::kPredicted) continue;
+    if (!HasAnchor(fitted_body, l) || !fitted_body.anchors[l].offset_reliable) continue;
+    const MarkerAnchor& anchor = fitted_body.anchors[l];
+    const std::optional<Eigen::Vector3d> expected =
+        ModelPosition(l, fitted_body, history);
+    if (!expected) continue;
+    const double gate =
+        options_.fit_take_mm + options_.spread_factor * anchor.offset_spread_mm;
+    for (int i = 0; i < static_cast<int>(points.size()); ++i) {
+      // Two-camera points are where ghosts come from: left to closest limb,
+      // which 2-D tracking and rigidity check.
+      if ((*point_label)[i] != -1 || points[i].NumCameras() < 3) continue;
+      const double distance = (points[i].position_in_world_mm - *expected).norm();
+      if (distance <= gate)
+        candidates.push_back({distance, l, -1, i, points[i].position_in_world_mm});
+    }
+  }
+  // A point two labels want about as much is nobody's.
+  for (Candidate& a : candidates) {
+    for (const Candidate& b : candidates) {
+      if (b.index == a.index && b.label != a.label &&
+          b.cost < a.cost + options_.fit_ambiguity_mm &&
+          a.cost < b.cost + options_.fit_ambiguity_mm) {
+        a.label = -1;
+        break;
+      }
+    }
+  }
+  std::erase_if(candidates, [](const Candidate& c) { return c.label < 0; });
+  SortCandidates(&candidates);
+  int accepted = 0;
+  std::vector<bool> taken(num_labels, false);
+  for (const Candidate& k : candidates) {
+    if (taken[k.label] || (*point_label)[k.index] != -1) continue;
+    LabelEstimate& estimate = (*labels)[k.label];
+    const uint32_t flags = estimate.flags & ~kFlagPredicted;
+    estimate = LabelEstimate{};
+    estimate.flags = flags;
+    estimate.SetFromPoint(points[k.index], k.index, MarkerSource::kClosestLimb);
+    (*point_label)[k.index] = k.label;
+    taken[k.label] = true;
+    ++accepted;
+  }
+  return accepted;
 }
 
 }  // namespace skeltrack

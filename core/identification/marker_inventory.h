@@ -80,6 +80,21 @@ struct InventoryOptions {
   // Spreads of the marker model added to the tolerances above, >= 0.
   double spread_factor = 3.0;
 
+  // Beyond the paper (its identities come from 3-D tracking alone): the
+  // skeleton fitted to this frame's labels checks them and identifies the
+  // points they left. Switchable.
+  bool fit_check = true;
+  // A label whose point lies farther than this (plus spread_factor offset
+  // spreads) from its model position in the fitted skeleton is dropped. mm.
+  double fit_reject_mm = 30.0;
+  // A label without a point takes the anonymous point nearest its model
+  // position in the fitted skeleton within this (plus spread_factor offset
+  // spreads). mm.
+  double fit_take_mm = 20.0;
+  // ... unless another label's model position is within this of being as
+  // near to that point (the identity is then ambiguous). mm, >= 0.
+  double fit_ambiguity_mm = 5.0;
+
   // "" when valid, else a readable message naming the first bad field.
   std::string Check() const;
   // The numeric fields, for the CLI and the option panels.
@@ -102,6 +117,8 @@ struct InventoryStepStats {
   int predicted = 0;           // step 6 kinematic predictions
   int model_placed = 0;        // step 6 placements by the fitted skeleton
   int still_missing = 0;       // labels left missing at the end
+  int fit_rejected = 0;        // labels the fitted skeleton disagreed with
+  int fit_identified = 0;      // points identified by the fitted skeleton
 
   InventoryStepStats& operator+=(const InventoryStepStats& other);
 };
@@ -173,6 +190,43 @@ class MarkerInventory {
   int PlaceFromModel(const BodyState& fitted_body, const LabelHistory& history,
                      const std::vector<int>& deferred,
                      std::vector<LabelEstimate>* labels) const;
+
+  // Beyond the paper: the fitted skeleton checks the labels. A found label
+  // with a point (not predicted) is dropped (flag kFlagFitRejected; its point
+  // anonymous in `point_label`) when it lies farther than fit_reject_mm from
+  // where its segment in `fitted_body` carries its last seen local position
+  // (LabelHistory::LastLocal: a marker's own skin offset, also where the
+  // calibrated offset is biased in this motion); without one, farther than
+  // fit_reject_mm plus spread_factor offset spreads from its model position
+  // (reliable local offset), else off its joint sphere by that much. A jump
+  // from where it rides is a mislabel (a swap, a ghost, a neighbour's point);
+  // a steady bias is not. A label drifting slowly away is dropped once it is
+  // twice fit_reject_mm plus the spreads from its model position. Returns the
+  // count; no-op when fit_check is off.
+  int RejectByFit(const BodyState& fitted_body, const LabelHistory& history,
+                  std::vector<LabelEstimate>* labels,
+                  std::vector<int>* point_label) const;
+
+  // Identification by the fitted skeleton (Herda et al. 2.4 step 4 with the
+  // posture fitted to this frame rather than predicted): each label without
+  // a point (missing or predicted) and with a reliable local offset takes the
+  // anonymous point of three or more cameras nearest its ModelPosition in
+  // `fitted_body` within
+  // fit_take_mm plus spread_factor offset spreads, greedily by distance, one
+  // point each, unless another such label is within fit_ambiguity_mm of
+  // being as near. Source kClosestLimb. Returns the count.
+  int IdentifyByFit(const std::vector<ReconstructedPoint>& points,
+                    const BodyState& fitted_body, const LabelHistory& history,
+                    std::vector<int>* point_label,
+                    std::vector<LabelEstimate>* labels) const;
+
+  // Where the skeleton in `body` puts a label: its segment carrying the
+  // label's last seen local position (LabelHistory::LastLocal) when that
+  // agrees with the reliable local offset of the model within fit_reject_mm
+  // plus spread_factor offset spreads (or the offset is unreliable), else the
+  // model position (reliable offset), else nullopt.
+  std::optional<Eigen::Vector3d> ModelPosition(int label, const BodyState& body,
+                                               const LabelHistory& history) const;
 
   // True when a label's estimate is reliable enough to stay untouched by
   // binding and to anchor the rigidity test: >= 3 cameras, trinocular or tracked.

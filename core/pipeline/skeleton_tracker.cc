@@ -4,6 +4,7 @@
 #include <glog/logging.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -61,6 +62,10 @@ const OptionRegistry<SkeletonTrackerOptions>& SkeletonTrackerOptions::Registry()
        &O::min_fit_markers, 1.0, 1000.0},
       {"fit-interval", "Fit the skeleton at least every this many frames", "frames",
        &O::fit_interval_frames, 1.0, 1e6},
+      {"warm-start-gain",
+       "Share of the last fits' step the next fit starts from (DOF no marker "
+       "constrains keep this share of their velocity per frame)",
+       "", &O::warm_start_gain, 0.0, 1.0},
       {"max-trusted-fit-rms",
        "A posture whose fit RMS exceeds this does not judge points (visibility, "
        "off-body)",
@@ -104,17 +109,23 @@ struct SkeletonTracker::Loop {
   }
 
   // The DOF expected in `frame`: linear extrapolation of the last two fits
-  // over short spans, else the last fit.
-  Eigen::VectorXd ExtrapolatedDofs(int frame) const {
+  // over short spans (their step times `gain`), else the last fit.
+  Eigen::VectorXd ExtrapolatedDofs(int frame, double gain = 1.0) const {
     Eigen::VectorXd dofs = last_fit->dofs;
     if (before_last_fit && last_fit->frame - before_last_fit->frame <= 3 &&
         frame - last_fit->frame <= 3) {
       const double scale = static_cast<double>(frame - last_fit->frame) /
                            (last_fit->frame - before_last_fit->frame);
       Eigen::VectorXd step = last_fit->dofs - before_last_fit->dofs;
-      // A rotation vector jumping (near pi) does not extrapolate.
-      if (step.segment<3>(3).norm() > 0.3) step.segment<3>(3).setZero();
-      dofs += scale * step;
+      // A rotation vector jumping (near pi) does not extrapolate, nor does a
+      // joint angle jumping between equivalent solutions (a shoulder near
+      // gimbal lock swaps flexion for internal rotation from one fit to the next).
+      constexpr double kMaxStepRad = 0.3;
+      if (step.segment<3>(3).norm() > kMaxStepRad) step.segment<3>(3).setZero();
+      for (int d = 6; d < step.size(); ++d) {
+        if (std::abs(step[d]) > kMaxStepRad) step[d] = 0.0;
+      }
+      dofs += gain * scale * step;
     }
     return ClampToLimits(skeleton, dofs);
   }
@@ -338,8 +349,13 @@ class OffBodyStep : public TrackStep {
       if (p >= 0)
         L.labels[l].SetFromPoint(current.points[p], p, PointSource(current.points[p]));
     }
+    // A predicted posture that does not follow its markers well (a poor
+    // fit, a joint near gimbal lock) would drop the right points of a whole
+    // limb; the fitted skeleton checks the labels again after the fit.
     const int rejected =
-        L.inventory.RejectOffBody(L.body, &L.labels, &current.label_of_point);
+        L.PostureTrusted() || !L.options.inventory.fit_check
+            ? L.inventory.RejectOffBody(L.body, &L.labels, &current.label_of_point)
+            : 0;
     for (int l = 0; l < L.num_labels; ++l) {
       if (!L.labels[l].found) current.point_of_label[l] = -1;
     }
@@ -443,21 +459,13 @@ class FitStep : public TrackStep {
  public:
   explicit FitStep(Loop& loop) : loop_(loop) {}
   std::string_view Name() const override { return "fit"; }
-  int Run(TrackContext&) override {
+  int Run(TrackContext& context) override {
     Loop& L = loop_;
     const Clock::time_point start = Clock::now();
-    std::vector<MarkerObservation> observations;
+    std::vector<MarkerObservation> observations = Observations();
     bool all_reliable = L.deferred.empty();
     for (int l = 0; l < L.num_labels; ++l) {
-      const LabelEstimate& estimate = L.labels[l];
-      if (!estimate.found || estimate.source == MarkerSource::kPredicted) {
-        all_reliable = false;
-        continue;
-      }
-      const bool reliable = MarkerInventory::Reliable(estimate);
-      all_reliable = all_reliable && reliable;
-      observations.push_back({L.model_of_label[l], estimate.position_in_world_mm,
-                              reliable ? 1.0 : L.options.unreliable_fit_weight});
+      all_reliable = all_reliable && MarkerInventory::Reliable(L.labels[l]);
     }
     if (static_cast<int>(observations.size()) < L.options.min_fit_markers) return 0;
     if (L.last_fit && all_reliable &&
@@ -473,18 +481,47 @@ class FitStep : public TrackStep {
       coarse.UseFewObservationActiveJoints();
       coarse.FitMarkers(L.marker_model, observations, &L.state);
     } else {
-      L.state.dofs = L.ExtrapolatedDofs(L.frame);
+      // A damped warm start: DOF no marker constrains (a hand whose only
+      // marker is lost) would otherwise keep their last velocity for ever.
+      L.state.dofs = L.ExtrapolatedDofs(L.frame, L.options.warm_start_gain);
     }
-    const FitSummary summary =
-        L.fitter.FitMarkers(L.marker_model, observations, &L.state);
+    FitSummary summary = L.fitter.FitMarkers(L.marker_model, observations, &L.state);
+    if (!summary.usable) {
+      L.stats.fit_seconds += SecondsSince(start);
+      return 0;
+    }
+    // The fitted skeleton checks the labels tracking carried and identifies
+    // the points they leave; the posture is refitted when anything changed.
+    if (L.options.inventory.fit_check) {
+      const BodyState checked = FittedBody();
+      FrameState& current = context.current;
+      const int rejected =
+          L.inventory.RejectByFit(checked, L.history, &L.labels, &current.label_of_point);
+      const int taken = L.inventory.IdentifyByFit(current.points, checked, L.history,
+                                                  &current.label_of_point, &L.labels);
+      L.stats.inventory.fit_rejected += rejected;
+      L.stats.inventory.fit_identified += taken;
+      // Labels left without a position are placed by the fitted skeleton.
+      for (int l = 0; l < L.num_labels; ++l) {
+        if (!L.labels[l].found &&
+            std::find(L.deferred.begin(), L.deferred.end(), l) == L.deferred.end()) {
+          L.deferred.push_back(l);
+        }
+      }
+      if (rejected + taken > 0) {
+        observations = Observations();
+        if (static_cast<int>(observations.size()) >= L.options.min_fit_markers) {
+          const FitSummary refit =
+              L.fitter.FitMarkers(L.marker_model, observations, &L.state);
+          if (refit.usable) summary = refit;
+        }
+      }
+    }
     L.stats.fit_seconds += SecondsSince(start);
-    if (!summary.usable) return 0;
     L.before_last_fit = L.last_fit;
     L.last_fit = Loop::Fit{L.frame, L.state.dofs};
     L.last_fit_rms_mm = summary.rms_residual_mm;
-    const Pose pose = ComputePose(L.skeleton, L.state.dofs, L.bone_lengths_mm);
-    L.fitted_body = MakeBodyState(L.skeleton, pose, L.marker_model, L.model_of_label,
-                                  L.options.reliable_offset_spread_mm);
+    L.fitted_body = FittedBody();
     L.fitted_this_frame = true;
     L.stats.dofs[L.frame] = L.state.dofs;
     L.stats.fitted[L.frame] = 1;
@@ -493,6 +530,28 @@ class FitStep : public TrackStep {
   }
 
  private:
+  // The found labels (not predicted) as fit observations.
+  std::vector<MarkerObservation> Observations() const {
+    const Loop& L = loop_;
+    std::vector<MarkerObservation> observations;
+    for (int l = 0; l < L.num_labels; ++l) {
+      const LabelEstimate& estimate = L.labels[l];
+      if (!estimate.found || estimate.source == MarkerSource::kPredicted) continue;
+      observations.push_back(
+          {L.model_of_label[l], estimate.position_in_world_mm,
+           MarkerInventory::Reliable(estimate) ? 1.0 : L.options.unreliable_fit_weight});
+    }
+    return observations;
+  }
+
+  // The inventory's view of the posture in L.state.
+  BodyState FittedBody() const {
+    const Loop& L = loop_;
+    const Pose pose = ComputePose(L.skeleton, L.state.dofs, L.bone_lengths_mm);
+    return MakeBodyState(L.skeleton, pose, L.marker_model, L.model_of_label,
+                         L.options.reliable_offset_spread_mm);
+  }
+
   Loop& loop_;
 };
 
@@ -702,6 +761,8 @@ void WriteSkeletonTrackReportJson(const std::filesystem::path& path,
       {"predicted", s.predicted},
       {"model_placed", s.model_placed},
       {"still_missing", s.still_missing},
+      {"fit_rejected", s.fit_rejected},
+      {"fit_identified", s.fit_identified},
   };
   skeleton["fit_seconds"] = stats.fit_seconds;
   skeleton["dof_names"] = stats.dof_names;

@@ -43,6 +43,10 @@ struct SkeletonTrackerOptions {
   // Fit at least every this many frames; a frame where a marker was not
   // reliably found (or had to be placed) is always fitted. frames, >= 1.
   int fit_interval_frames = 1;
+  // Share of the step between the last two fits the next fit starts from,
+  // [0, 1]. Below 1 so that DOF no marker constrains (a hand whose only
+  // marker is lost) come to rest instead of keeping their velocity.
+  double warm_start_gain = 0.3;
   // The visibility tests and the off-body guard judge points by the posture
   // only while the last fit's RMS marker residual is at most this. mm, >= 0.
   double max_trusted_fit_rms_mm = 8.0;
