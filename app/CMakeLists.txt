@@ -34,8 +34,10 @@ install(TARGETS skeltrack RUNTIME DESTINATION bin)
 # the procedural subject made by this build's own simulator, in
 # build/demo/{calibration,karate}, so `dev.sh run` needs nothing outside the project.
 set(SKELTRACK_DEMO_DIR ${CMAKE_BINARY_DIR}/demo)
+# It then calibrates the model and tracks karate with it (MODEL.json, out/).
 add_custom_command(
   OUTPUT ${SKELTRACK_DEMO_DIR}/calibration/capture.toml ${SKELTRACK_DEMO_DIR}/karate/capture.toml
+    ${SKELTRACK_DEMO_DIR}/calibration/MODEL.json ${SKELTRACK_DEMO_DIR}/karate/out/markers.csv
   COMMAND ${CMAKE_SOURCE_DIR}/resources/demo/generate.sh $<TARGET_FILE:skeltrack>
     ${SKELTRACK_DEMO_DIR}
   DEPENDS skeltrack ${CMAKE_SOURCE_DIR}/resources/demo/generate.sh
@@ -44,7 +46,8 @@ add_custom_command(
   COMMENT "Generating the demo captures in ${SKELTRACK_DEMO_DIR}"
   VERBATIM)
 add_custom_target(demo ALL DEPENDS ${SKELTRACK_DEMO_DIR}/calibration/capture.toml
-  ${SKELTRACK_DEMO_DIR}/karate/capture.toml)
+  ${SKELTRACK_DEMO_DIR}/karate/capture.toml ${SKELTRACK_DEMO_DIR}/calibration/MODEL.json
+  ${SKELTRACK_DEMO_DIR}/karate/out/markers.csv)
 
 skeltrack_add_test(commands_test
   SOURCES

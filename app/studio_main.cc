@@ -3,8 +3,9 @@
 //   skeltrack-studio [CAPTURE_DIR | SESSION] [--result OUT] [--demo]
 //                    [--frame N] [--select LABEL] [--screenshot FILE.png]
 // --demo opens build/demo/karate (found beside the binary: ../demo/karate,
-// or ../share/skeltrack/demo/karate once installed, or $SKELTRACK_DEMO_DIR),
-// tracking it once in the background when it has no result yet.
+// or ../share/skeltrack/demo/karate once installed, or $SKELTRACK_DEMO_DIR)
+// with the result the build made (tracked with the calibrated skeleton model,
+// drawn in 3-D), tracking it once in the background when it has no result yet.
 #include <QVTKOpenGLNativeWidget.h>
 #include <glog/logging.h>
 
@@ -60,8 +61,10 @@ int main(int argc, char** argv) {
       QStringLiteral("FILE.png"));
   const QCommandLineOption dialog_option(
       QStringLiteral("dialog"),
-      QStringLiteral("Open a dialog after loading: labelling, track, plots, or "
-                     "calibration:MODEL.json (--screenshot then pictures it)."),
+      QStringLiteral(
+          "Open a dialog after loading: labelling, track, track-model, "
+          "calibrate, plots, calibration:MODEL.json or calibration-3d:MODEL.json "
+          "(--screenshot then pictures it)."),
       QStringLiteral("NAME"));
   parser.addOptions({demo_option, result_option, frame_option, select_option,
                      screenshot_option, dialog_option});

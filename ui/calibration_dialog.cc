@@ -1,17 +1,37 @@
 #include "ui/calibration_dialog.h"
 
+#include <QFormLayout>
+#include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
+#include <QPushButton>
+#include <QSlider>
 #include <QSplitter>
 #include <QTabWidget>
 #include <QTableWidget>
 #include <QVBoxLayout>
 #include <QtConcurrent/QtConcurrent>
 
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "core/io/trajectory_io.h"
+#include "core/io/truth.h"
+#include "core/skeleton/bvh.h"
+#include "core/util/atomic_file.h"
+#include "core/util/error.h"
 #include "ui/chart_widget.h"
+#include "ui/colors.h"
+#include "ui/options_form.h"
+#include "ui/scene_view.h"
 
 namespace skeltrack::ui {
 namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kReviewColumn = 7;
 
 QTableWidget* MakeTable(const QStringList& headers, QWidget* parent) {
   auto* table = new QTableWidget(0, headers.size(), parent);
@@ -34,7 +54,154 @@ QTableWidgetItem* Text(const std::string& text) {
   return new QTableWidgetItem(QString::fromStdString(text));
 }
 
+QString ReviewText(const JointReview& review) {
+  QString text;
+  if (review.rerun) {
+    text = QStringLiteral("re-run: %1, %2 mm, %3 deg")
+               .arg(QString::fromStdString(ToString(review.rerun->method)))
+               .arg(review.rerun->residual_mm, 0, 'f', 2)
+               .arg(review.rerun->coverage_deg, 0, 'f', 1);
+  }
+  if (review.accepted)
+    text = QStringLiteral("accepted") + (text.isEmpty() ? "" : "; ") + text;
+  return text;
+}
+
+// The calibration motion's labelled trajectories, read as calibrate reads
+// them: truth/markers.csv (no source column) as truth, else by extension.
+MarkerTrajectories ReadCalibrationTrajectories(const fs::path& path) {
+  if (LowerExtension(path) == ".csv") {
+    const std::string header = ReadFileToString(path).substr(0, 200);
+    if (header.substr(0, header.find('\n')).find("source") == std::string::npos) {
+      return ReadTruthMarkers(path);
+    }
+  }
+  return ReadTrajectories(path);
+}
+
 }  // namespace
+
+MarkerSet MarkerSetOfModel(const CalibrationModel& model) {
+  const SkeletonDefinition& skeleton = DefaultSkeleton();
+  MarkerSet set;
+  for (const MarkerAttachment& m : model.marker_model.markers) {
+    MarkerDefinition d;
+    d.label = m.label;
+    if (m.joint >= 0 && m.joint < skeleton.NumJoints())
+      d.joint = skeleton.joint(m.joint).name;
+    if (m.segment >= 0 && m.segment < skeleton.NumSegments())
+      d.segment = skeleton.segments()[m.segment].name;
+    set.markers.push_back(d);
+  }
+  return set;
+}
+
+std::optional<JointCentreEstimate> ReestimateJointCentre(
+    const MarkerTrajectories& trajectories, const CalibrationModel& model,
+    const std::string& joint, const JointCentreOptions& options) {
+  if (const std::string problem = options.Check(); !problem.empty()) {
+    throw InputError("", 0, "joint_centres", problem);
+  }
+  JointCentreOptions o = options;
+  const auto it = std::find(o.joints.begin(), o.joints.end(), joint);
+  if (it == o.joints.end()) return std::nullopt;
+  // The joints before it in the list are its parents' (and the pelvis's).
+  o.joints.erase(it + 1, o.joints.end());
+  std::vector<JointCentreEstimate> estimates =
+      EstimateJointCentres(trajectories, MarkerSetOfModel(model), DefaultSkeleton(), o);
+  for (JointCentreEstimate& e : estimates) {
+    if (e.joint != joint) continue;
+    e.position_in_world.clear();
+    return std::move(e);
+  }
+  return std::nullopt;
+}
+
+CalibrationMotion LoadCalibrationMotion(const fs::path& model_path,
+                                        const CalibrationModel& model) {
+  CalibrationMotion motion;
+  QStringList notes;
+  const fs::path model_dir = model_path.parent_path();
+  std::error_code ec;
+  fs::path source = model.source;
+  if (!source.empty() && source.is_relative() && !fs::is_regular_file(source, ec)) {
+    source = model_dir / source;
+  }
+  if (!source.empty() && fs::is_regular_file(source, ec)) {
+    try {
+      motion.trajectories =
+          std::make_shared<const MarkerTrajectories>(ReadCalibrationTrajectories(source));
+    } catch (const std::exception& e) {
+      notes << QStringLiteral("calibration motion not read: ") + e.what();
+    }
+  } else {
+    notes << QStringLiteral(
+                 "the calibration motion (%1) is not a trajectories file: no "
+                 "markers in 3-D")
+                 .arg(QString::fromStdString(model.source));
+  }
+  std::optional<BvhMotion> bvh;
+  for (const fs::path& candidate :
+       {model_dir / "report" / "skeleton.bvh", model_dir / "skeleton.bvh"}) {
+    if (!fs::is_regular_file(candidate, ec)) continue;
+    try {
+      bvh = ReadBvh(candidate);
+      motion.bvh_path = candidate;
+      break;
+    } catch (const std::exception& e) {
+      notes << QStringLiteral("skeleton not read: ") + e.what();
+    }
+  }
+  if (!bvh)
+    notes << QStringLiteral("no skeleton.bvh beside the model: no skeleton in 3-D");
+  const double rate_hz = motion.trajectories
+                             ? motion.trajectories->frame_rate_hz
+                             : (model.frame_rate_hz > 0 ? model.frame_rate_hz : 100.0);
+  int frames = motion.trajectories ? motion.trajectories->num_frames : 0;
+  if (bvh && frames == 0) {
+    frames =
+        static_cast<int>(std::lround(bvh->NumFrames() * bvh->frame_time_s * rate_hz));
+  }
+  motion.bodies.resize(std::max(0, frames));
+  if (bvh && bvh->NumFrames() > 0) {
+    // skeleton.bvh holds every motion-stride-th frame: each trajectory frame
+    // shows the nearest fitted one.
+    std::vector<std::shared_ptr<const BodyPose>> fitted(bvh->NumFrames());
+    for (int b = 0; b < bvh->NumFrames(); ++b) {
+      fitted[b] = std::make_shared<const BodyPose>(BodyPoseFromBvh(*bvh, b));
+    }
+    for (int f = 0; f < frames; ++f) {
+      const int b = static_cast<int>(std::lround(f / rate_hz / bvh->frame_time_s));
+      motion.bodies[f] = fitted[std::clamp(b, 0, bvh->NumFrames() - 1)];
+    }
+  }
+  auto scene = std::make_shared<CaptureSnapshot>();
+  scene->dir = model_dir;
+  scene->capture.name = "calibration";
+  scene->capture.frame_rate_hz = rate_hz;
+  MarkerTrajectories joints;  // the skeleton's joints frame the view without markers
+  if (!motion.trajectories && !motion.bodies.empty() && motion.bodies.front()) {
+    const BodyPose& body = *motion.bodies.front();
+    for (size_t j = 0; j < body.joints_in_world.size(); ++j)
+      joints.labels.push_back("j" + std::to_string(j));
+    joints.descriptions.resize(joints.labels.size());
+    joints.Resize(1);
+    for (size_t j = 0; j < body.joints_in_world.size(); ++j) {
+      joints.positions_mm[joints.Index(0, static_cast<int>(j))] = body.joints_in_world[j];
+      joints.valid[joints.Index(0, static_cast<int>(j))] = 1;
+    }
+  }
+  scene->scene = EstimateSceneFrame(
+      scene->capture, nullptr, motion.trajectories ? motion.trajectories.get() : &joints);
+  motion.scene = std::move(scene);
+  notes.prepend(QStringLiteral("%1 frames of the calibration motion%2")
+                    .arg(frames)
+                    .arg(bvh ? QStringLiteral(", skeleton from ") +
+                                   QString::fromStdString(motion.bvh_path.string())
+                             : QString()));
+  motion.note = notes.join(QStringLiteral("; "));
+  return motion;
+}
 
 CalibrationDialog::CalibrationDialog(const std::filesystem::path& model_path,
                                      QWidget* parent)
@@ -59,11 +226,52 @@ CalibrationDialog::CalibrationDialog(const std::filesystem::path& model_path,
       {"Bone", "Fitted mm", "Prior mm", "Fitted - prior", "Initial mm", "Source"}, this);
   bone_chart_ = new ChartWidget(this);
   page(QStringLiteral("Bones"), bones_, bone_chart_);
-  joints_ = MakeTable(
-      {"Joint", "Method", "Residual mm", "Coverage deg", "Frames", "Fit RMS mm", "Note"},
-      this);
+  joints_ = MakeTable({"Joint", "Method", "Residual mm", "Coverage deg", "Frames",
+                       "Fit RMS mm", "Note", "Review"},
+                      this);
   joint_chart_ = new ChartWidget(this);
-  page(QStringLiteral("Joint centres"), joints_, joint_chart_);
+  {
+    // Per joint: accept, or re-run its centre with the options below.
+    auto* left = new QWidget(this);
+    auto* column = new QVBoxLayout(left);
+    column->setContentsMargins(0, 0, 0, 0);
+    column->addWidget(joints_, 1);
+    auto* form = new QFormLayout;
+    AddNumberRow(form, QStringLiteral("min-coverage"),
+                 QStringLiteral("Coverage below which a joint uses its fallback centre"),
+                 &joint_options_.min_coverage_deg, 0.0, 180.0, QStringLiteral("deg"));
+    AddNumberRow(form, QStringLiteral("max-residual"),
+                 QStringLiteral("Sphere-fit residual above which the fallback is used"),
+                 &joint_options_.max_residual_mm, 0.1, 1000.0, QStringLiteral("mm"));
+    AddNumberRow(
+        form, QStringLiteral("rigid-range"),
+        QStringLiteral("Largest distance range of markers counted as one rigid set"),
+        &joint_options_.rigid.max_distance_range_mm, 0.1, 1000.0, QStringLiteral("mm"));
+    column->addLayout(form);
+    auto* buttons = new QHBoxLayout;
+    auto* accept = new QPushButton(QStringLiteral("&Accept joint"), left);
+    auto* rerun = new QPushButton(QStringLiteral("&Re-run joint centre"), left);
+    buttons->addWidget(accept);
+    buttons->addWidget(rerun);
+    buttons->addStretch(1);
+    column->addLayout(buttons);
+    auto selected_joint = [this]() -> std::string {
+      const int row = joints_->currentRow();
+      if (!model_ || row < 0 || row >= static_cast<int>(model_->joints.size())) return {};
+      return model_->joints[row].joint;
+    };
+    connect(accept, &QPushButton::clicked, this, [this, selected_joint] {
+      if (const std::string j = selected_joint(); !j.empty()) AcceptJoint(j);
+    });
+    connect(rerun, &QPushButton::clicked, this, [this, selected_joint] {
+      if (const std::string j = selected_joint(); !j.empty()) RerunJoint(j);
+    });
+    auto* splitter = new QSplitter(Qt::Horizontal, tabs);
+    splitter->addWidget(left);
+    splitter->addWidget(joint_chart_);
+    splitter->setSizes({620, 580});
+    tabs->addTab(splitter, QStringLiteral("Joint centres"));
+  }
   markers_ =
       MakeTable({"Marker", "Median mm", "5 %", "95 %", "Fit RMS mm", "Frames"}, this);
   marker_chart_ = new ChartWidget(this);
@@ -73,6 +281,45 @@ CalibrationDialog::CalibrationDialog(const std::filesystem::path& model_path,
   page(QStringLiteral("Marker sets"), sets_, set_chart_);
   connect(markers_, &QTableWidget::currentCellChanged, this,
           [this](int row, int, int, int) { ShowMarker(row); });
+  {
+    // The fitted skeleton over the calibration motion.
+    auto* page3d = new QWidget(tabs);
+    auto* column = new QVBoxLayout(page3d);
+    scene_ = new SceneView(page3d);
+    column->addWidget(scene_, 1);
+    auto* row = new QHBoxLayout;
+    frame_slider_ = new QSlider(Qt::Horizontal, page3d);
+    frame_slider_->setRange(0, 0);
+    frame_label_ = new QLabel(QStringLiteral("frame 0"), page3d);
+    frame_label_->setMinimumWidth(120);
+    row->addWidget(frame_slider_, 1);
+    row->addWidget(frame_label_);
+    column->addLayout(row);
+    connect(frame_slider_, &QSlider::valueChanged, this,
+            [this](int frame) { ShowMotionFrame(frame); });
+    tabs->addTab(page3d, QStringLiteral("Skeleton 3-D"));
+    skeleton_page_ = page3d;
+    tabs_ = tabs;
+  }
+  rerun_watcher_ = new QFutureWatcher<Rerun>(this);
+  connect(rerun_watcher_, &QFutureWatcher<Rerun>::finished, this, [this] {
+    const Rerun done = rerun_watcher_->result();
+    const int row = JointRow(done.joint);
+    if (row < 0) return;
+    if (!done.error.isEmpty() || !done.estimate) {
+      summary_->setText(
+          QStringLiteral("re-run of %1 failed: %2")
+              .arg(QString::fromStdString(done.joint),
+                   done.error.isEmpty() ? QStringLiteral("no estimate") : done.error));
+      emit JointRerun(QString::fromStdString(done.joint), false);
+      return;
+    }
+    review_[row].rerun = done.estimate;
+    review_[row].accepted = false;
+    ShowReview(row);
+    SaveReview();
+    emit JointRerun(QString::fromStdString(done.joint), true);
+  });
 
   watcher_ = new QFutureWatcher<LoadedModel>(this);
   connect(watcher_, &QFutureWatcher<LoadedModel>::finished, this,
@@ -81,6 +328,7 @@ CalibrationDialog::CalibrationDialog(const std::filesystem::path& model_path,
     LoadedModel loaded;
     try {
       loaded.model = std::make_shared<const CalibrationModel>(LoadModel(path));
+      loaded.motion = LoadCalibrationMotion(path, *loaded.model);
     } catch (const std::exception& e) {
       loaded.error = QString::fromStdString(e.what());
     }
@@ -91,6 +339,109 @@ CalibrationDialog::CalibrationDialog(const std::filesystem::path& model_path,
 CalibrationDialog::~CalibrationDialog() {
   watcher_->disconnect(this);
   watcher_->waitForFinished();
+  rerun_watcher_->disconnect(this);
+  rerun_watcher_->waitForFinished();
+}
+
+std::filesystem::path CalibrationDialog::ReviewFile() const {
+  return path_.parent_path() / (path_.stem().string() + ".review.json");
+}
+
+int CalibrationDialog::JointRow(const std::string& joint) const {
+  for (size_t i = 0; i < review_.size(); ++i) {
+    if (review_[i].joint == joint) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+void CalibrationDialog::ShowReview(int row) {
+  joints_->setItem(row, kReviewColumn, new QTableWidgetItem(ReviewText(review_[row])));
+}
+
+void CalibrationDialog::SaveReview() {
+  nlohmann::json joints = nlohmann::json::array();
+  for (const JointReview& r : review_) {
+    nlohmann::json entry = {{"joint", r.joint}, {"accepted", r.accepted}};
+    if (r.rerun) {
+      entry["rerun"] = {{"method", ToString(r.rerun->method)},
+                        {"note", r.rerun->note},
+                        {"residual_mm", r.rerun->residual_mm},
+                        {"coverage_deg", r.rerun->coverage_deg},
+                        {"frames_used", r.rerun->frames_used}};
+    }
+    joints.push_back(std::move(entry));
+  }
+  const nlohmann::json options = {
+      {"min_coverage_deg", joint_options_.min_coverage_deg},
+      {"max_residual_mm", joint_options_.max_residual_mm},
+      {"rigid_max_distance_range_mm", joint_options_.rigid.max_distance_range_mm}};
+  try {
+    WriteFileAtomically(ReviewFile(), nlohmann::json{{"model", path_.filename().string()},
+                                                     {"joint_centre_options", options},
+                                                     {"joints", joints}}
+                                              .dump(2) +
+                                          "\n");
+  } catch (const std::exception& e) {
+    summary_->setText(QStringLiteral("review not saved: ") + e.what());
+  }
+}
+
+void CalibrationDialog::AcceptJoint(const std::string& joint) {
+  const int row = JointRow(joint);
+  if (row < 0) return;
+  review_[row].accepted = true;
+  ShowReview(row);
+  SaveReview();
+}
+
+void CalibrationDialog::RerunJoint(const std::string& joint) {
+  if (!model_ || JointRow(joint) < 0) {
+    emit JointRerun(QString::fromStdString(joint), false);
+    return;
+  }
+  if (!motion_.trajectories) {
+    summary_->setText(QStringLiteral("cannot re-run %1: %2")
+                          .arg(QString::fromStdString(joint), motion_.note));
+    emit JointRerun(QString::fromStdString(joint), false);
+    return;
+  }
+  if (rerun_watcher_->isRunning()) return;
+  rerun_watcher_->setFuture(
+      QtConcurrent::run([trajectories = motion_.trajectories, model = model_, joint,
+                         options = joint_options_] {
+        Rerun rerun;
+        rerun.joint = joint;
+        try {
+          rerun.estimate = ReestimateJointCentre(*trajectories, *model, joint, options);
+        } catch (const std::exception& e) {
+          rerun.error = QString::fromStdString(e.what());
+        }
+        return rerun;
+      }));
+}
+
+void CalibrationDialog::ShowSkeletonPage() { tabs_->setCurrentWidget(skeleton_page_); }
+
+int CalibrationDialog::ShowMotionFrame(int frame) {
+  const int frames = static_cast<int>(motion_.bodies.size());
+  if (frames == 0) return -1;
+  frame = std::clamp(frame, 0, frames - 1);
+  SceneView::PointsLayer layer;
+  if (motion_.trajectories && frame < motion_.trajectories->num_frames) {
+    const MarkerTrajectories& t = *motion_.trajectories;
+    for (int m = 0; m < t.NumMarkers(); ++m) {
+      if (!t.Valid(frame, m)) continue;
+      layer.positions_mm.push_back(t.Position(frame, m));
+      layer.colors.push_back(LabelColor(m));
+    }
+  }
+  scene_->ShowPoints(layer, motion_.bodies[frame]);
+  frame_label_->setText(QStringLiteral("frame %1 / %2").arg(frame).arg(frames - 1));
+  if (frame_slider_->value() != frame) {
+    const QSignalBlocker block(frame_slider_);
+    frame_slider_->setValue(frame);
+  }
+  return frame;
 }
 
 void CalibrationDialog::OnLoaded() {
@@ -101,6 +452,7 @@ void CalibrationDialog::OnLoaded() {
     return;
   }
   model_ = loaded.model;
+  motion_ = loaded.motion;
   const CalibrationModel& m = *model_;
   QString summary =
       QStringLiteral(
@@ -119,7 +471,7 @@ void CalibrationDialog::OnLoaded() {
       names << QString::fromStdString(label);
     summary += QStringLiteral(" Not attached: ") + names.join(QStringLiteral(", "));
   }
-  summary_->setText(summary);
+  summary_->setText(summary + QStringLiteral("\n") + motion_.note);
 
   bones_->setRowCount(static_cast<int>(m.bones.size()));
   std::vector<std::string> bone_names;
@@ -159,6 +511,8 @@ void CalibrationDialog::OnLoaded() {
     joints_->setItem(i, 4, Number(j.frames_used, 0));
     joints_->setItem(i, 5, Number(j.skeleton_fit_rms_mm));
     joints_->setItem(i, 6, Text(j.note + (j.weak_direction ? " (weak direction)" : "")));
+    review_.push_back({j.joint, false, std::nullopt});
+    ShowReview(i);
     joint_names.push_back(j.joint);
     residual.x.push_back(i);
     residual.y.push_back(j.residual_mm);
@@ -204,6 +558,11 @@ void CalibrationDialog::OnLoaded() {
   sets_->resizeColumnsToContents();
   set_chart_->SetSeries(QStringLiteral("Rigidity of the marker sets"), QString(),
                         QStringLiteral("mm"), {rigidity}, set_names);
+  if (motion_.scene) {
+    scene_->SetCapture(motion_.scene);
+    frame_slider_->setRange(0, std::max(0, static_cast<int>(motion_.bodies.size()) - 1));
+    ShowMotionFrame(0);
+  }
   emit Ready(true);
 }
 

@@ -978,6 +978,16 @@ QDialog* MainWindow::OpenNamedDialog(const QString& name) {
     dialog = new PlotsDialog(capture_, result_, this);
   } else if (name.startsWith(QStringLiteral("calibration:"))) {
     dialog = new CalibrationDialog(name.mid(12).toStdString(), this);
+  } else if (name.startsWith(QStringLiteral("calibration-3d:"))) {
+    auto* calibration = new CalibrationDialog(name.mid(15).toStdString(), this);
+    calibration->ShowSkeletonPage();
+    connect(calibration, &CalibrationDialog::Ready, calibration, [calibration](bool ok) {
+      // A frame in the middle of the motion, where joints move.
+      if (ok)
+        calibration->ShowMotionFrame(
+            static_cast<int>(calibration->motion().bodies.size()) / 3);
+    });
+    dialog = calibration;
   }
   if (dialog == nullptr) return nullptr;
   dialog->setAttribute(Qt::WA_DeleteOnClose);

@@ -71,4 +71,37 @@ void AddOptionRows(QFormLayout* form, const QString& section,
   }
 }
 
+// A spin box row for an option that has no registry entry (a CLI flag of
+// its own, e.g. calibrate's --min-coverage), bound to `value`.
+inline void AddNumberRow(QFormLayout* form, const QString& name, const QString& help,
+                         double* value, double min, double max, const QString& unit) {
+  auto* spin = new QDoubleSpinBox;
+  spin->setDecimals(2);
+  spin->setRange(min, max);
+  spin->setValue(*value);
+  if (!unit.isEmpty()) spin->setSuffix(QStringLiteral(" ") + unit);
+  spin->setToolTip(help);
+  spin->setObjectName(name);
+  QObject::connect(spin, qOverload<double>(&QDoubleSpinBox::valueChanged),
+                   [value](double v) { *value = v; });
+  auto* label = new QLabel(name);
+  label->setToolTip(help);
+  form->addRow(label, spin);
+}
+
+// The integer form of AddNumberRow.
+inline void AddIntRow(QFormLayout* form, const QString& name, const QString& help,
+                      int* value, int min, int max) {
+  auto* spin = new QSpinBox;
+  spin->setRange(min, max);
+  spin->setValue(*value);
+  spin->setToolTip(help);
+  spin->setObjectName(name);
+  QObject::connect(spin, qOverload<int>(&QSpinBox::valueChanged),
+                   [value](int v) { *value = v; });
+  auto* label = new QLabel(name);
+  label->setToolTip(help);
+  form->addRow(label, spin);
+}
+
 }  // namespace skeltrack::ui

@@ -3,9 +3,11 @@
 #include <vtkActor.h>
 #include <vtkAxesActor.h>
 #include <vtkBillboardTextActor3D.h>
+#include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
+#include <vtkCommand.h>
 #include <vtkDoubleArray.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkGlyph3DMapper.h>
@@ -197,6 +199,20 @@ struct SceneView::Impl {
   QPoint press_point;
   int hovered = -1;
   bool points_mode = false;  // ShowPoints: picks are point indices
+  // The clipping range comes from the scene (rig and subject), not from every
+  // actor: a point extrapolated kilometres away would otherwise push the near
+  // plane beyond the subject and blank the view.
+  vtkNew<vtkCallbackCommand> clip_callback;
+  bool have_scene_bounds = false;
+  double scene_bounds[6] = {0, 0, 0, 0, 0, 0};
+
+  void ClipToScene() {
+    if (have_scene_bounds) {
+      renderer->ResetCameraClippingRange(scene_bounds);
+    } else {
+      renderer->ResetCameraClippingRange();
+    }
+  }
 
   vtkBillboardTextActor3D* LabelActor(size_t i) {
     while (label_actors.size() <= i) {
@@ -224,7 +240,14 @@ SceneView::SceneView(QWidget* parent)
   impl_->renderer->SetBackground(0.07, 0.075, 0.09);
   impl_->renderer->SetBackground2(0.2, 0.21, 0.25);
   vtkNew<vtkInteractorStyleTrackballCamera> style;
+  style->AutoAdjustCameraClippingRangeOff();
   impl_->window->GetInteractor()->SetInteractorStyle(style);
+  impl_->clip_callback->SetClientData(impl_.get());
+  impl_->clip_callback->SetCallback(
+      [](vtkObject*, unsigned long, void* client_data, void*) {
+        static_cast<Impl*>(client_data)->ClipToScene();
+      });
+  impl_->renderer->AddObserver(vtkCommand::StartEvent, impl_->clip_callback);
 
   impl_->grid.Init(impl_->renderer, 1.0);
   impl_->frusta.Init(impl_->renderer, 1.0);
@@ -346,9 +369,18 @@ void SceneView::RebuildStatic() {
   Impl& d = *impl_;
   for (auto& actor : d.camera_actors) d.renderer->RemoveActor(actor);
   d.camera_actors.clear();
+  d.have_scene_bounds = false;
   if (!d.capture) return;
   const Capture& capture = d.capture->capture;
   const SceneFrame& scene = d.capture->scene;
+  {
+    const double r = std::max(scene.radius_mm, 2.0 * scene.subject_radius_mm) + 1000.0;
+    for (int a = 0; a < 3; ++a) {
+      d.scene_bounds[2 * a] = scene.center_in_world[a] - r;
+      d.scene_bounds[2 * a + 1] = scene.center_in_world[a] + r;
+    }
+    d.have_scene_bounds = true;
+  }
 
   // Floor grid: 500 mm squares over the rig's footprint.
   {
@@ -478,7 +510,7 @@ void SceneView::ResetView() {
   camera->SetPosition(eye.data());
   camera->SetViewUp(up.data());
   camera->SetViewAngle(40.0);
-  d.renderer->ResetCameraClippingRange();
+  d.ClipToScene();
   renderWindow()->Render();
 }
 
@@ -632,7 +664,7 @@ void SceneView::ShowFrame(const DisplayState& state,
     if (segment >= 0) hit_segments.push_back(segment);
   }
   DrawBody(body.get(), hit_segments);
-  d.renderer->ResetCameraClippingRange();
+  d.ClipToScene();
   renderWindow()->Render();
 }
 
@@ -680,7 +712,7 @@ void SceneView::ShowPoints(const PointsLayer& layer,
   d.hits.Set(empty, no_colors);
   d.drawn_rays = MarkerRays{};
   DrawBody(body.get(), {});
-  d.renderer->ResetCameraClippingRange();
+  d.ClipToScene();
   renderWindow()->Render();
 }
 

@@ -12,10 +12,14 @@
 #include <cmath>
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
 #include "core/io/trajectory_io.h"
 #include "core/simulation/rig.h"
 #include "core/skeleton/bvh.h"
 #include "core/skeleton/skeleton.h"
+#include "core/util/atomic_file.h"
+#include "ui/calibration_dialog.h"
 #include "ui/main_window.h"
 #include "ui/scene_view.h"
 #include "ui/skeleton_motion.h"
@@ -372,6 +376,54 @@ class SkeletonViewTest : public QObject {
     QVERIFY(model.marker_model.NumMarkers() >= 30);
     QVERIFY(fs::is_regular_file(dir / "out" / "report" / "skeleton.bvh"));
     QVERIFY(fs::is_regular_file(dir / "out" / "track" / "markers.csv"));
+
+    // The inspection of that model: the skeleton over the calibration motion.
+    CalibrationDialog inspection(model_path);
+    inspection.show();
+    QSignalSpy ready(&inspection, &CalibrationDialog::Ready);
+    QVERIFY(ready.wait(30000));
+    QVERIFY(ready.front().front().toBool());
+    QVERIFY(inspection.motion().trajectories);
+    QCOMPARE(inspection.motion().trajectories->num_frames, 500);
+    QCOMPARE(inspection.ShowMotionFrame(250), 250);
+    QCOMPARE(inspection.scene_view()->DrawnBoneCount(), DefaultSkeleton().NumBones());
+    QVERIFY(inspection.scene_view()->DrawnMarkerCount() >= 30);
+    // Re-run a joint with the options calibration used: the same estimate.
+    const auto knee =
+        std::find_if(model.joints.begin(), model.joints.end(),
+                     [](const JointStatistics& j) { return j.joint == "l_knee"; });
+    QVERIFY(knee != model.joints.end());
+    QSignalSpy rerun(&inspection, &CalibrationDialog::JointRerun);
+    inspection.RerunJoint("l_knee");
+    QVERIFY(rerun.wait(60000));
+    QVERIFY(rerun.front().at(1).toBool());
+    const JointReview& review =
+        *std::find_if(inspection.review().begin(), inspection.review().end(),
+                      [](const JointReview& r) { return r.joint == "l_knee"; });
+    QVERIFY(review.rerun.has_value());
+    QCOMPARE(QString::fromStdString(ToString(review.rerun->method)),
+             QString::fromStdString(knee->method));
+    QVERIFY(std::abs(review.rerun->residual_mm - knee->residual_mm) < 0.05);
+    QVERIFY(std::abs(review.rerun->coverage_deg - knee->coverage_deg) < 0.5);
+    // A stricter coverage bar turns a weakly covered joint to its fallback.
+    inspection.joint_options().min_coverage_deg = knee->coverage_deg + 10.0;
+    inspection.RerunJoint("l_knee");
+    QVERIFY(rerun.wait(60000));
+    QVERIFY(review.rerun->method != JointCentreMethod::kSphereFit ||
+            review.rerun->coverage_deg >= knee->coverage_deg + 10.0);
+    inspection.AcceptJoint("l_knee");
+    QVERIFY(review.accepted);
+    const nlohmann::json saved =
+        nlohmann::json::parse(ReadFileToString(inspection.ReviewFile()));
+    bool found = false;
+    for (const auto& j : saved["joints"]) {
+      if (j["joint"] == "l_knee") {
+        found = true;
+        QVERIFY(j["accepted"].get<bool>());
+        QVERIFY(j.contains("rerun"));
+      }
+    }
+    QVERIFY(found);
   }
 
  private:

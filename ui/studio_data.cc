@@ -70,19 +70,29 @@ SceneFrame EstimateSceneFrame(const Capture& capture, const TrackResult* result,
   if (!capture.cameras.empty()) camera_mean /= capture.NumCameras();
 
   if (!points.empty()) {
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    double min_height = std::numeric_limits<double>::infinity();
+    // Robust statistics: a few wild points (a marker extrapolated far away
+    // by a prediction) must not move the view off the subject.
+    auto quantile = [](std::vector<double> values, double q) {
+      const size_t k =
+          std::min(values.size() - 1, static_cast<size_t>(q * values.size()));
+      std::nth_element(values.begin(), values.begin() + k, values.end());
+      return values[k];
+    };
+    std::vector<double> xs, ys, zs, heights;
     for (const Eigen::Vector3d& p : points) {
-      mean += p;
-      min_height = std::min(min_height, p.dot(scene.up_in_world));
+      xs.push_back(p.x());
+      ys.push_back(p.y());
+      zs.push_back(p.z());
+      heights.push_back(p.dot(scene.up_in_world));
     }
-    scene.center_in_world = mean / static_cast<double>(points.size());
+    scene.center_in_world =
+        Eigen::Vector3d(quantile(xs, 0.5), quantile(ys, 0.5), quantile(zs, 0.5));
+    const double min_height = quantile(heights, 0.005);
     std::vector<double> distances;
     for (const Eigen::Vector3d& p : points) {
       distances.push_back((p - scene.center_in_world).norm());
     }
-    std::sort(distances.begin(), distances.end());
-    scene.subject_radius_mm = std::max(300.0, distances[distances.size() * 95 / 100]);
+    scene.subject_radius_mm = std::max(300.0, quantile(distances, 0.95));
     // A floor at the world origin is the usual convention; take it when the
     // lowest marker stands a little above it.
     scene.floor_height_mm =

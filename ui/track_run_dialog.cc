@@ -212,42 +212,6 @@ TrackRunOutcome RunJob(std::shared_ptr<const CaptureSnapshot> capture,
   return RunTrackJob(std::move(capture), request, progress, stop);
 }
 
-namespace {
-
-// A spin box row for a CLI option that has no registry entry (calibrate's
-// --fit-frames, --min-coverage, --rigid-range, --motion-stride), bound to it.
-void AddNumberRow(QFormLayout* form, const QString& name, const QString& help,
-                  double* value, double min, double max, const QString& unit) {
-  auto* spin = new QDoubleSpinBox;
-  spin->setDecimals(2);
-  spin->setRange(min, max);
-  spin->setValue(*value);
-  if (!unit.isEmpty()) spin->setSuffix(QStringLiteral(" ") + unit);
-  spin->setToolTip(help);
-  spin->setObjectName(name);
-  QObject::connect(spin, qOverload<double>(&QDoubleSpinBox::valueChanged),
-                   [value](double v) { *value = v; });
-  auto* label = new QLabel(name);
-  label->setToolTip(help);
-  form->addRow(label, spin);
-}
-
-void AddIntRow(QFormLayout* form, const QString& name, const QString& help, int* value,
-               int min, int max) {
-  auto* spin = new QSpinBox;
-  spin->setRange(min, max);
-  spin->setValue(*value);
-  spin->setToolTip(help);
-  spin->setObjectName(name);
-  QObject::connect(spin, qOverload<int>(&QSpinBox::valueChanged),
-                   [value](int v) { *value = v; });
-  auto* label = new QLabel(name);
-  label->setToolTip(help);
-  form->addRow(label, spin);
-}
-
-}  // namespace
-
 TrackRunDialog::TrackRunDialog(std::shared_ptr<const CaptureSnapshot> capture,
                                RunKind kind, QWidget* parent)
     : QDialog(parent), capture_(std::move(capture)) {

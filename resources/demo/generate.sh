@@ -13,6 +13,13 @@
 # OUTPUT_DIR/karate: kicks, punches, a turn and steps (11.5 s at 100 Hz).
 # Each holds capture.toml, calibration.toml, centroids.csv, seed.csv,
 # markerset.toml and truth/ (markers.csv, centroids.csv, subject.json, joints.csv).
+# Then, as the studio's Calibrate and Track-with-model runs do it:
+# OUTPUT_DIR/calibration/out: the calibration motion tracked without skeleton;
+# OUTPUT_DIR/calibration/MODEL.json (+ report/ with skeleton.bvh): calibrated
+#   from those trajectories;
+# OUTPUT_DIR/karate/out: karate tracked with that model (markers.csv,
+#   labelled.c3d, report.json with the DOF curves, skeleton.bvh), which
+#   `skeltrack-studio --demo` opens with the fitted skeleton.
 set -euo pipefail
 skeltrack="$1"
 out="$2"
@@ -22,4 +29,13 @@ mkdir -p "$out"
 "$skeltrack" simulate --subject default --motion karate --cameras 8 \
   --seed 2002 --rig-seed 7 --subject-seed 3 \
   --calibration "$out/calibration/calibration.toml" -o "$out/karate" >/dev/null
-echo "demo captures written to $out/calibration and $out/karate"
+"$skeltrack" track "$out/calibration" --no-skeleton --markerset \
+  "$out/calibration/markerset.toml" --seed "$out/calibration/seed.csv" \
+  -o "$out/calibration/out" --progress 0 >/dev/null
+"$skeltrack" calibrate --markers "$out/calibration/out/markers.csv" \
+  --markerset "$out/calibration/markerset.toml" -o "$out/calibration/MODEL.json" \
+  --report "$out/calibration/report" --motion-stride 4 >/dev/null 2>&1
+"$skeltrack" track "$out/karate" --model "$out/calibration/MODEL.json" \
+  --markerset "$out/karate/markerset.toml" --seed "$out/karate/seed.csv" \
+  -o "$out/karate/out" --progress 0 >/dev/null 2>&1
+echo "demo captures written to $out/calibration and $out/karate (tracked with the model)"
