@@ -10,6 +10,7 @@
 #include "app/commands/command.h"
 #include "app/commands/option_flags.h"
 #include "core/calibration/calibration_report.h"
+#include "core/calibration/reattach.h"
 #include "core/io/capture.h"
 #include "core/io/markerset.h"
 #include "core/io/trajectory_io.h"
@@ -58,6 +59,7 @@ std::string CalibrateCommandOptions::Check() const {
   if (std::string e = calibration.Check(); !e.empty()) return e;
   if (!capture.empty()) {
     if (std::string e = tracking.Check(); !e.empty()) return e;
+    if (std::string e = reattach.Check(); !e.empty()) return "re-attachment: " + e;
   }
   return "";
 }
@@ -92,13 +94,27 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
       std::vector<std::string> labels;
       for (const MarkerDefinition& m : marker_set.markers) labels.push_back(m.label);
       TrackController controller(capture, labels, options.tracking);
+      auto reattach_log = std::make_shared<ReattachLog>();
+      controller.SetSteps(MakeCalibrationTrackSteps(options.reattach, reattach_log));
       const TrackResult result = controller.Run(seed);
+      if (!options.report.empty()) {
+        std::filesystem::create_directories(options.report);
+        WriteMarkersCsv(std::filesystem::path(options.report) / "tracked_markers.csv",
+                        result);
+      }
       trajectories = TrajectoriesFromTrackResult(result);
       source = options.capture;
       // What tracking lost and could not get back: per label, the frames
-      // missing and the first frame it was lost in.
+      // missing, the first frame it was lost in, and the frames re-attached.
       nlohmann::json lost = nlohmann::json::array();
+      nlohmann::json reattached = nlohmann::json::array();
       for (int l = 0; l < result.NumLabels(); ++l) {
+        if (!reattach_log->labels.empty() && reattach_log->reattached_frames[l] > 0) {
+          reattached.push_back(
+              {{"label", result.labels[l]},
+               {"reattached_times", reattach_log->reattached_frames[l]},
+               {"first_reattached_frame", reattach_log->first_reattached_frame[l]}});
+        }
         int missing = 0;
         int first_lost = -1;
         for (int f = 0; f < result.num_frames; ++f) {
@@ -113,12 +129,21 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
                           {"first_lost_frame", first_lost}});
         }
       }
-      tracking_report = {{"tracked_frames", result.num_frames}, {"lost_markers", lost}};
-      if (!lost.empty()) {
+      tracking_report = {{"tracked_frames", result.num_frames},
+                         {"lost_markers", lost},
+                         {"reattached_markers", reattached}};
+      if (!reattached.empty()) {
         err << fmt::format(
-            "skeltrack calibrate: {} markers were missing in some frames after tracking "
-            "(not re-attached; see the report)\n",
-            lost.size());
+            "skeltrack calibrate: {} lost markers were re-attached where they reappeared "
+            "near their predicted position\n",
+            reattached.size());
+      }
+      for (const nlohmann::json& l : lost) {
+        err << fmt::format(
+            "skeltrack calibrate: could not re-attach {} in {} frames (first lost in "
+            "frame {})\n",
+            l["label"].get<std::string>(), l["missing_frames"].get<int>(),
+            l["first_lost_frame"].get<int>());
       }
     }
     if (options.start_frame >= trajectories.num_frames) {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/calibration/calibrator.h"
+#include "core/calibration/reattach.h"
 #include "core/tracking/track_controller.h"
 
 namespace skeltrack {
@@ -28,6 +29,7 @@ struct CalibrateCommandOptions {
   int motion_stride = 1;  // fit every n-th frame for the BVH and motion residuals
   CalibrationOptions calibration;
   TrackControllerOptions tracking;
+  ReattachOptions reattach;  // re-attachment of lost markers (capture input)
 
   // "" when valid, otherwise a readable message.
   std::string Check() const;

@@ -54,14 +54,17 @@ TEST(CalibrateCommandTest, CalibratesRealCmuTrial) {
   const CalibrationModel model = LoadModel(options.output);
   EXPECT_EQ(model.marker_model.NumMarkers(), 41);
   for (const MarkerAttachment& m : model.marker_model.markers) EXPECT_TRUE(m.has_offset);
-  ASSERT_EQ(model.joints.size(), 13u);
+  // The 13 key joints of Herda et al. 3.2 plus the spine's lumbar and neck.
+  ASSERT_EQ(model.joints.size(), 15u);
   for (const JointStatistics& j : model.joints) {
     if (j.joint == "l_hip" || j.joint == "r_hip") {
       EXPECT_EQ(j.method, "sphere_fit");
       EXPECT_LT(j.residual_mm, 10.0);
       EXPECT_GT(j.coverage_deg, 60.0);
     }
-    EXPECT_NE(j.method, "missing") << j.joint;
+    // The lumbar joint has no marker-midpoint fallback (its markers sit far
+    // above it): it may be left to the anthropometric table.
+    if (j.joint != "lumbar") EXPECT_NE(j.method, "missing") << j.joint;
   }
   const Eigen::VectorXd bones = model.BoneLengths(DefaultSkeleton());
   const int thigh = DefaultSkeleton().joint(DefaultSkeleton().FindJoint("l_knee")).bone;

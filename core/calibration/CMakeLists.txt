@@ -8,12 +8,14 @@ skeltrack_add_library(calibration
     calibrator.cc
     centre_of_rotation.cc
     joint_centres.cc
+    reattach.cc
     rigid_clusters.cc
     rigid_transform.cc
     skeleton_fit.cc
     svg_plot.cc
   DEPS
     skeltrack::fitting
+    skeltrack::tracking
     skeltrack::skeleton
     skeltrack::io
     skeltrack::util

@@ -370,4 +370,33 @@ double MarkerSphereResidual(
   return std::sqrt(sum_sq / static_cast<double>(distances.size()));
 }
 
+double MarkerSphereDeviation(
+    const MarkerTrajectories& trajectories,
+    const std::vector<std::optional<Eigen::Isometry3d>>& world_from_parent, int marker,
+    const Eigen::Vector3d& centre_in_parent, double quantile, int frame_stride,
+    int min_frames) {
+  CHECK_GE(frame_stride, 1);
+  CHECK(quantile > 0.0 && quantile <= 1.0);
+  std::vector<double> distances;
+  for (int f = 0; f < trajectories.num_frames; f += frame_stride) {
+    if (!world_from_parent[f] || !trajectories.Valid(f, marker)) continue;
+    distances.push_back(
+        (world_from_parent[f]->inverse() * trajectories.Position(f, marker) -
+         centre_in_parent)
+            .norm());
+  }
+  if (static_cast<int>(distances.size()) < min_frames) {
+    return std::numeric_limits<double>::infinity();
+  }
+  std::vector<double> sorted = distances;
+  const size_t mid = sorted.size() / 2;
+  std::nth_element(sorted.begin(), sorted.begin() + mid, sorted.end());
+  const double median = sorted[mid];
+  for (double& d : distances) d = std::abs(d - median);
+  const size_t k = std::min(distances.size() - 1,
+                            static_cast<size_t>(quantile * (distances.size() - 1) + 0.5));
+  std::nth_element(distances.begin(), distances.begin() + k, distances.end());
+  return distances[k];
+}
+
 }  // namespace skeltrack

@@ -105,4 +105,13 @@ double MarkerSphereResidual(
     const std::vector<std::optional<Eigen::Isometry3d>>& world_from_parent, int marker,
     const Eigen::Vector3d& centre_in_parent, int frame_stride = 1, int min_frames = 30);
 
+// The `quantile` (0, 1] of |d - median d| over the same frames, where d =
+// |p - centre| (mm, +inf when fewer than `min_frames`): unlike the RMS, it
+// catches a marker that leaves the sphere in only a short phase of the motion.
+double MarkerSphereDeviation(
+    const MarkerTrajectories& trajectories,
+    const std::vector<std::optional<Eigen::Isometry3d>>& world_from_parent, int marker,
+    const Eigen::Vector3d& centre_in_parent, double quantile, int frame_stride = 1,
+    int min_frames = 30);
+
 }  // namespace skeltrack

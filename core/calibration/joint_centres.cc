@@ -110,6 +110,12 @@ std::vector<std::optional<Eigen::Vector3d>> Midpoints(
   return out;
 }
 
+int ValidFrames(const MarkerTrajectories& trajectories, int marker) {
+  int n = 0;
+  for (int f = 0; f < trajectories.num_frames; ++f) n += trajectories.Valid(f, marker);
+  return n;
+}
+
 int CountValid(const std::vector<std::optional<Eigen::Vector3d>>& positions) {
   int n = 0;
   for (const auto& p : positions) n += p ? 1 : 0;
@@ -143,6 +149,9 @@ std::string JointCentreOptions::Check() const {
   }
   if (!(extension_residual_mm > 0.0 && extension_residual_mm <= 1000.0)) {
     return "extension_residual_mm must be in (0, 1000]";
+  }
+  if (!(extension_quantile > 0.0 && extension_quantile <= 1.0)) {
+    return "extension_quantile must be in (0, 1]";
   }
   if (max_relax_steps < 0 || max_relax_steps > 10)
     return "max_relax_steps must be in [0, 10]";
@@ -182,10 +191,14 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
   // Markers whose marker-set `joint` names this joint (they sit at it).
   std::vector<std::vector<int>> attached(skeleton.NumJoints());
   std::vector<std::vector<int>> on_segment(skeleton.NumJoints());
+  // Markers whose marker set names their segment: they stay on it.
+  std::vector<uint8_t> declared(trajectories.NumMarkers(), 0);
   for (int m = 0; m < trajectories.NumMarkers(); ++m) {
     if (segment_joint[m] >= 0) on_segment[segment_joint[m]].push_back(m);
     const int k = marker_set.Find(trajectories.labels[m]);
     if (k < 0) continue;
+    declared[m] = !marker_set.markers[k].segment.empty() &&
+                  skeleton.FindSegment(marker_set.markers[k].segment) >= 0;
     const int j = skeleton.FindJoint(marker_set.markers[k].joint);
     if (j >= 0) attached[j].push_back(m);
   }
@@ -206,8 +219,31 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
     const int parent = skeleton.joint(joint).parent;
 
     // The midpoint of the markers at the joint: the documented fallback.
+    const bool may_fall_back = std::find(options.no_midpoint_fallback.begin(),
+                                         options.no_midpoint_fallback.end(),
+                                         name) == options.no_midpoint_fallback.end();
     auto fallback = [&](const std::string& why) {
-      std::vector<int> markers = attached[joint];
+      if (!may_fall_back) {
+        estimate.method = JointCentreMethod::kMissing;
+        estimate.note = why + "; no fallback (the markers at it do not surround it)";
+        estimate.child_markers.clear();
+        estimate.position_in_world.assign(trajectories.num_frames, std::nullopt);
+        return;
+      }
+      // The markers at the joint that ride on the parent's segment (WRA/WRB
+      // on the forearm, ANK on the shank) bracket it; those on the child's
+      // segment (HEE, TOE, FIN) sit far beyond it. Markers never seen are
+      // left out.
+      std::vector<int> markers;
+      for (int m : attached[joint]) {
+        if (parent >= 0 && segment_joint[m] == parent && ValidFrames(augmented, m) > 0)
+          markers.push_back(m);
+      }
+      if (markers.empty()) {
+        for (int m : attached[joint]) {
+          if (ValidFrames(augmented, m) > 0) markers.push_back(m);
+        }
+      }
       if (parent < 0 && markers.empty()) markers = on_segment[joint];
       estimate.method = JointCentreMethod::kMarkerMidpoint;
       estimate.note = why + "; centre = midpoint of the markers at the joint";
@@ -235,11 +271,19 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
         fallback("fewer than two child centres");
       }
     } else {
+      // Markers of J's (and its siblings') segments enter the parent pool
+      // only when the marker set leaves their segment open (joint only):
+      // the robust distance range cannot tell a joint that moves in one
+      // short phase of the motion (wrist, ankle, neck) from a rigid one.
       std::vector<int> parent_pool = on_segment[parent];
-      for (int m : on_segment[joint]) parent_pool.push_back(m);
+      for (int m : on_segment[joint]) {
+        if (!declared[m]) parent_pool.push_back(m);
+      }
       for (int s : skeleton.Children(parent)) {
         if (s == joint) continue;
-        for (int m : on_segment[s]) parent_pool.push_back(m);
+        for (int m : on_segment[s]) {
+          if (!declared[m]) parent_pool.push_back(m);
+        }
       }
       const int parent_centre = centre_column[parent];
       if (parent_centre >= 0) parent_pool.push_back(parent_centre);
@@ -309,9 +353,10 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
             bool extended = false;
             for (int m : distal) {
               if (Contains(child_set, m)) continue;
-              if (MarkerSphereResidual(augmented, world_from_parent, m,
-                                       cor->centre_in_parent, options.cor.frame_stride,
-                                       options.cor.min_frames) < tolerance_mm) {
+              if (MarkerSphereDeviation(augmented, world_from_parent, m,
+                                        cor->centre_in_parent, options.extension_quantile,
+                                        options.cor.frame_stride,
+                                        options.cor.min_frames) < tolerance_mm) {
                 child_set.push_back(m);
                 extended = true;
               }

@@ -39,11 +39,24 @@ struct JointCentreOptions {
   int max_relax_steps = 3;
   // Pairwise-distance statistics use every n-th frame, [1, 1000].
   int distance_frame_stride = 2;
+  // A marker of a child's child segment joins the child set only when this
+  // quantile of its distance deviation from the centre stays within the
+  // tolerance: a grandchild joint that moves in one short phase of the
+  // calibration motion (the wrist, 2 s of 35) must not hide in an RMS, (0, 1].
+  double extension_quantile = 0.99;
   // The joints estimated, in this order (parents before children). Default:
-  // the paper's 13 key joints.
-  std::vector<std::string> joints = {
-      "l_hip",      "r_hip",      "pelvis",  "l_knee",  "r_knee",  "l_ankle", "r_ankle",
-      "l_shoulder", "r_shoulder", "l_elbow", "r_elbow", "l_wrist", "r_wrist"};
+  // the paper's 13 key joints, plus the lumbar and neck joints of the
+  // default skeleton's spine (the torso is one rigid segment between them,
+  // so their centres are functional centres of the torso about the pelvis
+  // and of the head about the torso, as Herda et al. 3.2 do for the limbs).
+  std::vector<std::string> joints = {"l_hip",   "r_hip",      "pelvis",     "lumbar",
+                                     "neck",    "l_knee",     "r_knee",     "l_ankle",
+                                     "r_ankle", "l_shoulder", "r_shoulder", "l_elbow",
+                                     "r_elbow", "l_wrist",    "r_wrist"};
+  // Joints whose markers do not surround them (the lumbar joint's T10, STRN
+  // and RBAC sit 100-250 mm above it): no marker-midpoint fallback; a failed
+  // functional estimate leaves them to the anthropometric table.
+  std::vector<std::string> no_midpoint_fallback = {"lumbar"};
   // Returns "" when valid, else a readable message.
   std::string Check() const;
 };
@@ -67,9 +80,12 @@ struct JointCentreEstimate {
 
 // Estimates the key joints' centres (Herda et al. 3.2): for each joint J with
 // parent P in `skeleton`, the parent set is the largest rigid cluster of the
-// markers on P's and J's segments (with P's centre once known, as a virtual
-// marker), the child set the rigid cluster of J's remaining markers plus the
-// markers of J's children rigid with it; J's centre is their sphere centre in
+// markers on P's segment and of the markers on J's segment (and P's other
+// children's) whose marker set names no segment (with P's centre once known,
+// as a virtual marker): a marker the marker set puts on J's segment never
+// joins the parent set, even when J moves in only a short phase of the
+// motion; the child set is the rigid cluster of J's remaining markers plus the
+// markers of J's children that stay on J's sphere; J's centre is their sphere centre in
 // the parent frame (FitSphereCentre), hinge axes resolved toward P's centre.
 // Fallbacks (documented per joint in `note`): the midpoint of J's markers
 // that are rigid with the parent set (wrists, ankles), the hip midpoint
