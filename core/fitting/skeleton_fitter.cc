@@ -66,12 +66,60 @@ ceres::LossFunction* MakeLoss(const FitterOptions& options) {
   return nullptr;
 }
 
-// One residual block to add: the cost (owned here, lent to a ceres::Problem)
-// and its chain.
+// What an observation measures: a joint centre, a marker by its local
+// offset, or a marker on its sphere of marker-to-joint distance.
+enum class ObservationKind { kJointCentre, kMarkerOffset, kMarkerSphere };
+
+// One observation: what the dense LM evaluates directly, and the residual
+// block Ceres gets (the cost, owned here and lent to a ceres::Problem, with
+// its chain), built only when Ceres solves (BuildCosts).
 struct Observation {
+  ObservationKind kind = ObservationKind::kJointCentre;
+  int joint = -1;  // the joint observed, or whose frame the marker moves with
+  Eigen::Vector3d offset_in_joint_mm = Eigen::Vector3d::Zero();  // kMarkerOffset
+  Eigen::Vector3d observed_in_world_mm = Eigen::Vector3d::Zero();
+  double distance_to_joint_mm = 0.0;  // kMarkerSphere
+  double scale = 1.0;                 // weight / sigma
   std::unique_ptr<ceres::CostFunction> cost;
   ChainLayout layout;
 };
+
+// The Ceres residual blocks of the observations (analytic or autodiff).
+void BuildCosts(const SkeletonDefinition& skeleton, const FitterOptions& options,
+                const Eigen::VectorXd& bone_lengths_mm,
+                std::vector<Observation>* observations) {
+  for (Observation& o : *observations) {
+    if (o.cost != nullptr) continue;
+    const bool rotates = o.kind == ObservationKind::kMarkerOffset;
+    o.layout = MakeChainLayout(skeleton, o.joint, rotates, options.fit_bone_lengths,
+                               bone_lengths_mm);
+    const bool analytic = options.analytic_jacobians;
+    switch (o.kind) {
+      case ObservationKind::kJointCentre:
+        o.cost.reset(analytic ? AnalyticChainCost::CreateJointCentre(
+                                    skeleton, o.layout, o.observed_in_world_mm, o.scale)
+                              : JointCentreCost::Create(skeleton, o.layout,
+                                                        o.observed_in_world_mm, o.scale));
+        break;
+      case ObservationKind::kMarkerOffset:
+        o.cost.reset(
+            analytic ? AnalyticChainCost::CreateMarkerOffset(
+                           skeleton, o.layout, o.offset_in_joint_mm,
+                           o.observed_in_world_mm, o.scale)
+                     : MarkerOffsetCost::Create(skeleton, o.layout, o.offset_in_joint_mm,
+                                                o.observed_in_world_mm, o.scale));
+        break;
+      case ObservationKind::kMarkerSphere:
+        o.cost.reset(analytic ? AnalyticChainCost::CreateMarkerSphere(
+                                    skeleton, o.layout, o.distance_to_joint_mm,
+                                    o.observed_in_world_mm, o.scale)
+                              : MarkerSphereCost::Create(
+                                    skeleton, o.layout, o.distance_to_joint_mm,
+                                    o.observed_in_world_mm, o.scale));
+        break;
+    }
+  }
+}
 
 }  // namespace
 
@@ -118,6 +166,9 @@ const OptionRegistry<FitterOptions>& FitterOptions::Registry() {
        &FitterOptions::observation_sigma_mm, 1e-3, 1000.0},
       {"fit-analytic-jacobians", "analytic Jacobians (else Ceres autodiff)", "",
        &FitterOptions::analytic_jacobians, 0, 1},
+      {"fit-project-limits",
+       "the fast fit projects steps on the joint limits (else Ceres takes over there)",
+       "", &FitterOptions::project_joint_limits, 0, 1},
   }};
   return registry;
 }
@@ -252,9 +303,14 @@ FitSummary SolveWithCeres(const SkeletonDefinition& skeleton,
 // minimum). It skips Ceres' per-solve problem set-up and preprocessing, which
 // dominated a 41-marker frame. Tangent coordinates: root translation (3), the
 // root quaternion's QuaternionManifold tangent (3), then the joint DOF, i.e.
-// the DOF vector's indices. It gives up (returns false, *p untouched) when a
-// step would leave the joint limits, when bone lengths are fitted, or without
-// convergence; the caller then solves with Ceres from the same start.
+// the DOF vector's indices. Joint limits are a box: DOF pressed against a
+// limit are held there (the binding set of projected Newton, Bertsekas 1982)
+// and, with project_joint_limits, a step leaving the box is projected onto
+// it, so a posture at a limit (a straight knee) stays on the fast path. It
+// gives up (returns false, *p untouched) when bone lengths are fitted, without
+// convergence, when the end point fails the box's KKT test, or at a step
+// leaving the box without project_joint_limits; the caller then solves with
+// Ceres from the same start.
 class DenseLevenbergMarquardt {
  public:
   DenseLevenbergMarquardt(const SkeletonDefinition& skeleton,
@@ -281,6 +337,9 @@ class DenseLevenbergMarquardt {
     num_free_ = n;
     jacobian_.setZero(3, skeleton.NumDofs());
     columns_.assign(skeleton.NumDofs(), -1);
+    joint_in_world_.resize(skeleton.NumJoints());
+    world_from_joint_.resize(skeleton.NumJoints());
+    axis_in_world_.assign(skeleton.NumDofs(), Eigen::Vector3d::Zero());
   }
 
   bool Solve(Parameters* p, FitSummary* summary) {
@@ -299,23 +358,15 @@ class DenseLevenbergMarquardt {
     if (!Evaluate(x, &cost, &hessian, &gradient)) return false;
     summary->initial_cost = cost;
     // A joint DOF resting on a limit the descent presses it against stays
-    // there (the binding set of projected Newton, Bertsekas 1982); the KKT
-    // sign is checked again at the end.
-    pinned_.assign(num_free_, false);
-    for (int d = kNumRootDofs; d < skeleton_.NumDofs(); ++d) {
-      const int c = compact_[d];
-      if (c < 0) continue;
-      const double value = x.joint_dofs[d - kNumRootDofs];
-      if ((value <= skeleton_.DofLowerBounds()[d] && gradient[c] > 0.0) ||
-          (value >= skeleton_.DofUpperBounds()[d] && gradient[c] < 0.0)) {
-        pinned_[c] = true;
-      }
-    }
+    // there (the binding set of projected Newton, Bertsekas 1982); the set is
+    // renewed after every accepted step and the KKT sign checked at the end.
+    UpdatePinned(x, gradient);
     Parameters candidate = x;
     Eigen::MatrixXd candidate_hessian(num_free_, num_free_);
     Eigen::VectorXd candidate_gradient(num_free_);
     Eigen::MatrixXd lhs(num_free_, num_free_);
     Eigen::VectorXd step(num_free_);
+    Eigen::VectorXd taken(num_free_);  // the step after projection on the limits
     Eigen::VectorXd rhs(num_free_);
     double radius = 1e4;
     double decrease_factor = 2.0;
@@ -343,7 +394,10 @@ class DenseLevenbergMarquardt {
       if (llt.info() != Eigen::Success) return false;
       step = llt.solve(rhs);
       if (!step.allFinite()) return false;
-      if (!Plus(x, step, &candidate)) return false;  // a joint limit: Ceres decides
+      // A step leaving a joint limit stops on it (the projection Ceres'
+      // bounded Plus makes); the model's decrease is that of the step taken.
+      const bool projected = Plus(x, step, &candidate, &taken);
+      if (projected && !options_.project_joint_limits) return false;  // Ceres decides
       const double step_norm = step.norm();
       if (step_norm <= kParameterTolerance * (Norm(x) + kParameterTolerance)) {
         converged = true;
@@ -354,19 +408,21 @@ class DenseLevenbergMarquardt {
       const bool evaluated =
           Evaluate(candidate, &candidate_cost, &candidate_hessian, &candidate_gradient);
       const double model_decrease =
-          -(gradient.dot(step) + 0.5 * step.dot(hessian * step));
+          -(gradient.dot(taken) + 0.5 * taken.dot(hessian * taken));
       const double decrease = cost - candidate_cost;
       const double ratio =
           evaluated && model_decrease > 0.0 ? decrease / model_decrease : -1.0;
       // Ceres' order: a negligible change ends the solve (keeping the better
       // point), else a good step is taken and the trust region adapts.
-      const bool small_change =
-          evaluated && std::abs(decrease) <= options_.function_tolerance * cost;
+      // A projected step changes the binding set: no convergence on it.
+      const bool small_change = evaluated && !projected &&
+                                std::abs(decrease) <= options_.function_tolerance * cost;
       if (ratio > kMinRelativeDecrease) {
         std::swap(x, candidate);
         std::swap(hessian, candidate_hessian);
         std::swap(gradient, candidate_gradient);
         cost = candidate_cost;
+        UpdatePinned(x, gradient);
         radius =
             std::min(kMaxTrustRegionRadius,
                      radius / std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * ratio - 1.0, 3)));
@@ -420,9 +476,29 @@ class DenseLevenbergMarquardt {
     return std::sqrt(sum);
   }
 
-  // x [+] step on the manifold; false when a joint DOF leaves its limits.
-  bool Plus(const Parameters& x, const Eigen::VectorXd& step, Parameters* out) const {
+  // Pins the free joint DOF that rest on a limit the gradient presses them
+  // against, frees the others.
+  void UpdatePinned(const Parameters& x, const Eigen::VectorXd& gradient) {
+    pinned_.assign(num_free_, false);
+    for (int d = kNumRootDofs; d < skeleton_.NumDofs(); ++d) {
+      const int c = compact_[d];
+      if (c < 0) continue;
+      const double value = x.joint_dofs[d - kNumRootDofs];
+      if ((value <= skeleton_.DofLowerBounds()[d] && gradient[c] > 0.0) ||
+          (value >= skeleton_.DofUpperBounds()[d] && gradient[c] < 0.0)) {
+        pinned_[c] = true;
+      }
+    }
+  }
+
+  // x [+] step on the manifold, each joint DOF projected onto its limits;
+  // `taken` gets the step actually made (tangent coordinates). True when a
+  // DOF was projected.
+  bool Plus(const Parameters& x, const Eigen::VectorXd& step, Parameters* out,
+            Eigen::VectorXd* taken) const {
     *out = x;
+    *taken = step;
+    bool projected = false;
     if (compact_[0] >= 0) {
       double delta[3];
       for (int c = 0; c < 3; ++c) {
@@ -436,12 +512,17 @@ class DenseLevenbergMarquardt {
       for (size_t k = 0; k < joint.dofs.size(); ++k) {
         const int d = joint.first_dof + static_cast<int>(k);
         if (compact_[d] < 0) continue;
-        const double value = x.joint_dofs[d - kNumRootDofs] + step[compact_[d]];
-        if (value < joint.dofs[k].min_rad || value > joint.dofs[k].max_rad) return false;
+        const double start = x.joint_dofs[d - kNumRootDofs];
+        const double value = std::clamp(start + step[compact_[d]], joint.dofs[k].min_rad,
+                                        joint.dofs[k].max_rad);
+        if (value != start + step[compact_[d]]) {
+          projected = true;
+          (*taken)[compact_[d]] = value - start;
+        }
         out->joint_dofs[d - kNumRootDofs] = value;
       }
     }
-    return true;
+    return projected;
   }
 
   // Ceres' gradient check |x - Project(x [-] gradient)|_inf: zero along a
@@ -463,50 +544,60 @@ class DenseLevenbergMarquardt {
     hessian->setZero();
     gradient->setZero();
     double total = 0.0;
-    double plus_jacobian[12];
-    quaternion_manifold_.PlusJacobian(x.root_quaternion, plus_jacobian);
-    const Eigen::Map<const Eigen::Matrix<double, 4, 3, Eigen::RowMajor>> plus(
-        plus_jacobian);
+    ForwardKinematics(x);
+    const Eigen::Vector3d root(x.root_translation[0], x.root_translation[1],
+                               x.root_translation[2]);
     for (const Observation& o : observations_) {
-      const std::vector<int>& sizes = o.layout.block_sizes;
-      const int rows = o.cost->num_residuals();
-      CHECK_LE(sizes.size(), static_cast<size_t>(kMaxBlocks));
-      std::array<const double*, kMaxBlocks> blocks{};
-      std::array<double*, kMaxBlocks> jacobians{};
-      ChainBlocksInto(o.layout, x, blocks.data());
-      int offset = 0;
-      for (size_t b = 0; b < sizes.size(); ++b) {
-        jacobians[b] = jacobian_buffer_.data() + offset;
-        offset += rows * sizes[b];
-      }
-      CHECK_LE(offset, static_cast<int>(jacobian_buffer_.size()));
+      // The observed point and d residual / d point (rows x 3, times scale).
+      const bool offset = o.kind == ObservationKind::kMarkerOffset;
+      Eigen::Vector3d point = joint_in_world_[o.joint];
+      if (offset) point += world_from_joint_[o.joint] * o.offset_in_joint_mm;
       double residuals[3];
-      if (!o.cost->Evaluate(blocks.data(), residuals, jacobians.data())) return false;
-      const auto jacobian_block = [&](int b) {
-        return Eigen::Map<
-            const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-            jacobians[b], rows, sizes[b]);
-      };
-      // This block's Jacobian in the free tangent coordinates it touches.
+      Eigen::Matrix3d dr = o.scale * Eigen::Matrix3d::Identity();
+      int rows = 3;
+      if (o.kind == ObservationKind::kMarkerSphere) {
+        const Eigen::Vector3d d = o.observed_in_world_mm - point;
+        const double distance = std::sqrt(d.squaredNorm() + 1e-6);
+        residuals[0] = o.scale * (distance - o.distance_to_joint_mm);
+        dr.row(0) = -o.scale * d.transpose() / distance;
+        rows = 1;
+      } else {
+        for (int c = 0; c < 3; ++c) {
+          residuals[c] = o.scale * (point[c] - o.observed_in_world_mm[c]);
+        }
+      }
+      if (!std::isfinite(residuals[0])) return false;
+      const auto d_residual = dr.topRows(rows);
+      // This observation's Jacobian in the free tangent coordinates it
+      // touches: d point / d DOF is axis x (point - joint) along the chain
+      // (the analytic chain cost's derivative, with the forward kinematics
+      // shared by all observations); the root rotation's tangent (the
+      // QuaternionManifold's, a rotation by twice delta) moves it by
+      // 2 delta x (point - root).
       int num_columns = 0;
-      const auto add_column = [&](int tangent_index, const auto& column) {
+      const auto add_column = [&](int tangent_index, const Eigen::Vector3d& d_point) {
         const int c = compact_[tangent_index];
         if (c < 0) return;
         columns_[num_columns] = c;
-        jacobian_.col(num_columns).head(rows) = column;
+        jacobian_.col(num_columns).head(rows) = d_residual * d_point;
         ++num_columns;
       };
-      const auto translation = jacobian_block(0);
-      const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, 3, 3> rotation =
-          jacobian_block(1) * plus;
-      for (int c = 0; c < 3; ++c) add_column(c, translation.col(c));
-      for (int c = 0; c < 3; ++c) add_column(3 + c, rotation.col(c));
-      for (size_t i = 0; i < o.layout.joints.size(); ++i) {
-        if (o.layout.dof_block[i] < 0) continue;
-        const JointDefinition& joint = skeleton_.joint(o.layout.joints[i]);
-        const auto block = jacobian_block(o.layout.dof_block[i]);
-        for (int k = 0; k < static_cast<int>(block.cols()); ++k) {
-          add_column(joint.first_dof + k, block.col(k));
+      const Eigen::Vector3d arm = point - root;
+      for (int c = 0; c < 3; ++c) add_column(c, Eigen::Vector3d::Unit(c));
+      for (int c = 0; c < 3; ++c) {
+        add_column(3 + c, 2.0 * Eigen::Vector3d::Unit(c).cross(arm));
+      }
+      int chain[kMaxJoints];
+      int depth = 0;
+      for (int j = o.joint; j >= 0; j = skeleton_.joint(j).parent) chain[depth++] = j;
+      for (int i = depth - 1; i >= 0; --i) {
+        const int j = chain[i];
+        if (j == o.joint && !offset) continue;  // its own DOF do not move it
+        const JointDefinition& joint = skeleton_.joint(j);
+        const Eigen::Vector3d lever = point - joint_in_world_[j];
+        for (size_t k = 0; k < joint.dofs.size(); ++k) {
+          const int d = joint.first_dof + static_cast<int>(k);
+          add_column(d, axis_in_world_[d].cross(lever));
         }
       }
       // Robust loss: Ceres' corrector (Triggs et al. 2000, 6.8).
@@ -577,24 +668,36 @@ class DenseLevenbergMarquardt {
     return std::isfinite(total);
   }
 
-  // ChainBlocks() without the allocation.
-  void ChainBlocksInto(const ChainLayout& layout, const Parameters& at,
-                       const double** blocks) const {
-    blocks[0] = at.root_translation;
-    blocks[1] = at.root_quaternion;
-    for (size_t i = 0; i < layout.joints.size(); ++i) {
-      const JointDefinition& joint = skeleton_.joint(layout.joints[i]);
-      if (layout.dof_block[i] >= 0) {
-        blocks[layout.dof_block[i]] =
-            at.joint_dofs.data() + (joint.first_dof - kNumRootDofs);
+  // Joint positions, frames and DOF axes (world) of the whole skeleton at x:
+  // the analytic chain cost's forward pass (Herda et al. 2.1), once for all
+  // observations instead of once per chain.
+  void ForwardKinematics(const Parameters& x) {
+    Eigen::Matrix3d world_from_root;
+    ceres::QuaternionToRotation(x.root_quaternion,
+                                ceres::ColumnMajorAdapter3x3(world_from_root.data()));
+    for (int j = 0; j < skeleton_.NumJoints(); ++j) {
+      const JointDefinition& joint = skeleton_.joint(j);
+      Eigen::Matrix3d rotation;
+      if (joint.parent < 0) {
+        rotation = world_from_root;
+        joint_in_world_[j] = Eigen::Vector3d(x.root_translation[0], x.root_translation[1],
+                                             x.root_translation[2]);
+      } else {
+        rotation = world_from_joint_[joint.parent];
+        const Eigen::Vector3d bone_in_world = rotation * joint.direction_in_parent;
+        joint_in_world_[j] =
+            joint_in_world_[joint.parent] + bone_in_world * x.bone_lengths[joint.bone];
       }
-      if (layout.bone_block[i] >= 0) {
-        blocks[layout.bone_block[i]] = at.bone_lengths.data() + joint.bone;
+      for (size_t k = 0; k < joint.dofs.size(); ++k) {
+        const DofDefinition& dof = joint.dofs[k];
+        const int d = joint.first_dof + static_cast<int>(k);
+        axis_in_world_[d] = dof.sign * rotation.col(dof.axis);
+        rotation = rotation * PrincipalAxisRotation<double>(
+                                  dof.axis, dof.sign * x.joint_dofs[d - kNumRootDofs]);
       }
+      world_from_joint_[j] = rotation;
     }
   }
-
-  static constexpr int kMaxBlocks = 2 * kMaxJoints + 2;
 
   const SkeletonDefinition& skeleton_;
   const FitterOptions& options_;
@@ -605,9 +708,12 @@ class DenseLevenbergMarquardt {
   std::vector<int> compact_;  // DOF-vector index -> free coordinate, -1 when fixed
   int num_free_ = 0;
   std::vector<bool> pinned_;  // per free coordinate: held on its joint limit
-  // Per-block scratch: Ceres-layout Jacobians, and the block's Jacobian in
-  // the free coordinates (columns_ says which).
-  std::array<double, 3 * (3 * kMaxJoints + 7)> jacobian_buffer_{};
+  // The forward kinematics at the point evaluated ([joint], [DOF index]).
+  std::vector<Eigen::Vector3d> joint_in_world_;
+  std::vector<Eigen::Matrix3d> world_from_joint_;
+  std::vector<Eigen::Vector3d> axis_in_world_;
+  // Per-observation scratch: its Jacobian in the free coordinates (columns_
+  // says which).
   Eigen::Matrix<double, 3, Eigen::Dynamic> jacobian_;
   std::vector<int> columns_;
 };
@@ -615,16 +721,16 @@ class DenseLevenbergMarquardt {
 // The fast dense LM for analytic Jacobians (falls back to Ceres when it gives
 // up); Ceres for the autodiff reference and bone-length fits.
 FitSummary Solve(const SkeletonDefinition& skeleton, const FitterOptions& options,
-                 const std::vector<bool>& active,
-                 const std::vector<Observation>& observations, Parameters* p,
-                 const SkeletonState& initial) {
+                 const std::vector<bool>& active, std::vector<Observation>* observations,
+                 Parameters* p, const SkeletonState& initial) {
   if (options.analytic_jacobians && !options.fit_bone_lengths) {
     FitSummary summary;
-    summary.num_observations = static_cast<int>(observations.size());
-    DenseLevenbergMarquardt solver(skeleton, options, active, observations, initial);
+    summary.num_observations = static_cast<int>(observations->size());
+    DenseLevenbergMarquardt solver(skeleton, options, active, *observations, initial);
     if (solver.Solve(p, &summary)) return summary;
   }
-  return SolveWithCeres(skeleton, options, active, observations, p, initial);
+  BuildCosts(skeleton, options, initial.bone_lengths_mm, observations);
+  return SolveWithCeres(skeleton, options, active, *observations, p, initial);
 }
 
 void CheckState(const SkeletonDefinition& skeleton, const SkeletonState& state) {
@@ -649,19 +755,15 @@ FitSummary SkeletonFitter::FitJoints(const std::vector<JointObservation>& observ
     CHECK_GE(o.joint, 0);
     CHECK_LT(o.joint, skeleton_.NumJoints());
     Observation c;
-    c.layout = MakeChainLayout(skeleton_, o.joint, false, options_.fit_bone_lengths,
-                               state->bone_lengths_mm);
-    c.cost.reset(
-        options_.analytic_jacobians
-            ? AnalyticChainCost::CreateJointCentre(
-                  skeleton_, c.layout, o.position_in_world_mm, o.weight * inv_sigma)
-            : JointCentreCost::Create(skeleton_, c.layout, o.position_in_world_mm,
-                                      o.weight * inv_sigma));
+    c.kind = ObservationKind::kJointCentre;
+    c.joint = o.joint;
+    c.observed_in_world_mm = o.position_in_world_mm;
+    c.scale = o.weight * inv_sigma;
     costs.push_back(std::move(c));
   }
   const SkeletonState initial = *state;
   Parameters p = ToParameters(skeleton_, *state);
-  FitSummary summary = Solve(skeleton_, options_, active_, costs, &p, initial);
+  FitSummary summary = Solve(skeleton_, options_, active_, &costs, &p, initial);
   if (summary.usable) FromParameters(skeleton_, p, state);
   const Pose pose = ComputePose(skeleton_, state->dofs, state->bone_lengths_mm);
   double sum = 0.0;
@@ -688,27 +790,16 @@ FitSummary SkeletonFitter::FitMarkers(const MarkerModel& model,
     CHECK_LT(o.marker, model.NumMarkers());
     const MarkerAttachment& m = model.markers[o.marker];
     Observation c;
+    c.observed_in_world_mm = o.position_in_world_mm;
+    c.scale = o.weight * inv_sigma;
     if (options_.use_marker_offsets && m.has_offset) {
-      const int frame_joint = skeleton_.segments()[m.segment].joint;
-      c.layout = MakeChainLayout(skeleton_, frame_joint, true, options_.fit_bone_lengths,
-                                 state->bone_lengths_mm);
-      c.cost.reset(
-          options_.analytic_jacobians
-              ? AnalyticChainCost::CreateMarkerOffset(
-                    skeleton_, c.layout, m.offset_in_segment_mm, o.position_in_world_mm,
-                    o.weight * inv_sigma)
-              : MarkerOffsetCost::Create(skeleton_, c.layout, m.offset_in_segment_mm,
-                                         o.position_in_world_mm, o.weight * inv_sigma));
+      c.kind = ObservationKind::kMarkerOffset;
+      c.joint = skeleton_.segments()[m.segment].joint;
+      c.offset_in_joint_mm = m.offset_in_segment_mm;
     } else if (m.has_distance) {
-      c.layout = MakeChainLayout(skeleton_, m.joint, false, options_.fit_bone_lengths,
-                                 state->bone_lengths_mm);
-      c.cost.reset(
-          options_.analytic_jacobians
-              ? AnalyticChainCost::CreateMarkerSphere(
-                    skeleton_, c.layout, m.distance_to_joint_mm, o.position_in_world_mm,
-                    o.weight * inv_sigma)
-              : MarkerSphereCost::Create(skeleton_, c.layout, m.distance_to_joint_mm,
-                                         o.position_in_world_mm, o.weight * inv_sigma));
+      c.kind = ObservationKind::kMarkerSphere;
+      c.joint = m.joint;
+      c.distance_to_joint_mm = m.distance_to_joint_mm;
     } else {
       continue;  // a marker without statistics says nothing about the posture
     }
@@ -724,7 +815,7 @@ FitSummary SkeletonFitter::FitMarkers(const MarkerModel& model,
   }
   const SkeletonState initial = *state;
   Parameters p = ToParameters(skeleton_, *state);
-  FitSummary summary = Solve(skeleton_, options_, active_, costs, &p, initial);
+  FitSummary summary = Solve(skeleton_, options_, active_, &costs, &p, initial);
   if (summary.usable) FromParameters(skeleton_, p, state);
   const Pose pose = ComputePose(skeleton_, state->dofs, state->bone_lengths_mm);
   summary.residuals_mm.assign(observations.size(), std::nan(""));

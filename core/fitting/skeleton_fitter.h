@@ -42,10 +42,16 @@ struct FitterOptions {
   // Noise of an observation, mm, (0, 1000]: residuals are divided by it.
   double observation_sigma_mm = 5.0;
   // Analytic Jacobians (fast, the default: solved by the fitter's dense
-  // Levenberg-Marquardt, handing over to Ceres at a joint limit it cannot
-  // settle or without convergence) or Ceres autodiff of the templated functors
-  // (the reference, always Ceres); both give the same fit.
+  // Levenberg-Marquardt, handing over to Ceres without convergence) or Ceres
+  // autodiff of the templated functors (the reference, always Ceres); both
+  // give the same fit.
   bool analytic_jacobians = true;
+  // The dense LM projects a step that leaves the joint limits onto them and
+  // carries on (projected Newton, Bertsekas 1982; the per-frame tracking fit:
+  // it reaches a cost at most Ceres' in a fraction of the time), else Ceres
+  // takes over from the start at such a step (the calibration's setting,
+  // whose tests are tuned to Ceres' fits there).
+  bool project_joint_limits = false;
 
   // "" when valid, else a readable message naming the field.
   std::string Check() const;

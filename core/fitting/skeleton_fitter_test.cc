@@ -399,3 +399,66 @@ TEST_F(SkeletonFitterTest, FastSolverMatchesCeresReferenceAcrossSequence) {
 
 }  // namespace
 }  // namespace skeltrack
+
+namespace skeltrack {
+namespace {
+
+TEST_F(SkeletonFitterTest, ProjectedLimitStepsStayOnTheFastPathAtTheMinimum) {
+  // Markers of a posture with both knees hyperextended past their -15 deg
+  // limit: the best fit rests on the limits. With project_joint_limits the
+  // dense LM projects its steps there and carries on; without, Ceres takes
+  // over (and its projected line searches stall above the minimum).
+  Eigen::VectorXd outside = truth_;
+  const int left = s_.FindDof("l_knee.flexion");
+  const int right = s_.FindDof("r_knee.flexion");
+  outside[left] = -25.0 * kDeg;
+  outside[right] = -22.0 * kDeg;
+  const Pose pose = ComputePose(s_, outside, lengths_);
+  std::vector<MarkerObservation> obs;
+  for (int m = 0; m < model_.NumMarkers(); ++m) {
+    obs.push_back({m, PredictMarker(s_, pose, model_.markers[m]), 1.0});
+  }
+  FitterOptions projected;
+  projected.project_joint_limits = true;
+  FitterOptions handed_over;
+  handed_over.project_joint_limits = false;
+  FitterOptions reference;
+  reference.analytic_jacobians = false;
+  reference.max_iterations = 1000;
+  std::vector<double> costs;
+  for (const uint32_t seed : {3u, 4u, 5u}) {
+    SkeletonState start = WarmStart(0.1, seed);
+    start.dofs[left] = start.dofs[right] = 10.0 * kDeg;
+    SkeletonState fast = start, fallback = start, ceres = start;
+    const FitSummary a = SkeletonFitter(s_, projected).FitMarkers(model_, obs, &fast);
+    const FitSummary b =
+        SkeletonFitter(s_, handed_over).FitMarkers(model_, obs, &fallback);
+    const FitSummary c = SkeletonFitter(s_, reference).FitMarkers(model_, obs, &ceres);
+    ASSERT_TRUE(a.usable && b.usable && c.usable) << a.message;
+    EXPECT_TRUE(a.converged) << a.message;
+    EXPECT_NE(a.message.find("dense LM"), std::string::npos) << a.message;
+    EXPECT_EQ(b.message.find("dense LM"), std::string::npos) << b.message;
+    EXPECT_LT(a.iterations, 30) << "seed " << seed;
+    EXPECT_NEAR(fast.dofs[left], -15.0 * kDeg, 1e-9);
+    EXPECT_NEAR(fast.dofs[right], -15.0 * kDeg, 1e-9);
+    EXPECT_LE(a.final_cost, c.final_cost * (1.0 + 1e-6) + 1e-9) << "seed " << seed;
+    // A minimum of the bounded problem: Ceres started there stays there (to
+    // what the function tolerance leaves along its flattest direction).
+    SkeletonState polished = fast;
+    const FitSummary d = SkeletonFitter(s_, reference).FitMarkers(model_, obs, &polished);
+    EXPECT_LE(d.final_cost, a.final_cost);
+    EXPECT_NEAR(d.final_cost, a.final_cost, 2e-4 * a.final_cost) << seed;
+    const Pose pa = ComputePose(s_, fast.dofs, lengths_);
+    const Pose pd = ComputePose(s_, polished.dofs, lengths_);
+    for (int j = 0; j < s_.NumJoints(); ++j) {
+      EXPECT_LT((pa.joint_in_world_mm[j] - pd.joint_in_world_mm[j]).norm(), 0.05)
+          << s_.joint(j).name << " seed " << seed;
+    }
+    costs.push_back(a.final_cost);
+  }
+  // The same minimum from every start.
+  for (const double cost : costs) EXPECT_NEAR(cost, costs[0], 1e-4 * costs[0]);
+}
+
+}  // namespace
+}  // namespace skeltrack

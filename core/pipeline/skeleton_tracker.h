@@ -30,7 +30,8 @@ struct SkeletonTrackerOptions {
   TrackControllerOptions controller;
   VisibilityOptions visibility;
   InventoryOptions inventory;
-  FitterOptions fitter;
+  // The per-frame fit projects steps on the joint limits (the fast path).
+  FitterOptions fitter{.project_joint_limits = true};
   BodySolidsOptions body_solids;
   // A marker's local offset is reliable (it places the marker; the fit uses
   // it) when the norm of its per-axis spreads is at most this. mm, >= 0.

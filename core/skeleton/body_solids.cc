@@ -137,6 +137,18 @@ OcclusionResult FindOcclusion(const SkeletonDefinition& skeleton,
         Adjacent(skeleton, marker_segment, solid.segment)) {
       continue;
     }
+    if (solid.type != SolidType::kSphere) {
+      // The capsule lies in the ball of radius half its axis + its radius
+      // around the axis midpoint: a line of sight missing that ball misses
+      // it (a cheap exact rejection before the capsule test).
+      const Eigen::Vector3d middle = 0.5 * (solid.a_in_world_mm + solid.b_in_world_mm);
+      const double bound_mm =
+          0.5 * (solid.b_in_world_mm - solid.a_in_world_mm).norm() + solid.radius_mm;
+      const Eigen::Vector3d sight = camera_center_in_world_mm - start;
+      const double t =
+          std::clamp((middle - start).dot(sight) / sight.squaredNorm(), 0.0, 1.0);
+      if ((start + t * sight - middle).norm() > bound_mm * (1.0 + 1e-9) + 1e-9) continue;
+    }
     SegmentHit hit;
     if (solid.type == SolidType::kSphere) {
       hit = IntersectSegmentSphere(start, camera_center_in_world_mm, solid.a_in_world_mm,
