@@ -19,6 +19,9 @@ struct Candidate {
   Eigen::Vector3d point_in_world_mm = Eigen::Vector3d::Zero();
 };
 
+// Cost offset of candidates decided after all the better-founded ones.
+constexpr double kLostCost = 1e6;
+
 void SortCandidates(std::vector<Candidate>* candidates) {
   std::sort(candidates->begin(), candidates->end(),
             [](const Candidate& a, const Candidate& b) {
@@ -90,6 +93,10 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
        "A label without a point takes an anonymous point this close to its model "
        "position",
        "mm", &O::fit_take_mm, 0.1, 1000.0},
+      {"fit-consistency",
+       "A label the fit disagrees with is kept when its distances to its rigid "
+       "partners changed by at most this since the last frame",
+       "mm", &O::fit_consistency_mm, 0.0, 1000.0},
       {"fit-ambiguity",
        "A point about as near (within this) to two labels' model positions is left", "mm",
        &O::fit_ambiguity_mm, 0.0, 1000.0},
@@ -454,11 +461,33 @@ int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
 int MarkerInventory::RejectByFit(const BodyState& fitted_body,
                                  const LabelHistory& history,
                                  std::vector<LabelEstimate>* labels,
-                                 std::vector<int>* point_label) const {
+                                 std::vector<int>* point_label, int* vetoed) const {
+  if (vetoed != nullptr) *vetoed = 0;
   if (!options_.fit_check || !fitted_body.valid) return 0;
-  int rejected = 0;
-  for (int l = 0; l < static_cast<int>(labels->size()); ++l) {
-    LabelEstimate& estimate = (*labels)[l];
+  const int num_labels = static_cast<int>(labels->size());
+  // Measured in f-1 and found with a point in f.
+  auto measured = [&](int l) {
+    return l < history.NumLabels() && history.Measured(l, 1) && (*labels)[l].found &&
+           (*labels)[l].point >= 0;
+  };
+  auto kept_its_distances = [&](int l) {
+    if (!measured(l)) return false;
+    int partners = 0, consistent = 0;
+    for (int n = 0; n < num_labels; ++n) {
+      if (n == l || !measured(n) || !HasAnchor(fitted_body, n) ||
+          !fitted_body.Related(l, n))
+        continue;
+      ++partners;
+      const double now =
+          ((*labels)[l].position_in_world_mm - (*labels)[n].position_in_world_mm).norm();
+      const double before = (history.Position(l, 1) - history.Position(n, 1)).norm();
+      if (std::abs(now - before) <= options_.fit_consistency_mm) ++consistent;
+    }
+    return partners >= 2 && consistent >= 2 && 3 * consistent >= 2 * partners;
+  };
+  std::vector<int> off_labels;
+  for (int l = 0; l < num_labels; ++l) {
+    const LabelEstimate& estimate = (*labels)[l];
     if (!estimate.found || estimate.point < 0 || !HasAnchor(fitted_body, l)) continue;
     const MarkerAnchor& anchor = fitted_body.anchors[l];
     const double spread = options_.spread_factor * anchor.offset_spread_mm;
@@ -479,7 +508,19 @@ int MarkerInventory::RejectByFit(const BodyState& fitted_body,
                      anchor.distance_mm) >
             options_.fit_reject_mm + options_.spread_factor * anchor.distance_spread_mm;
     }
-    if (!off) continue;
+    if (off) off_labels.push_back(l);
+  }
+  // Decided on the labels as tracking gave them, then dropped.
+  std::vector<int> dropped;
+  for (int l : off_labels) {
+    if (kept_its_distances(l)) {
+      if (vetoed != nullptr) ++*vetoed;
+    } else {
+      dropped.push_back(l);
+    }
+  }
+  for (int l : dropped) {
+    LabelEstimate& estimate = (*labels)[l];
     if (point_label != nullptr &&
         estimate.point < static_cast<int>(point_label->size()) &&
         (*point_label)[estimate.point] == l) {
@@ -487,9 +528,8 @@ int MarkerInventory::RejectByFit(const BodyState& fitted_body,
     }
     estimate.Clear();
     estimate.flags |= kFlagFitRejected;
-    ++rejected;
   }
-  return rejected;
+  return static_cast<int>(dropped.size());
 }
 
 int MarkerInventory::IdentifyByFit(const std::vector<ReconstructedPoint>& points,
@@ -503,20 +543,39 @@ int MarkerInventory::IdentifyByFit(const std::vector<ReconstructedPoint>& points
   for (int l = 0; l < num_labels; ++l) {
     const LabelEstimate& estimate = (*labels)[l];
     if (estimate.found && estimate.source != MarkerSource::kPredicted) continue;
-    if (!HasAnchor(fitted_body, l) || !fitted_body.anchors[l].offset_reliable) continue;
+    if (!HasAnchor(fitted_body, l)) continue;
     const MarkerAnchor& anchor = fitted_body.anchors[l];
     const std::optional<Eigen::Vector3d> expected =
         ModelPosition(l, fitted_body, history);
-    if (!expected) continue;
     const double gate =
         options_.fit_take_mm + options_.spread_factor * anchor.offset_spread_mm;
+    // A label lost for long whose offset is unreliable (its expected
+    // position may be far off): a point on its joint sphere within the lost
+    // gate, after every label with a model position.
+    const bool lost = history.GapFrames(l) + 1 > options_.model_placement_after_frames;
+    const double sphere_tolerance = options_.closest_limb_tolerance_mm +
+                                    options_.spread_factor * anchor.distance_spread_mm;
     for (int i = 0; i < static_cast<int>(points.size()); ++i) {
       // Two-camera points are where ghosts come from: left to closest limb,
       // which 2-D tracking and rigidity check.
       if ((*point_label)[i] != -1 || points[i].NumCameras() < 3) continue;
-      const double distance = (points[i].position_in_world_mm - *expected).norm();
-      if (distance <= gate)
-        candidates.push_back({distance, l, -1, i, points[i].position_in_world_mm});
+      const Eigen::Vector3d& p = points[i].position_in_world_mm;
+      if (anchor.offset_reliable && expected) {
+        const double distance = (p - *expected).norm();
+        if (distance <= gate) candidates.push_back({distance, l, -1, i, p});
+        continue;
+      }
+      if (!lost) continue;
+      const double sphere_off =
+          std::abs((p - anchor.joint_in_world_mm).norm() - anchor.distance_mm);
+      const Eigen::Vector3d& near =
+          expected ? *expected
+                   : (history.Depth(l) >= 1 ? history.Position(l, 1)
+                                            : anchor.joint_in_world_mm);
+      if (sphere_off <= sphere_tolerance &&
+          (p - near).norm() <= options_.closest_limb_lost_gate_mm) {
+        candidates.push_back({kLostCost + sphere_off, l, -1, i, p});
+      }
     }
   }
   // A point two labels want about as much is nobody's.

@@ -59,7 +59,10 @@ struct InventoryOptions {
   double rigidity_tolerance_mm = 10.0;
 
   // Step 5, position correction (binding to the joint sphere); switchable.
-  bool binding = true;
+  // Off by default: with a model calibrated on real data the sphere's radius
+  // is a few mm off in other motions, and binding moved right positions off
+  // (HDM05 bd, 6 cameras: 97.3 % with it, 98.8 % without).
+  bool binding = false;
   // A marker not reliably reconstructed is bound when it lies farther than
   // its distance plus this plus spread_factor spreads from its joint. mm.
   double binding_tolerance_mm = 12.0;
@@ -94,6 +97,11 @@ struct InventoryOptions {
   // ... unless another label's model position is within this of being as
   // near to that point (the identity is then ambiguous). mm, >= 0.
   double fit_ambiguity_mm = 5.0;
+  // A label the fit disagrees with is kept when its distances to at least
+  // two thirds (and two or more) of its rigid partners (BodyState::Related),
+  // all measured in f-1 and f, changed by at most this since f-1: the points
+  // moved together, so the fit, not the labels, is wrong. mm, >= 0.
+  double fit_consistency_mm = 8.0;
 
   // "" when valid, else a readable message naming the first bad field.
   std::string Check() const;
@@ -201,11 +209,14 @@ class MarkerInventory {
   // (reliable local offset), else off its joint sphere by that much. A jump
   // from where it rides is a mislabel (a swap, a ghost, a neighbour's point);
   // a steady bias is not. A label drifting slowly away is dropped once it is
-  // twice fit_reject_mm plus the spreads from its model position. Returns the
-  // count; no-op when fit_check is off.
+  // twice fit_reject_mm plus the spreads from its model position. A label
+  // that kept its distances to its rigid partners since f-1
+  // (fit_consistency_mm) is kept all the same and counted in `vetoed` (may
+  // be null): then the fit is what went wrong. Returns the count dropped;
+  // no-op when fit_check is off.
   int RejectByFit(const BodyState& fitted_body, const LabelHistory& history,
-                  std::vector<LabelEstimate>* labels,
-                  std::vector<int>* point_label) const;
+                  std::vector<LabelEstimate>* labels, std::vector<int>* point_label,
+                  int* vetoed = nullptr) const;
 
   // Identification by the fitted skeleton (Herda et al. 2.4 step 4 with the
   // posture fitted to this frame rather than predicted): each label without

@@ -215,7 +215,9 @@ TEST(MarkerInventoryTest, BindingPullsAStrayMarkerAndLeavesReliableOnes) {
       Observed(joint + Eigen::Vector3d(90, 0, 0), MarkerSource::kBinocular, 2),
       Observed(joint + Eigen::Vector3d(0, 90, 0), MarkerSource::kTrinocular, 3),
       Observed(joint + Eigen::Vector3d(0, 0, 65), MarkerSource::kBinocular, 2)};
-  const MarkerInventory inventory({}, InventoryOptions{});
+  InventoryOptions on;
+  on.binding = true;
+  const MarkerInventory inventory({}, on);
   EXPECT_EQ(inventory.Bind(body, &labels), 1);
   EXPECT_EQ(labels[0].source, MarkerSource::kBound);
   EXPECT_TRUE(labels[0].flags & kFlagBound);

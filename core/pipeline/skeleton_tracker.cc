@@ -33,6 +33,11 @@ MarkerSource PointSource(const ReconstructedPoint& point) {
   return MarkerSource::kTracked;
 }
 
+FitterOptions PlainFitterOptions(FitterOptions options) {
+  options.loss = RobustLoss::kNone;
+  return options;
+}
+
 bool StartsWith(const std::string& text, const char* prefix) {
   return text.rfind(prefix, 0) == 0;
 }
@@ -85,6 +90,7 @@ struct SkeletonTracker::Loop {
         options(options),
         num_labels(model.marker_model.NumMarkers()),
         fitter(skeleton, options.fitter),
+        plain_fitter(skeleton, PlainFitterOptions(options.fitter)),
         visibility(capture.cameras, options.visibility),
         inventory(capture.cameras, options.inventory),
         history(model.marker_model.NumMarkers()) {
@@ -213,6 +219,7 @@ struct SkeletonTracker::Loop {
   int num_labels = 0;
   std::vector<int> model_of_label;
   SkeletonFitter fitter;
+  SkeletonFitter plain_fitter;  // the same without the robust loss
   VisibilityTester visibility;
   MarkerInventory inventory;
   // truth_marker[frame][camera][centroid]: the marker (index into the truth's
@@ -495,8 +502,9 @@ class FitStep : public TrackStep {
     if (L.options.inventory.fit_check) {
       const BodyState checked = FittedBody();
       FrameState& current = context.current;
-      const int rejected =
-          L.inventory.RejectByFit(checked, L.history, &L.labels, &current.label_of_point);
+      int vetoed = 0;
+      const int rejected = L.inventory.RejectByFit(checked, L.history, &L.labels,
+                                                   &current.label_of_point, &vetoed);
       const int taken = L.inventory.IdentifyByFit(current.points, checked, L.history,
                                                   &current.label_of_point, &L.labels);
       L.stats.inventory.fit_rejected += rejected;
@@ -508,11 +516,14 @@ class FitStep : public TrackStep {
           L.deferred.push_back(l);
         }
       }
-      if (rejected + taken > 0) {
+      if (rejected + taken + vetoed > 0) {
         observations = Observations();
         if (static_cast<int>(observations.size()) >= L.options.min_fit_markers) {
+          // Labels that moved together but off the fit: the robust loss
+          // took them for outliers; a plain fit follows them.
           const FitSummary refit =
-              L.fitter.FitMarkers(L.marker_model, observations, &L.state);
+              (vetoed > 0 ? L.plain_fitter : L.fitter)
+                  .FitMarkers(L.marker_model, observations, &L.state);
           if (refit.usable) summary = refit;
         }
       }

@@ -1,0 +1,82 @@
+// The skeleton-based tracker on a capture simulated from a real labelled
+// trial (issue 6, "measured, not assumed"): HDM05 bd_05-01 (../shared/data),
+// the model calibrated on its labelled frames 0-2399, then frames 3000-3599
+// of the same take filmed by the simulator (8 cameras, default corruption)
+// and tracked with the model and without it (the baseline).
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <iostream>
+
+#include "core/calibration/calibrator.h"
+#include "core/evaluation/evaluation.h"
+#include "core/io/markerset.h"
+#include "core/io/trajectory_io.h"
+#include "core/pipeline/skeleton_tracker.h"
+#include "core/simulation/rig.h"
+#include "core/simulation/simulator.h"
+#include "core/tracking/track_controller.h"
+
+namespace skeltrack {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr char kTrial[] = "mocaprecovery_numediart/HDM_bd_05-01_01_120.c3d";
+
+TEST(SkeletonTrackerRealDataTest, HdmTrialWithTheModelBeatsTheBaseline) {
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kTrial;
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  const fs::path marker_set_path =
+      fs::path(SKELTRACK_RESOURCE_DIR) / "markersets" / "cmu41.toml";
+  MarkerSet marker_set = LoadMarkerSet(marker_set_path);
+  const MarkerTrajectories trial = ReadTrajectories(trial_path);
+
+  // The model from the labelled calibration part (frames 0-2399), as
+  // `skeltrack calibrate --markers TRIAL --start 0 --frames 2400` makes it.
+  MarkerSet calibration_set = marker_set;
+  const MarkerTrajectories calibration_markers =
+      SelectTrialMarkers(trial, &calibration_set, 0, 2400);
+  const CalibrationResult calibration =
+      Calibrate(calibration_markers, calibration_set, DefaultSkeleton(),
+                CalibrationOptions{}, kTrial, marker_set_path.string());
+  ASSERT_FALSE(calibration.fit_frames.empty());
+
+  // Another part of the take, filmed.
+  const MarkerTrajectories markers = SelectTrialMarkers(trial, &marker_set, 3000, 600);
+  RigOptions rig;
+  rig.num_cameras = 8;
+  const std::vector<Camera> cameras =
+      GenerateRig(ComputeMotionVolume(markers, DetectUpAxis(markers, &marker_set)), rig);
+  const Simulation sim = Simulate(markers, marker_set, cameras, SimulatorOptions{});
+
+  SkeletonTracker tracker(sim.capture, DefaultSkeleton(), calibration.model,
+                          SkeletonTrackerOptions{});
+  const TrackResult with_skeleton = tracker.Run(sim.seed);
+  ASSERT_EQ(with_skeleton.num_frames, sim.capture.NumFrames());
+  TrackController baseline(sim.capture, tracker.labels(), TrackControllerOptions{});
+  const TrackResult without = baseline.Run(sim.seed);
+
+  const Evaluation skeleton_score =
+      Evaluate(with_skeleton, sim.truth_markers, &sim.truth_centroids, &sim.capture, {});
+  const Evaluation baseline_score =
+      Evaluate(without, sim.truth_markers, &sim.truth_centroids, &sim.capture, {});
+  std::cout << FormatComparisonTable({"skeleton", "baseline"},
+                                     {skeleton_score, baseline_score});
+  RecordProperty("skeleton_accuracy", fmt::format("{:.5f}", skeleton_score.accuracy));
+  RecordProperty("baseline_accuracy", fmt::format("{:.5f}", baseline_score.accuracy));
+  RecordProperty("skeleton_swaps", std::to_string(skeleton_score.overall.swap));
+
+  // Measured 99.65 % (0 swaps) against the baseline's 90.31 % (151 swaps);
+  // the bar leaves room for the model, which calibration still improves.
+  EXPECT_GE(skeleton_score.accuracy, 0.985);
+  EXPECT_GT(skeleton_score.accuracy, baseline_score.accuracy + 0.05);
+  EXPECT_LE(skeleton_score.overall.swap, 60);
+  EXPECT_LT(skeleton_score.overall.swap, baseline_score.overall.swap);
+  EXPECT_EQ(skeleton_score.overall.ghost, 0);
+  EXPECT_LE(skeleton_score.overall.missing, 41);  // only before the first fit
+}
+
+}  // namespace
+}  // namespace skeltrack
