@@ -94,6 +94,49 @@ TEST(Evaluation, TruthItselfScoresOneHundredPercent) {
   EXPECT_NE(FormatEvaluationTable(e).find("100.00%"), std::string::npos);
 }
 
+TEST(Evaluation, ComparisonTableShowsEachRunPerLabelAndInTotal) {
+  Evaluation a;
+  a.labels = {{"LFHD", true, {}, 0, 0.0}, {"RFHD", true, {}, 0, 0.0}};
+  a.labels[0].counts.correct = 90;
+  a.labels[0].counts.swap = 10;
+  a.labels[1].counts.correct = 100;
+  a.overall.correct = 190;
+  a.overall.swap = 10;
+  a.mean_unbroken_fraction = 0.5;
+  Evaluation b;
+  b.labels = {{"RFHD", true, {}, 0, 0.0}, {"C7", true, {}, 0, 0.0}};
+  b.labels[0].counts.correct = 50;
+  b.labels[0].counts.missing = 50;
+  b.labels[1].counts.ghost = 4;
+  b.labels[1].counts.correct = 96;
+  b.overall.correct = 146;
+  b.overall.missing = 50;
+  b.overall.ghost = 4;
+  const std::string table = FormatComparisonTable({"skeleton", "baseline"}, {a, b});
+  auto row = [&](const std::string& label) {
+    const size_t at = table.find("\n" + label + " ");
+    return at == std::string::npos
+               ? std::string()
+               : table.substr(at + 1, table.find('\n', at + 1) - at - 1);
+  };
+  EXPECT_NE(table.find("skeleton"), std::string::npos);
+  EXPECT_NE(table.find("baseline"), std::string::npos);
+  EXPECT_NE(row("LFHD").find("90.00%     10      0        0 |         -"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(row("RFHD").find(
+                "100.00%      0      0        0 |    50.00%      0      0       50"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(row("C7").find("|    96.00%      0      4        0"), std::string::npos)
+      << table;
+  EXPECT_NE(
+      row("all").find("95.00%     10      0        0 |    73.00%      0      4       50"),
+      std::string::npos)
+      << table;
+  EXPECT_THROW(FormatComparisonTable({"one"}, {a, b}), std::invalid_argument);
+}
+
 TEST(Evaluation, CountsPlantedSwapsGapsGhostsAndWrongPositionsExactly) {
   const Fixture fx = MakeFixture();
   TrackResult result = ResultFromTruth(fx.sim);

@@ -234,6 +234,156 @@ TEST(MarkerInventoryTest, BindingPullsAStrayMarkerAndLeavesReliableOnes) {
   EXPECT_EQ(labels[0].source, MarkerSource::kBinocular);
 }
 
+// One rigid segment at `origin` (identity rotation) carrying markers on one
+// joint with reliable local offsets `offsets` (also their model positions).
+BodyState RigidSegment(const Eigen::Vector3d& origin,
+                       const std::vector<Eigen::Vector3d>& offsets) {
+  BodyState body;
+  body.valid = true;
+  body.joint_in_world_mm = {origin};
+  body.joint_parent = {-1};
+  for (const Eigen::Vector3d& offset : offsets) {
+    MarkerAnchor anchor = Anchor(0, origin, offset.norm());
+    anchor.offset_reliable = true;
+    anchor.offset_spread_mm = 1.0;
+    anchor.model_in_world_mm = origin + offset;
+    anchor.has_segment_frame = true;
+    anchor.segment_origin_in_world_mm = origin;
+    body.anchors.push_back(anchor);
+  }
+  return body;
+}
+
+// Labels found on points 0..n-1 at `positions`.
+std::vector<LabelEstimate> OnPoints(const std::vector<Eigen::Vector3d>& positions) {
+  std::vector<LabelEstimate> labels;
+  for (size_t i = 0; i < positions.size(); ++i) {
+    labels.push_back(Observed(positions[i], MarkerSource::kTrinocular, 3));
+    labels.back().point = static_cast<int>(i);
+  }
+  return labels;
+}
+
+const std::vector<Eigen::Vector3d> kOffsets = {
+    {100, 0, 0}, {0, 60, 0}, {0, 0, 120}, {-80, -40, 30}};
+
+TEST(MarkerInventoryTest, FitCheckDropsASwapButKeepsMarkersThatMovedTogether) {
+  const Eigen::Vector3d origin(0, 0, 1000);
+  const BodyState before = RigidSegment(origin, kOffsets);
+  std::vector<Eigen::Vector3d> seen;
+  for (const Eigen::Vector3d& o : kOffsets) seen.push_back(origin + o);
+  LabelHistory history(4);
+  history.Push(OnPoints(seen), before);
+  const MarkerInventory inventory({}, InventoryOptions{});
+
+  // The segment moved 5 mm; tracking swapped labels 0 and 1.
+  const Eigen::Vector3d step(5, 0, 0);
+  const BodyState fitted = RigidSegment(origin + step, kOffsets);
+  std::vector<Eigen::Vector3d> now = {seen[1] + step, seen[0] + step, seen[2] + step,
+                                      seen[3] + step};
+  std::vector<LabelEstimate> labels = OnPoints(now);
+  std::vector<int> point_label = {0, 1, 2, 3};
+  int vetoed = -1;
+  EXPECT_EQ(inventory.RejectByFit(fitted, history, &labels, &point_label, &vetoed), 2);
+  EXPECT_EQ(vetoed, 0);
+  EXPECT_FALSE(labels[0].found);
+  EXPECT_FALSE(labels[1].found);
+  EXPECT_TRUE(labels[0].flags & kFlagFitRejected);
+  EXPECT_TRUE(labels[2].found);
+  EXPECT_TRUE(labels[3].found);
+  EXPECT_EQ(point_label, (std::vector<int>{-1, -1, 2, 3}));
+
+  // The fitted skeleton 60 mm off while every marker kept its distances to
+  // the others: the fit is wrong, the labels stay.
+  const BodyState wrong_fit = RigidSegment(origin + Eigen::Vector3d(0, 60, 0), kOffsets);
+  std::vector<Eigen::Vector3d> moved;
+  for (const Eigen::Vector3d& p : seen) moved.push_back(p + step);
+  labels = OnPoints(moved);
+  point_label = {0, 1, 2, 3};
+  EXPECT_EQ(inventory.RejectByFit(wrong_fit, history, &labels, &point_label, &vetoed), 0);
+  EXPECT_EQ(vetoed, 4);
+  for (const LabelEstimate& l : labels) EXPECT_TRUE(l.found);
+
+  InventoryOptions off;
+  off.fit_check = false;
+  labels = OnPoints(now);
+  EXPECT_EQ(MarkerInventory({}, off).RejectByFit(fitted, history, &labels, &point_label),
+            0);
+}
+
+TEST(MarkerInventoryTest, FitIdentifiesAnonymousPointsNearModelPositions) {
+  const Eigen::Vector3d origin(0, 0, 1000);
+  const BodyState fitted = RigidSegment(origin, kOffsets);
+  const LabelHistory history(4);
+  const MarkerInventory inventory({}, InventoryOptions{});
+  auto point = [](const Eigen::Vector3d& p, int cameras) {
+    ReconstructedPoint q;
+    q.position_in_world_mm = p;
+    for (int c = 0; c < cameras; ++c) q.centroids.push_back({c, 0});
+    return q;
+  };
+  // Label 0 missing, label 1 predicted, labels 2 and 3 found on points 0, 1.
+  std::vector<LabelEstimate> labels(4);
+  labels[1].found = true;
+  labels[1].source = MarkerSource::kPredicted;
+  labels[1].flags = kFlagPredicted;
+  labels[2] = Observed(origin + kOffsets[2], MarkerSource::kTrinocular, 3);
+  labels[2].point = 0;
+  labels[3] = Observed(origin + kOffsets[3], MarkerSource::kTrinocular, 3);
+  labels[3].point = 1;
+  const std::vector<ReconstructedPoint> points = {
+      point(origin + kOffsets[2], 3), point(origin + kOffsets[3], 3),
+      point(origin + kOffsets[0] + Eigen::Vector3d(4, 3, 0), 3),  // label 0's
+      point(origin + kOffsets[1] + Eigen::Vector3d(0, 2, 0), 2),  // two cameras
+      point(origin + Eigen::Vector3d(0, 0, 500), 4)};             // far from all
+  std::vector<int> point_label = {2, 3, -1, -1, -1};
+  EXPECT_EQ(inventory.IdentifyByFit(points, fitted, history, &point_label, &labels), 1);
+  EXPECT_TRUE(labels[0].found);
+  EXPECT_EQ(labels[0].point, 2);
+  EXPECT_EQ(labels[0].source, MarkerSource::kClosestLimb);
+  EXPECT_EQ(point_label[2], 0);
+  // A two-camera point is no one's; label 1 stays predicted.
+  EXPECT_EQ(labels[1].source, MarkerSource::kPredicted);
+  EXPECT_EQ(point_label[3], -1);
+  EXPECT_EQ(point_label[4], -1);
+
+  // A point halfway between two labels' model positions is ambiguous.
+  const BodyState close = RigidSegment(origin, {{30, 0, 0}, {-30, 0, 0}});
+  std::vector<LabelEstimate> two(2);
+  std::vector<int> free = {-1};
+  EXPECT_EQ(inventory.IdentifyByFit({point(origin + Eigen::Vector3d(0, 1, 0), 3)}, close,
+                                    LabelHistory(2), &free, &two),
+            0);
+  EXPECT_FALSE(two[0].found);
+  EXPECT_FALSE(two[1].found);
+}
+
+TEST(MarkerInventoryTest, ModelPositionRidesTheSegmentUnlessItLeftTheModel) {
+  const Eigen::Vector3d origin(0, 0, 1000);
+  const BodyState body = RigidSegment(origin, kOffsets);
+  const MarkerInventory inventory({}, InventoryOptions{});
+  // No history: the model position.
+  LabelHistory history(4);
+  EXPECT_NEAR(
+      (*inventory.ModelPosition(0, body, history) - (origin + kOffsets[0])).norm(), 0.0,
+      1e-9);
+  // Seen 10 mm off the model: where the segment carries it.
+  std::vector<Eigen::Vector3d> seen;
+  for (const Eigen::Vector3d& o : kOffsets) seen.push_back(origin + o);
+  seen[0] += Eigen::Vector3d(0, 10, 0);
+  seen[1] += Eigen::Vector3d(0, 0, 80);  // a wrong point, far off the model
+  history.Push(OnPoints(seen), body);
+  const BodyState moved = RigidSegment(origin + Eigen::Vector3d(50, 0, 0), kOffsets);
+  EXPECT_NEAR((*inventory.ModelPosition(0, moved, history) -
+               (seen[0] + Eigen::Vector3d(50, 0, 0)))
+                  .norm(),
+              0.0, 1e-9);
+  EXPECT_NEAR(
+      (*inventory.ModelPosition(1, moved, history) - moved.anchors[1].model_in_world_mm)
+          .norm(),
+      0.0, 1e-9);
+}
+
 // A joint walking and bobbing; a marker 60 mm from it turning slowly about it.
 struct Walk {
   static Eigen::Vector3d Joint(int f) {
