@@ -23,6 +23,7 @@
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 #include <vtkSphereSource.h>
+#include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 #include <vtkTubeFilter.h>
 #include <vtkUnsignedCharArray.h>
@@ -106,6 +107,22 @@ struct GlyphLayer {
   }
 };
 
+QColor RayColor(RayVisibility visibility) {
+  switch (visibility) {
+    case RayVisibility::kSeen:
+      return QColor(60, 230, 100);
+    case RayVisibility::kOccluded:
+      return QColor(235, 60, 60);
+    case RayVisibility::kFacesAway:
+      return QColor(245, 165, 40);
+    case RayVisibility::kOutOfView:
+      return QColor(85, 85, 95);
+    case RayVisibility::kNotSeen:
+      return QColor(150, 150, 190);
+  }
+  return QColor(150, 150, 190);
+}
+
 // Cylinders around line segments (vtkTubeFilter, radius per point), one
 // colour for the layer.
 struct TubeLayer {
@@ -181,6 +198,8 @@ struct SceneView::Impl {
   vtkNew<vtkActor> head_actor;
   std::vector<vtkSmartPointer<vtkBillboardTextActor3D>> label_actors;
   std::vector<vtkSmartPointer<vtkBillboardTextActor3D>> camera_actors;
+  // The ray colours explained, top left, while a marker's rays are drawn.
+  std::vector<vtkSmartPointer<vtkTextActor>> legend;
   vtkNew<vtkOrientationMarkerWidget> axes_widget;
   vtkNew<vtkAxesActor> axes;
 
@@ -265,7 +284,7 @@ SceneView::SceneView(QWidget* parent)
   impl_->joints.Init(impl_->renderer, 0.55 * kMarkerRadiusMm);
   impl_->joints.actor->PickableOff();
   impl_->solids.Init(impl_->renderer, QColor(217, 199, 173), 0.28);
-  impl_->hit_solids.Init(impl_->renderer, QColor(235, 60, 60), 0.55);
+  impl_->hit_solids.Init(impl_->renderer, QColor(225, 45, 45), 1.0);
   impl_->head_source->SetThetaResolution(24);
   impl_->head_source->SetPhiResolution(16);
   impl_->head_mapper->SetInputConnection(impl_->head_source->GetOutputPort());
@@ -276,6 +295,29 @@ SceneView::SceneView(QWidget* parent)
   impl_->head_actor->VisibilityOff();
   impl_->renderer->AddActor(impl_->head_actor);
 
+  {
+    const std::pair<RayVisibility, const char*> entries[] = {
+        {RayVisibility::kSeen, "seen by the camera"},
+        {RayVisibility::kOccluded, "occluded by the body (solid hit in red)"},
+        {RayVisibility::kFacesAway, "marker faces away"},
+        {RayVisibility::kNotSeen, "not seen"},
+        {RayVisibility::kOutOfView, "out of the image"}};
+    int row = 0;
+    for (const auto& [visibility, text] : entries) {
+      auto actor = vtkSmartPointer<vtkTextActor>::New();
+      actor->SetInput((std::string("\u2014 ") + text).c_str());
+      const QColor color = RayColor(visibility);
+      actor->GetTextProperty()->SetColor(color.redF(), color.greenF(), color.blueF());
+      actor->GetTextProperty()->SetFontSize(13);
+      actor->GetTextProperty()->SetBold(true);
+      actor->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+      actor->GetPositionCoordinate()->SetValue(0.01, 0.97 - 0.035 * ++row);
+      actor->VisibilityOff();
+      actor->PickableOff();
+      impl_->renderer->AddViewProp(actor);
+      impl_->legend.push_back(actor);
+    }
+  }
   impl_->axes_widget->SetOrientationMarker(impl_->axes);
   impl_->axes_widget->SetInteractor(impl_->window->GetInteractor());
   impl_->axes_widget->SetViewport(0.0, 0.0, 0.16, 0.22);
@@ -343,6 +385,7 @@ void SceneView::DrawBody(const BodyPose* body, const std::vector<int>& hit_segme
   const int plain = d.solids.Set(cylinders, hit_segments, /*keep=*/false);
   const int hit = d.hit_solids.Set(cylinders, hit_segments, /*keep=*/true);
   d.drawn_solids = plain + hit;
+
   d.highlighted_solids = hit;
   if (show && body->head_center_in_world) {
     const Eigen::Vector3d& head = *body->head_center_in_world;
@@ -352,7 +395,7 @@ void SceneView::DrawBody(const BodyPose* body, const std::vector<int>& hit_segme
                                     body->head_segment) != hit_segments.end();
     if (head_hit) {
       d.head_actor->GetProperty()->SetColor(0.92, 0.24, 0.24);
-      d.head_actor->GetProperty()->SetOpacity(0.55);
+      d.head_actor->GetProperty()->SetOpacity(1.0);
       ++d.highlighted_solids;
     } else {
       d.head_actor->GetProperty()->SetColor(0.85, 0.78, 0.68);
@@ -602,24 +645,7 @@ void SceneView::ShowFrame(const DisplayState& state,
       AddColor(sel_colors, QColor(255, 255, 255));
       rays = ClassifyMarkerRays(*d.capture, *d.result, frame, label, d.skeleton.get());
       for (int c = 0; c < d.capture->capture.NumCameras(); ++c) {
-        QColor color;
-        switch (rays.visibility[c]) {
-          case RayVisibility::kSeen:
-            color = QColor(60, 230, 100);
-            break;
-          case RayVisibility::kOccluded:
-            color = QColor(235, 60, 60);
-            break;
-          case RayVisibility::kFacesAway:
-            color = QColor(245, 165, 40);
-            break;
-          case RayVisibility::kOutOfView:
-            color = QColor(85, 85, 95);
-            break;
-          case RayVisibility::kNotSeen:
-            color = QColor(150, 150, 190);
-            break;
-        }
+        const QColor color = RayColor(rays.visibility[c]);
         const Eigen::Vector3d center = d.capture->capture.cameras[c].CenterInWorld();
         const vtkIdType ids[2] = {ray_points->InsertNextPoint(p.position_mm.data()),
                                   ray_points->InsertNextPoint(center.data())};
@@ -635,6 +661,7 @@ void SceneView::ShowFrame(const DisplayState& state,
     d.rays.Set(ray_points, ray_lines, ray_colors);
     d.hits.Set(hit_points, hit_colors);
     d.drawn_rays = std::move(rays);
+    for (auto& actor : d.legend) actor->SetVisibility(!d.drawn_rays.visibility.empty());
   }
   // Labels: selected, hovered, or all.
   {
@@ -711,6 +738,7 @@ void SceneView::ShowPoints(const PointsLayer& layer,
   d.truth.Set(empty, no_colors);
   d.hits.Set(empty, no_colors);
   d.drawn_rays = MarkerRays{};
+  for (auto& actor : d.legend) actor->VisibilityOff();
   DrawBody(body.get(), {});
   d.ClipToScene();
   renderWindow()->Render();
