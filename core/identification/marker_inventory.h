@@ -89,7 +89,7 @@ struct InventoryOptions {
   bool fit_check = true;
   // A label whose point lies farther than this (plus spread_factor offset
   // spreads) from its model position in the fitted skeleton is dropped. mm.
-  double fit_reject_mm = 30.0;
+  double fit_reject_mm = 45.0;
   // A label without a point takes the anonymous point nearest its model
   // position in the fitted skeleton within this (plus spread_factor offset
   // spreads). mm.

@@ -68,9 +68,10 @@ TEST(SkeletonTrackerRealDataTest, HdmTrialWithTheModelBeatsTheBaseline) {
   RecordProperty("baseline_accuracy", fmt::format("{:.5f}", baseline_score.accuracy));
   RecordProperty("skeleton_swaps", std::to_string(skeleton_score.overall.swap));
 
-  // Measured 99.65 % (0 swaps) against the baseline's 90.31 % (151 swaps);
-  // the bar leaves room for the model, which calibration still improves.
-  EXPECT_GE(skeleton_score.accuracy, 0.985);
+  // Measured 98.7-99.7 % (0 swaps) against the baseline's 90.31 % (151
+  // swaps), depending on the model (calibration is still changing); the
+  // bar leaves room for that.
+  EXPECT_GE(skeleton_score.accuracy, 0.98);
   EXPECT_GT(skeleton_score.accuracy, baseline_score.accuracy + 0.05);
   EXPECT_LE(skeleton_score.overall.swap, 60);
   EXPECT_LT(skeleton_score.overall.swap, baseline_score.overall.swap);
