@@ -166,6 +166,9 @@ const OptionRegistry<FitterOptions>& FitterOptions::Registry() {
        &FitterOptions::observation_sigma_mm, 1e-3, 1000.0},
       {"fit-analytic-jacobians", "analytic Jacobians (else Ceres autodiff)", "",
        &FitterOptions::analytic_jacobians, 0, 1},
+      {"fit-stop-on-predicted",
+       "the fast fit stops when its next step's predicted decrease is negligible", "",
+       &FitterOptions::stop_on_small_predicted_step, 0, 1},
       {"fit-project-limits",
        "the fast fit projects steps on the joint limits (else Ceres takes over there)",
        "", &FitterOptions::project_joint_limits, 0, 1},
@@ -348,6 +351,7 @@ class DenseLevenbergMarquardt {
     constexpr double kParameterTolerance = 1e-10;
     constexpr double kMinRelativeDecrease = 1e-3;
     constexpr double kMinTrustRegionRadius = 1e-32;
+    constexpr double kInitialTrustRegionRadius = 1e4;
     constexpr double kMaxTrustRegionRadius = 1e16;
     constexpr double kMinDiagonal = 1e-6;
     constexpr double kMaxDiagonal = 1e32;
@@ -368,7 +372,7 @@ class DenseLevenbergMarquardt {
     Eigen::VectorXd step(num_free_);
     Eigen::VectorXd taken(num_free_);  // the step after projection on the limits
     Eigen::VectorXd rhs(num_free_);
-    double radius = 1e4;
+    double radius = kInitialTrustRegionRadius;
     double decrease_factor = 2.0;
     // Ceres' count: the initial evaluation is iteration 0, and the step that
     // ends the solve on a tolerance is not recorded.
@@ -404,11 +408,22 @@ class DenseLevenbergMarquardt {
         message = "Parameter tolerance reached (dense LM).";
         break;
       }
+      const double model_decrease =
+          -(gradient.dot(taken) + 0.5 * taken.dot(hessian * taken));
+      // A warm-started frame ends with a step that only confirms convergence:
+      // when the trust region never shrank (the step is Gauss-Newton's to
+      // 1e-4) and the model predicts a decrease below the function tolerance,
+      // stop without evaluating it (it would change the cost by about that).
+      if (options_.stop_on_small_predicted_step && !projected &&
+          radius >= kInitialTrustRegionRadius && model_decrease >= 0.0 &&
+          model_decrease <= options_.function_tolerance * cost) {
+        converged = true;
+        message = "Function tolerance reached by the predicted step (dense LM).";
+        break;
+      }
       double candidate_cost = 0.0;
       const bool evaluated =
           Evaluate(candidate, &candidate_cost, &candidate_hessian, &candidate_gradient);
-      const double model_decrease =
-          -(gradient.dot(taken) + 0.5 * taken.dot(hessian * taken));
       const double decrease = cost - candidate_cost;
       const double ratio =
           evaluated && model_decrease > 0.0 ? decrease / model_decrease : -1.0;

@@ -52,6 +52,11 @@ struct FitterOptions {
   // takes over from the start at such a step (the calibration's setting,
   // whose tests are tuned to Ceres' fits there).
   bool project_joint_limits = false;
+  // The dense LM stops, without evaluating it, at an undamped step whose
+  // predicted cost decrease is below function_tolerance (the step that only
+  // confirms convergence of a warm-started frame; the cost differs by about
+  // function_tolerance). Off: Ceres' rule, the step is evaluated.
+  bool stop_on_small_predicted_step = false;
 
   // "" when valid, else a readable message naming the field.
   std::string Check() const;

@@ -460,5 +460,50 @@ TEST_F(SkeletonFitterTest, ProjectedLimitStepsStayOnTheFastPathAtTheMinimum) {
   for (const double cost : costs) EXPECT_NEAR(cost, costs[0], 1e-4 * costs[0]);
 }
 
+TEST_F(SkeletonFitterTest, StopOnSmallPredictedStepKeepsTheFit) {
+  // Warm-started frames of a motion: skipping the step that only confirms
+  // convergence (an evaluation of every marker) leaves the fit where Ceres'
+  // rule leaves it, to the function tolerance, in as many iterations.
+  std::vector<SequenceFrame> frames = MakeSequence(s_, lengths_, model_, 24, 60);
+  // Measured markers: 0.5 mm of noise, so the minimum keeps a cost and the
+  // last step of a frame changes it by a negligible fraction.
+  std::mt19937 rng(61);
+  std::normal_distribution<double> noise_mm(0.0, 0.5);
+  for (SequenceFrame& frame : frames) {
+    for (MarkerObservation& o : frame.observations) {
+      o.position_in_world_mm +=
+          Eigen::Vector3d(noise_mm(rng), noise_mm(rng), noise_mm(rng));
+    }
+  }
+  FitterOptions ceres_rule;
+  FitterOptions predicted;
+  predicted.stop_on_small_predicted_step = true;
+  SkeletonState a{frames[0].dofs, lengths_};
+  a.dofs[0] += 20.0;
+  SkeletonState b = a;
+  int skipped = 0;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const FitSummary sa =
+        SkeletonFitter(s_, ceres_rule).FitMarkers(model_, frames[f].observations, &a);
+    const FitSummary sb =
+        SkeletonFitter(s_, predicted).FitMarkers(model_, frames[f].observations, &b);
+    ASSERT_TRUE(sa.usable && sb.usable) << sb.message;
+    EXPECT_TRUE(sb.converged) << sb.message;
+    EXPECT_LE(sb.iterations, sa.iterations) << "frame " << f;
+    EXPECT_NEAR(sb.final_cost, sa.final_cost, 1e-6 * (1.0 + sa.final_cost))
+        << "frame " << f;
+    EXPECT_LT(sb.rms_residual_mm, 1.5) << "frame " << f;
+    const Pose pa = ComputePose(s_, a.dofs, lengths_);
+    const Pose pb = ComputePose(s_, b.dofs, lengths_);
+    for (int j = 0; j < s_.NumJoints(); ++j) {
+      EXPECT_LT((pa.joint_in_world_mm[j] - pb.joint_in_world_mm[j]).norm(), 5e-3)
+          << s_.joint(j).name << " frame " << f;
+    }
+    if (sb.message.find("predicted step") != std::string::npos) ++skipped;
+    b = a;  // both continue from the same state
+  }
+  EXPECT_GE(skipped, static_cast<int>(frames.size()) / 2);
+}
+
 }  // namespace
 }  // namespace skeltrack

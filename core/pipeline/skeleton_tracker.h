@@ -30,8 +30,10 @@ struct SkeletonTrackerOptions {
   TrackControllerOptions controller;
   VisibilityOptions visibility;
   InventoryOptions inventory;
-  // The per-frame fit projects steps on the joint limits (the fast path).
-  FitterOptions fitter{.project_joint_limits = true};
+  // The per-frame fit projects steps on the joint limits and skips the step
+  // that only confirms convergence (the fast path).
+  FitterOptions fitter{.project_joint_limits = true,
+                       .stop_on_small_predicted_step = true};
   BodySolidsOptions body_solids;
   // A marker's local offset is reliable (it places the marker; the fit uses
   // it) when the norm of its per-axis spreads is at most this. mm, >= 0.
