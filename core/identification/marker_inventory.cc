@@ -443,6 +443,11 @@ int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
       position =
           history.Position(l, 1) + (anchor.joint_in_world_mm - history.Joint(l, 1));
     }
+    // Never seen (not in the seed) and its offset not reliable: the offset
+    // all the same, rather than no position at all.
+    if (!position && std::isfinite(anchor.offset_spread_mm)) {
+      position = anchor.model_in_world_mm;
+    }
     if (!position) continue;
     estimate.found = true;
     estimate.position_in_world_mm =

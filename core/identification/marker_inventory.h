@@ -193,8 +193,8 @@ class MarkerInventory {
   // this frame's found markers: where the label was last seen in its
   // segment's frame (it rides with the segment), else at its model position
   // (reliable local offset), else moved with its joint from its last
-  // position; bound within prediction_joint_factor of the distance. Returns
-  // the count.
+  // position, else (never seen) at its unreliable local offset; bound within
+  // prediction_joint_factor of the distance. Returns the count.
   int PlaceFromModel(const BodyState& fitted_body, const LabelHistory& history,
                      const std::vector<int>& deferred,
                      std::vector<LabelEstimate>* labels) const;
