@@ -577,6 +577,14 @@ void MainWindow::SetResult(std::shared_ptr<const ResultSnapshot> result) {
 
 void MainWindow::SetSkeleton(std::shared_ptr<const SkeletonMotion> skeleton) {
   skeleton_ = std::move(skeleton);
+  if (skeleton_ && review_ && !skeleton_->model_path.empty()) {
+    try {
+      review_->SetModel(skeleton_->model_path);
+    } catch (const std::exception& e) {
+      Log(QStringLiteral("error: session not saved: ") +
+          QString::fromStdString(e.what()));
+    }
+  }
   scene_view_->SetSkeleton(skeleton_);
   MarkDirty();
   emit SkeletonLoaded(skeleton_ != nullptr);

@@ -36,6 +36,12 @@ void ReviewSession::SetSessionFile(const std::filesystem::path& file) {
 
 void ReviewSession::SetFrame(int frame) { session_.frame = frame; }
 
+void ReviewSession::SetModel(const std::filesystem::path& model) {
+  if (session_.model == model) return;
+  session_.model = model;
+  Save();
+}
+
 void ReviewSession::Save() const {
   if (session_file_.empty()) return;
   SaveSession(session_file_, session_);

@@ -49,6 +49,9 @@ class ReviewSession {
   // Saves now and from now on to `file`.
   void SetSessionFile(const std::filesystem::path& file);
   void SetFrame(int frame);
+  // Records the MODEL.json of the result's fitted skeleton (saved with the
+  // session, so reopening it finds the model); saves.
+  void SetModel(const std::filesystem::path& model);
   // Writes the session file (atomic); no-op without a file. Throws InputError.
   void Save() const;
 

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/io/trajectory_io.h"
+#include "core/pipeline/session.h"
 #include "core/simulation/rig.h"
 #include "core/skeleton/bvh.h"
 #include "core/skeleton/skeleton.h"
@@ -68,7 +69,9 @@ class SkeletonViewTest : public QObject {
 
  private slots:
   void initTestCase() {
-    qRegisterMetaType<std::shared_ptr<const ResultSnapshot>>();
+    // Under the name the signal declares it with.
+    qRegisterMetaType<std::shared_ptr<const ResultSnapshot>>(
+        "std::shared_ptr<const ResultSnapshot>");
     fixture_ = WriteSkeletonFixture(fs::path(SKELTRACK_TEST_TMP_DIR) /
                                     "skeleton_view_test" / "fixture");
   }
@@ -235,7 +238,8 @@ class SkeletonViewTest : public QObject {
     QSignalSpy loaded(&window, &MainWindow::Loaded);
     window.OpenPath(fixture_.capture_dir);
     QVERIFY(loaded.wait(30000));
-    window.review()->SetSessionFile(Scratch("fill") / "session.json");
+    const fs::path session_file = Scratch("fill") / "session.json";
+    window.review()->SetSessionFile(session_file);
     const TrackResult before = *window.result()->result;
     const int label = before.FindLabel("LKNE");
     const int first = 60;
@@ -259,6 +263,9 @@ class SkeletonViewTest : public QObject {
       QVERIFY2(error < 25.0,
                qPrintable(QStringLiteral("frame %1: %2 mm").arg(f).arg(error)));
     }
+    // The session records the model, so reopening it finds the skeleton.
+    QCOMPARE(fs::canonical(LoadSession(session_file).model),
+             fs::canonical(fixture_.model_path));
     const auto log = window.review()->session().edits;
     QCOMPARE(log.size(), size_t{2});
     QVERIFY(log.back().kind == EditKind::kFillPredicted);
