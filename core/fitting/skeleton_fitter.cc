@@ -6,7 +6,6 @@
 #include <fmt/format.h>
 #include <glog/logging.h>
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -394,9 +393,7 @@ class DenseLevenbergMarquardt {
         lhs(i, i) = 1.0;
         rhs[i] = 0.0;
       }
-      const Eigen::LLT<Eigen::MatrixXd> llt(lhs);
-      if (llt.info() != Eigen::Success) return false;
-      step = llt.solve(rhs);
+      if (!SolveCholesky(&lhs, rhs, &step)) return false;
       if (!step.allFinite()) return false;
       // A step leaving a joint limit stops on it (the projection Ceres'
       // bounded Plus makes); the model's decrease is that of the step taken.
@@ -489,6 +486,46 @@ class DenseLevenbergMarquardt {
     for (const double v : x.joint_dofs) sum += v * v;
     for (const double v : x.bone_lengths) sum += v * v;
     return std::sqrt(sum);
+  }
+
+  // Solves lhs * step = rhs for a symmetric positive definite lhs by an
+  // in-place Cholesky factorisation of its lower triangle (Golub & Van Loan
+  // 4.2, the column "gaxpy" form): at the size of a skeleton (~40) Eigen's
+  // blocked LLT spends more in its GEMM packing than in the arithmetic.
+  // False when lhs is not positive definite.
+  static bool SolveCholesky(Eigen::MatrixXd* lhs, const Eigen::VectorXd& rhs,
+                            Eigen::VectorXd* step) {
+    const Eigen::Index n = lhs->rows();
+    double* a = lhs->data();  // column-major: a[i + j * n]
+    for (Eigen::Index j = 0; j < n; ++j) {
+      double* column_j = a + j * n;
+      for (Eigen::Index k = 0; k < j; ++k) {
+        const double* column_k = a + k * n;
+        const double factor = column_k[j];
+        for (Eigen::Index i = j; i < n; ++i) column_j[i] -= factor * column_k[i];
+      }
+      const double pivot = column_j[j];
+      if (!(pivot > 0.0) || !std::isfinite(pivot)) return false;
+      const double root = std::sqrt(pivot);
+      column_j[j] = root;
+      const double inverse = 1.0 / root;
+      for (Eigen::Index i = j + 1; i < n; ++i) column_j[i] *= inverse;
+    }
+    // L y = rhs, then L^T step = y.
+    *step = rhs;
+    double* x = step->data();
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double* column_j = a + j * n;
+      x[j] /= column_j[j];
+      for (Eigen::Index i = j + 1; i < n; ++i) x[i] -= column_j[i] * x[j];
+    }
+    for (Eigen::Index j = n - 1; j >= 0; --j) {
+      const double* column_j = a + j * n;
+      double sum = x[j];
+      for (Eigen::Index i = j + 1; i < n; ++i) sum -= column_j[i] * x[i];
+      x[j] = sum / column_j[j];
+    }
+    return true;
   }
 
   // Pins the free joint DOF that rest on a limit the gradient presses them

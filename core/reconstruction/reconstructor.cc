@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <queue>
@@ -70,7 +71,16 @@ Reconstructor::Reconstructor(std::vector<Camera> cameras,
 std::optional<ReconstructedPoint> Reconstructor::Triangulate(
     const FrameObservations& obs, const std::vector<CentroidRef>& refs) const {
   if (refs.size() < 2) return std::nullopt;
-  std::vector<double> weights(refs.size(), 1.0);
+  // Per-camera weights on the stack (a rig has a few dozen cameras at most).
+  constexpr size_t kStackCameras = 64;
+  std::array<double, kStackCameras> stack_weights;
+  std::vector<double> heap_weights;
+  double* weights = stack_weights.data();
+  if (refs.size() > kStackCameras) {
+    heap_weights.resize(refs.size());
+    weights = heap_weights.data();
+  }
+  std::fill(weights, weights + refs.size(), 1.0);
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
   for (int round = 0; round <= kReweightRounds; ++round) {
     Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
