@@ -51,8 +51,8 @@ TEST_F(SkeletonTrackerTest, BeatsTheBaselineOnASimulatedCapture) {
             << FormatEvaluationTable(skeleton_score) << "baseline:\n"
             << FormatEvaluationTable(baseline_score);
   EXPECT_GT(skeleton_score.accuracy, baseline_score.accuracy);
-  // 99.66 % measured (Herda et al.'s bar is every marker right; the rest is
-  // the unseeded LFIN placed ~15 mm off by the model).
+  // 99.87 % measured (Herda et al.'s bar is every marker right; the rest is
+  // mostly the unseeded LFIN, which a wrong point drags off for ~20 frames).
   EXPECT_GE(skeleton_score.accuracy, 0.995);
   EXPECT_EQ(skeleton_score.overall.ghost, 0);
   EXPECT_EQ(skeleton_score.overall.swap, 0);
