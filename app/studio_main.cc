@@ -63,7 +63,8 @@ int main(int argc, char** argv) {
       QStringLiteral("dialog"),
       QStringLiteral(
           "Open a dialog after loading: labelling, track, track-model, "
-          "calibrate, plots, calibration:MODEL.json or calibration-3d:MODEL.json "
+          "calibrate, plots, calibration:MODEL.json, calibration-joints:MODEL.json or "
+          "calibration-3d:MODEL.json "
           "(--screenshot then pictures it)."),
       QStringLiteral("NAME"));
   parser.addOptions({demo_option, result_option, frame_option, select_option,

@@ -422,6 +422,8 @@ void CalibrationDialog::RerunJoint(const std::string& joint) {
 
 void CalibrationDialog::ShowSkeletonPage() { tabs_->setCurrentWidget(skeleton_page_); }
 
+void CalibrationDialog::ShowJointsPage() { tabs_->setCurrentIndex(1); }
+
 int CalibrationDialog::ShowMotionFrame(int frame) {
   const int frames = static_cast<int>(motion_.bodies.size());
   if (frames == 0) return -1;

@@ -95,6 +95,8 @@ class CalibrationDialog : public QDialog {
 
   // Brings the 3-D page (the skeleton over the calibration motion) forward.
   void ShowSkeletonPage();
+  // Brings the joint-centre page (accept / re-run) forward.
+  void ShowJointsPage();
   // Shows a frame of the calibration motion in the 3-D view (clamped);
   // returns the frame shown.
   int ShowMotionFrame(int frame);

@@ -986,6 +986,10 @@ QDialog* MainWindow::OpenNamedDialog(const QString& name) {
     dialog = new PlotsDialog(capture_, result_, this);
   } else if (name.startsWith(QStringLiteral("calibration:"))) {
     dialog = new CalibrationDialog(name.mid(12).toStdString(), this);
+  } else if (name.startsWith(QStringLiteral("calibration-joints:"))) {
+    auto* calibration = new CalibrationDialog(name.mid(19).toStdString(), this);
+    calibration->ShowJointsPage();
+    dialog = calibration;
   } else if (name.startsWith(QStringLiteral("calibration-3d:"))) {
     auto* calibration = new CalibrationDialog(name.mid(15).toStdString(), this);
     calibration->ShowSkeletonPage();

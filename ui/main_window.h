@@ -70,8 +70,9 @@ class MainWindow : public QMainWindow {
   // Replaces the shown result (from a run, an edit or a test).
   void SetResult(std::shared_ptr<const ResultSnapshot> result);
   // Opens a dialog, non-modal: "labelling", "track", "track-model",
-  // "calibrate", "plots", or "calibration:<MODEL.json>". Returns it (null when
-  // it cannot open yet).
+  // "calibrate", "plots", or "calibration:<MODEL.json>" (also
+  // "calibration-joints:" and "calibration-3d:" open on those pages). Returns
+  // it (null when it cannot open yet).
   QDialog* OpenNamedDialog(const QString& name);
   // Tracks the open capture in the background with its marker set and seed
   // (the demo's first run), writing to capture/out (or a cache folder when

@@ -7,6 +7,7 @@
 #include <QSpinBox>
 #include <QString>
 #include <QWidget>
+#include <cmath>
 #include <functional>
 #include <variant>
 #include <vector>
@@ -36,7 +37,9 @@ void AddOptionRows(QFormLayout* form, const QString& section,
     QWidget* editor = nullptr;
     if (auto* d = std::get_if<double Options::*>(&field.member)) {
       auto* spin = new QDoubleSpinBox;
-      spin->setDecimals(3);
+      // Tolerances (1e-6 and the like) need more than three decimals to show.
+      const double initial = options->*(*d);
+      spin->setDecimals(initial != 0.0 && std::abs(initial) < 0.01 ? 9 : 3);
       spin->setRange(field.min, field.max);
       spin->setValue(options->*(*d));
       if (!field.unit.empty())
