@@ -1055,12 +1055,19 @@ void MainWindow::TrackInBackground() {
                      .toStdString()) /
         (capture_->capture.name + "_out");
   }
-  Log(QStringLiteral("tracking %1 (no skeleton) into %2")
+  // With a calibrated model beside the capture (the demo's), track with the
+  // skeleton; otherwise the baseline.
+  request.model = FindModelFile({}, capture_->dir);
+  request.kind = request.model.empty() ? RunKind::kTrack : RunKind::kTrackModel;
+  Log(QStringLiteral("tracking %1 (%2) into %3")
           .arg(QString::fromStdString(capture_->capture.name),
+               request.model.empty()
+                   ? QStringLiteral("no skeleton")
+                   : QStringLiteral("skeleton model ") + ToQString(request.model),
                ToQString(request.output_dir)));
   statusBar()->showMessage(QStringLiteral("Tracking ..."));
   track_watcher_->setFuture(QtConcurrent::run([capture = capture_, request] {
-    return RunTrackJob(capture, request, nullptr, nullptr);
+    return RunJob(capture, request, nullptr, nullptr);
   }));
 }
 

@@ -75,8 +75,9 @@ class MainWindow : public QMainWindow {
   // it (null when it cannot open yet).
   QDialog* OpenNamedDialog(const QString& name);
   // Tracks the open capture in the background with its marker set and seed
-  // (the demo's first run), writing to capture/out (or a cache folder when
-  // that is read-only); TrackFinished() follows.
+  // (the demo's first run), with the skeleton model when a MODEL.json is
+  // found beside it (FindModelFile), writing to capture/out (or a cache
+  // folder when that is read-only); TrackFinished() follows.
   void TrackInBackground();
   // Computes `edit` on a worker and pushes it on the undo stack when done;
   // EditApplied() or EditFailed() follows.
