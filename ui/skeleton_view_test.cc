@@ -232,6 +232,34 @@ class SkeletonViewTest : public QObject {
                        RayVisibility::kSeen) >= 2);
   }
 
+  // A capture without a result but with MODEL.json beside it (the demo's
+  // first open): tracked in the background with the skeleton, drawn.
+  void FirstOpenTracksWithTheModel() {
+    const fs::path dir = Scratch("first_open");
+    fs::copy(fixture_.capture_dir, dir / "karate", fs::copy_options::recursive);
+    fs::remove_all(dir / "karate" / "out");
+    fs::copy_file(fixture_.model_path, dir / "MODEL.json");
+    MainWindow window;
+    window.show();
+    QSignalSpy loaded(&window, &MainWindow::Loaded);
+    window.OpenPath(dir / "karate");
+    QVERIFY(loaded.wait(30000));
+    QVERIFY(!window.result());
+    QSignalSpy tracked(&window, &MainWindow::TrackFinished);
+    QSignalSpy skeleton(&window, &MainWindow::SkeletonLoaded);
+    window.TrackInBackground();
+    QVERIFY(tracked.wait(60000));
+    QVERIFY(tracked.front().front().toBool());
+    QVERIFY(fs::is_regular_file(dir / "karate" / "out" / "skeleton.bvh"));
+    while (skeleton.isEmpty() || !skeleton.back().front().toBool()) {
+      QVERIFY(skeleton.wait(30000));
+    }
+    QVERIFY(window.skeleton() && window.skeleton()->model);
+    window.SetFrame(60);
+    window.RedrawNow();
+    QCOMPARE(window.scene_view()->DrawnBoneCount(), DefaultSkeleton().NumBones());
+  }
+
   void FillGapFromSkeletonPrediction() {
     MainWindow window;
     window.show();
