@@ -65,6 +65,13 @@ skeltrack_add_test(calibrate_command_test
     commands/calibrate_test.cc
   DEPS skeltrack::commands nlohmann_json::nlohmann_json)
 
+# simulate -> calibrate -> scored against truth (issue 5's bars), ~30 s.
+skeltrack_add_test(calibrate_simulated_test
+  SOURCES
+    commands/calibrate_simulated_test.cc
+  DEPS skeltrack::commands nlohmann_json::nlohmann_json
+  LABELS slow)
+
 skeltrack_add_test(simulate_command_test
   SOURCES
     commands/simulate_test.cc

@@ -11,6 +11,8 @@
 #include "app/commands/option_flags.h"
 #include "core/calibration/calibration_report.h"
 #include "core/calibration/reattach.h"
+#include "core/evaluation/evaluation.h"
+#include "core/evaluation/model_scoring.h"
 #include "core/io/capture.h"
 #include "core/io/markerset.h"
 #include "core/io/trajectory_io.h"
@@ -181,6 +183,61 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
       WriteBvh(bvh, skeleton, calibration.bone_lengths_mm, motion.dofs, frame_time_s);
     }
 
+    // Against a simulator's truth: the model's numbers and the fitted
+    // skeleton's joint centres frame by frame (truth frame = start + i x stride).
+    nlohmann::json truth_scores;
+    if (!options.truth.empty()) {
+      const std::filesystem::path truth_dir(options.truth);
+      const ModelEvaluation scored = EvaluateModel(
+          nlohmann::json::parse(ReadFileToString(options.output)),
+          nlohmann::json::parse(ReadFileToString(truth_dir / "subject.json")));
+      const JointCentreTrack truth_joints =
+          ReadTruthJointCentres(truth_dir / "joints.csv");
+      auto fitted = [&](const std::vector<int>& frames,
+                        const std::vector<Eigen::VectorXd>& dofs) {
+        JointCentreTrack track;
+        for (int j = 0; j < skeleton.NumJoints(); ++j)
+          track.joints.push_back(skeleton.joint(j).name);
+        for (size_t i = 0; i < frames.size(); ++i) {
+          track.frames.push_back(options.start_frame + frames[i] * options.frame_stride);
+          const Pose pose = ComputePose(skeleton, dofs[i], calibration.bone_lengths_mm);
+          track.positions_mm.emplace_back(pose.joint_in_world_mm.begin(),
+                                          pose.joint_in_world_mm.end());
+        }
+        return ScoreJointCentres(track, truth_joints);
+      };
+      const JointCentreScore fit_score =
+          fitted(calibration.fit_frames, calibration.fit_dofs);
+      const JointCentreScore motion_score = fitted(motion.frames, motion.dofs);
+      out << fmt::format(
+          "against truth {}: bones RMS {:.2f} mm (max {:.2f}); marker-to-joint distances "
+          "RMS {:.2f} mm (max {:.2f}, {} not calibrated); joint centres RMS {:.2f} mm "
+          "(worst joint {:.2f}) over {} fit frames, {:.2f} mm (worst joint {:.2f}) over "
+          "{} motion frames; segment origins {:.2f} mm over {} segments\n",
+          options.truth, scored.bone_rms_mm, scored.bone_max_mm,
+          scored.marker_distance_rms_mm, scored.marker_distance_max_mm,
+          scored.markers_not_calibrated, fit_score.rms_mm, fit_score.worst_joint_rms_mm,
+          fit_score.frames, motion_score.rms_mm, motion_score.worst_joint_rms_mm,
+          motion_score.frames, scored.joint_centre_rms_mm, scored.joint_centre_samples);
+      nlohmann::json per_joint = nlohmann::json::object();
+      for (const JointCentreScore::Joint& j : motion_score.joints) {
+        per_joint[j.name] = {{"rms_mm", j.rms_mm}, {"max_mm", j.max_mm}};
+      }
+      truth_scores = {{"bone_rms_mm", scored.bone_rms_mm},
+                      {"bone_max_mm", scored.bone_max_mm},
+                      {"marker_distance_rms_mm", scored.marker_distance_rms_mm},
+                      {"marker_distance_max_mm", scored.marker_distance_max_mm},
+                      {"markers_not_calibrated", scored.markers_not_calibrated},
+                      {"joint_centre_fit_frames_rms_mm", fit_score.rms_mm},
+                      {"joint_centre_motion_rms_mm", motion_score.rms_mm},
+                      {"joint_centre_motion_per_joint", per_joint},
+                      {"segment_origin_rms_mm", scored.joint_centre_rms_mm}};
+      if (!options.report.empty()) {
+        WriteFileAtomically(std::filesystem::path(options.report) / "truth_scores.json",
+                            truth_scores.dump(2) + "\n");
+      }
+    }
+
     const CalibrationModel& model = calibration.model;
     out << fmt::format("calibrated {} from {} ({} frames, {} in the global fit)\n",
                        skeleton.name(), source, trajectories.num_frames,
@@ -236,6 +293,10 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
   sub->add_option(
       "--skeleton", options->skeleton,
       "Skeleton definition TOML (default: resources/skeleton/default_skeleton.toml)");
+  sub->add_option(
+      "--truth", options->truth,
+      "Simulator truth directory (subject.json, joints.csv) to score the model "
+      "against");
   sub->add_option("--start", options->start_frame, "First frame used (0-based)")
       ->default_str("0");
   sub->add_option("--frames", options->num_frames,

@@ -23,6 +23,9 @@ struct CalibrateCommandOptions {
   std::string report;     // report directory, or empty
   std::string bvh;        // skeleton.bvh of the fitted motion (default: DIR/skeleton.bvh)
   std::string skeleton;   // skeleton TOML (default: the default skeleton)
+  // A simulator's truth directory (subject.json, joints.csv): the model is
+  // scored against it (bones, marker distances, joint centres per frame).
+  std::string truth;
   int start_frame = 0;    // first frame of the motion used
   int num_frames = -1;    // frames used, -1: to the end
   int frame_stride = 1;   // use every n-th frame of the input

@@ -62,9 +62,14 @@ TEST(CalibrateCommandTest, CalibratesRealCmuTrial) {
       EXPECT_LT(j.residual_mm, 10.0);
       EXPECT_GT(j.coverage_deg, 60.0);
     }
-    // The lumbar joint has no marker-midpoint fallback (its markers sit far
-    // above it): it may be left to the anthropometric table.
-    if (j.joint != "lumbar") EXPECT_NE(j.method, "missing") << j.joint;
+    // The spine joints are functional only on a rigid torso (a real spine
+    // bends) and have no marker-midpoint fallback: left to the anthropometric
+    // table here.
+    if (j.joint == "lumbar" || j.joint == "neck") {
+      EXPECT_EQ(j.method, "missing") << j.joint;
+    } else {
+      EXPECT_NE(j.method, "missing") << j.joint;
+    }
   }
   const Eigen::VectorXd bones = model.BoneLengths(DefaultSkeleton());
   const int thigh = DefaultSkeleton().joint(DefaultSkeleton().FindJoint("l_knee")).bone;

@@ -22,6 +22,91 @@ double Quantile(std::vector<double> values, double q) {
   return values[lo] + (pos - lo) * (values[hi] - values[lo]);
 }
 
+// Drops samples of markers that break their segment's rigidity: a sample of
+// marker m is invalid when its distances to at least two valid markers of
+// its segment (by the marker set) all deviate from their medians by more
+// than max(min_mm, mad_factor x the pair's robust sigma), while those markers
+// agree with each other: a swapped or wrongly re-attached label. Returns the
+// number of samples dropped.
+int DropNonRigidSamples(const MarkerSet& marker_set, const SkeletonDefinition& skeleton,
+                        double min_mm, double mad_factor,
+                        MarkerTrajectories* trajectories) {
+  const int n = trajectories->NumMarkers();
+  std::vector<int> segment(n, -1);
+  for (int m = 0; m < n; ++m) {
+    const int k = marker_set.Find(trajectories->labels[m]);
+    if (k >= 0 && !marker_set.markers[k].segment.empty()) {
+      segment[m] = skeleton.FindSegment(marker_set.markers[k].segment);
+    }
+  }
+  std::map<int, std::vector<int>> by_segment;
+  for (int m = 0; m < n; ++m) {
+    if (segment[m] >= 0) by_segment[segment[m]].push_back(m);
+  }
+  int dropped = 0;
+  for (const auto& [s, members] : by_segment) {
+    const size_t k = members.size();
+    if (k < 3) continue;
+    // Median and robust sigma of every pair's distance.
+    Eigen::MatrixXd median = Eigen::MatrixXd::Zero(k, k);
+    Eigen::MatrixXd limit = Eigen::MatrixXd::Constant(k, k, -1.0);
+    for (size_t a = 0; a < k; ++a) {
+      for (size_t b = a + 1; b < k; ++b) {
+        std::vector<double> d;
+        for (int f = 0; f < trajectories->num_frames; ++f) {
+          if (trajectories->Valid(f, members[a]) && trajectories->Valid(f, members[b])) {
+            d.push_back((trajectories->Position(f, members[a]) -
+                         trajectories->Position(f, members[b]))
+                            .norm());
+          }
+        }
+        if (d.size() < 10) continue;
+        const double med = Quantile(d, 0.5);
+        for (double& x : d) x = std::abs(x - med);
+        median(a, b) = median(b, a) = med;
+        limit(a, b) = limit(b, a) =
+            std::max(min_mm, mad_factor * 1.4826 * Quantile(d, 0.5));
+      }
+    }
+    auto off = [&](int f, size_t a, size_t b) {
+      return std::abs((trajectories->Position(f, members[a]) -
+                       trajectories->Position(f, members[b]))
+                          .norm() -
+                      median(a, b)) > limit(a, b);
+    };
+    for (int f = 0; f < trajectories->num_frames; ++f) {
+      std::vector<size_t> bad;
+      for (size_t a = 0; a < k; ++a) {
+        if (!trajectories->Valid(f, members[a])) continue;
+        std::vector<size_t> mates;
+        for (size_t b = 0; b < k; ++b) {
+          if (b != a && trajectories->Valid(f, members[b]) && limit(a, b) > 0.0)
+            mates.push_back(b);
+        }
+        if (mates.size() < 2) continue;
+        bool all_off = true;
+        for (size_t b : mates) all_off = all_off && off(f, a, b);
+        if (!all_off) continue;
+        bool mates_agree = false;
+        for (size_t i = 0; i < mates.size() && !mates_agree; ++i) {
+          for (size_t j = i + 1; j < mates.size(); ++j) {
+            if (limit(mates[i], mates[j]) > 0.0 && !off(f, mates[i], mates[j])) {
+              mates_agree = true;
+              break;
+            }
+          }
+        }
+        if (mates_agree) bad.push_back(a);
+      }
+      for (size_t a : bad) {
+        trajectories->valid[trajectories->Index(f, members[a])] = 0;
+        ++dropped;
+      }
+    }
+  }
+  return dropped;
+}
+
 }  // namespace
 
 CalibrationOptions::CalibrationOptions() {
@@ -55,16 +140,34 @@ std::string CalibrationOptions::Check() const {
   }
   if (histogram_bins < 1 || histogram_bins > 1000)
     return "histogram_bins must be in [1, 1000]";
+  if (!(rigidity_filter_mad_factor >= 0.0 && rigidity_filter_mad_factor <= 100.0)) {
+    return "rigidity_filter_mad_factor must be in [0, 100]";
+  }
+  if (!(rigidity_filter_min_mm >= 0.0 && rigidity_filter_min_mm <= 1000.0)) {
+    return "rigidity_filter_min_mm must be in [0, 1000]";
+  }
   return "";
 }
 
-CalibrationResult Calibrate(const MarkerTrajectories& trajectories,
+CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
                             const MarkerSet& marker_set,
                             const SkeletonDefinition& skeleton,
                             const CalibrationOptions& options, const std::string& source,
                             const std::string& marker_set_file) {
   CHECK_EQ(options.Check(), "");
   CalibrationResult result;
+  // 1a. Samples that break their segment's rigidity are left out.
+  MarkerTrajectories trajectories = input_trajectories;
+  result.dropped_samples =
+      options.rigidity_filter_mad_factor > 0.0
+          ? DropNonRigidSamples(marker_set, skeleton, options.rigidity_filter_min_mm,
+                                options.rigidity_filter_mad_factor, &trajectories)
+          : 0;
+  if (result.dropped_samples > 0) {
+    LOG(INFO) << fmt::format(
+        "calibration: {} marker samples break their segment's rigidity; left out",
+        result.dropped_samples);
+  }
   CalibrationModel& model = result.model;
   model.skeleton_name = skeleton.name();
   model.source = source;

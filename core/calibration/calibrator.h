@@ -43,6 +43,13 @@ struct CalibrationOptions {
   int min_marker_frames = 20;
   // Bins of each marker's distance histogram in MODEL.json, [1, 1000].
   int histogram_bins = 24;
+  // Step 1: a marker sample whose distances to two or more markers of its
+  // segment (which agree among themselves) all leave their median by more
+  // than max(rigidity_filter_min_mm, this x the pair's robust sigma) is a
+  // wrong label and left out; 0 disables, [0, 100].
+  double rigidity_filter_mad_factor = 6.0;
+  // ... mm, [0, 1000].
+  double rigidity_filter_min_mm = 15.0;
   CalibrationOptions();
   // Returns "" when valid, else a readable message.
   std::string Check() const;
@@ -60,6 +67,8 @@ struct CalibrationResult {
   // and its trajectory column (-1 when the calibration could not use it).
   std::vector<FitMarker> fit_markers;
   std::vector<int> marker_columns;
+  // Samples left out by the rigidity filter (CalibrationOptions).
+  int dropped_samples = 0;
 };
 
 // Calibrates the skeleton-and-marker model from labelled trajectories of a

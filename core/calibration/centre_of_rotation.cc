@@ -115,6 +115,12 @@ std::string CentreOfRotationOptions::Check() const {
   if (refine_iterations < 0 || refine_iterations > 100) {
     return "refine_iterations must be in [0, 100]";
   }
+  if (!(outlier_mad_factor >= 0.0 && outlier_mad_factor <= 100.0)) {
+    return "outlier_mad_factor must be in [0, 100]";
+  }
+  if (!(outlier_min_mm >= 0.0 && outlier_min_mm <= 1000.0)) {
+    return "outlier_min_mm must be in [0, 1000]";
+  }
   return "";
 }
 
@@ -302,9 +308,40 @@ std::optional<CentreOfRotation> EstimateCentreOfRotation(
     prior_in_parent = Eigen::Vector3d(Percentile(prior_x, 0.5), Percentile(prior_y, 0.5),
                                       Percentile(prior_z, 0.5));
   }
-  const std::optional<SphereFit> fit =
-      FitSphereCentre(point_sets, options, prior_in_parent);
+  std::optional<SphereFit> fit = FitSphereCentre(point_sets, options, prior_in_parent);
   if (!fit) return std::nullopt;
+  // One round of trimming: samples off their sphere by more than
+  // outlier_mad_factor robust sigmas (a swapped label, a parent frame from
+  // a mislabelled marker) are dropped and the centre refitted.
+  if (options.outlier_mad_factor > 0.0) {
+    std::vector<double> abs_residuals;
+    for (size_t k = 0; k < point_sets.size(); ++k) {
+      for (const Eigen::Vector3d& p : point_sets[k]) {
+        abs_residuals.push_back(std::abs((p - fit->centre).norm() - fit->radii_mm[k]));
+      }
+    }
+    const double sigma = 1.4826 * Percentile(abs_residuals, 0.5);
+    const double limit =
+        std::max(options.outlier_min_mm, options.outlier_mad_factor * sigma);
+    std::vector<std::vector<Eigen::Vector3d>> inliers(point_sets.size());
+    size_t dropped = 0;
+    for (size_t k = 0; k < point_sets.size(); ++k) {
+      for (const Eigen::Vector3d& p : point_sets[k]) {
+        if (std::abs((p - fit->centre).norm() - fit->radii_mm[k]) <= limit) {
+          inliers[k].push_back(p);
+        } else {
+          ++dropped;
+        }
+      }
+    }
+    if (dropped > 0) {
+      if (std::optional<SphereFit> refit =
+              FitSphereCentre(inliers, options, prior_in_parent)) {
+        fit = refit;
+        point_sets = std::move(inliers);
+      }
+    }
+  }
   CentreOfRotation out;
   out.fit = *fit;
   out.centre_in_parent = fit->centre;

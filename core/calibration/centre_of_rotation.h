@@ -44,6 +44,12 @@ struct CentreOfRotationOptions {
   double weak_direction_ratio = 0.005;
   // Gauss-Newton iterations of the geometric refinement, [0, 100].
   int refine_iterations = 10;
+  // Samples farther off their sphere than this many robust sigmas (1.4826 x
+  // the median absolute residual) are dropped and the centre refitted once;
+  // 0 disables, [0, 100].
+  double outlier_mad_factor = 4.0;
+  // ... but never those within this distance, mm, [0, 1000].
+  double outlier_min_mm = 2.0;
   // Returns "" when valid, else a readable message.
   std::string Check() const;
 };

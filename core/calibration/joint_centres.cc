@@ -153,6 +153,9 @@ std::string JointCentreOptions::Check() const {
   if (!(extension_quantile > 0.0 && extension_quantile <= 1.0)) {
     return "extension_quantile must be in (0, 1]";
   }
+  if (!(spine_max_residual_mm > 0.0 && spine_max_residual_mm <= 1000.0)) {
+    return "spine_max_residual_mm must be in (0, 1000]";
+  }
   if (max_relax_steps < 0 || max_relax_steps > 10)
     return "max_relax_steps must be in [0, 10]";
   if (distance_frame_stride < 1 || distance_frame_stride > 1000) {
@@ -345,8 +348,9 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
           } else {
             prior = Midpoints(augmented, attached[joint]);
           }
+          const CentreOfRotationOptions& cor_options = options.cor;
           cor = EstimateCentreOfRotation(augmented, world_from_parent, child_set,
-                                         options.cor, prior);
+                                         cor_options, prior);
           if (cor && !distal.empty()) {
             const double tolerance_mm =
                 std::max(options.extension_residual_mm, 2.0 * cor->fit.rms_residual_mm);
@@ -363,7 +367,7 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
             }
             if (extended) {
               cor = EstimateCentreOfRotation(augmented, world_from_parent, child_set,
-                                             options.cor, prior);
+                                             cor_options, prior);
             }
           }
           estimate.child_markers.clear();
@@ -389,6 +393,12 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
             } else if (cor->fit.rms_residual_mm > options.max_residual_mm) {
               problem = fmt::format("sphere residual {:.1f} mm above {:.1f}",
                                     cor->fit.rms_residual_mm, options.max_residual_mm);
+            } else if (std::find(options.spine_joints.begin(), options.spine_joints.end(),
+                                 name) != options.spine_joints.end() &&
+                       cor->fit.rms_residual_mm > options.spine_max_residual_mm) {
+              problem = fmt::format(
+                  "sphere residual {:.1f} mm above {:.1f}: the torso is not rigid",
+                  cor->fit.rms_residual_mm, options.spine_max_residual_mm);
             }
           }
         }
@@ -396,7 +406,7 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
       if (!problem.empty()) {
         const JointCentreEstimate functional = estimate;
         fallback("functional method ill-posed: " + problem);
-        if (estimate.method == JointCentreMethod::kMissing &&
+        if (may_fall_back && estimate.method == JointCentreMethod::kMissing &&
             functional.method == JointCentreMethod::kSphereFit) {
           // Nothing better than the weak functional estimate: keep it, flagged.
           estimate = functional;

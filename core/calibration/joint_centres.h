@@ -56,7 +56,15 @@ struct JointCentreOptions {
   // Joints whose markers do not surround them (the lumbar joint's T10, STRN
   // and RBAC sit 100-250 mm above it): no marker-midpoint fallback; a failed
   // functional estimate leaves them to the anthropometric table.
-  std::vector<std::string> no_midpoint_fallback = {"lumbar"};
+  std::vector<std::string> no_midpoint_fallback = {"lumbar", "neck"};
+  // The default skeleton's torso is one rigid segment from the lumbar joint
+  // to the neck; a real spine bends along its length, and a functional
+  // centre of a non-rigid torso lands far from any joint. The spine joints'
+  // functional centres are used only when their sphere residual is below
+  // this, mm, (0, 1000]; otherwise (as for CMU and HDM05 subjects, 5-9 mm)
+  // they are left to the anthropometric table.
+  std::vector<std::string> spine_joints = {"lumbar", "neck"};
+  double spine_max_residual_mm = 2.5;
   // Returns "" when valid, else a readable message.
   std::string Check() const;
 };

@@ -2,6 +2,7 @@
 skeltrack_add_library(evaluation
   SOURCES
     evaluation.cc
+    model_scoring.cc
   DEPS
     skeltrack::io
     skeltrack::geometry

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "core/evaluation/model_scoring.h"
 #include "core/io/markerset.h"
 
 namespace skeltrack {
@@ -483,8 +484,11 @@ ModelEvaluation EvaluateModel(const nlohmann::json& model,
     item.error = item.model - item.truth;
     out.bones.push_back(item);
   }
-  // Per segment, the mean offset error of its markers.
-  std::map<std::string, std::pair<Eigen::Vector3d, int>> joint_shift;
+  // Per segment, the model's and the truth's offsets of its markers.
+  std::map<std::string,
+           std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3d>>>
+      segment_offsets;
+  int not_calibrated = 0;
   if (model.contains("markers") && model["markers"].is_array() &&
       subject_truth.contains("markers") && subject_truth["markers"].is_array()) {
     std::unordered_map<std::string, const nlohmann::json*> truth_markers;
@@ -496,6 +500,13 @@ ModelEvaluation EvaluateModel(const nlohmann::json& model,
       auto it = truth_markers.find(StripSubjectPrefix(m["label"].get<std::string>()));
       if (it == truth_markers.end()) continue;
       const nlohmann::json& t = *it->second;
+      // A marker the calibration never saw (has_distance false) has no
+      // measured distance to score; it is counted apart.
+      if (m.contains("has_distance") && m["has_distance"].is_boolean() &&
+          !m["has_distance"].get<bool>()) {
+        ++not_calibrated;
+        continue;
+      }
       // The marker-to-joint distance: distance_to_joint_mm (core/skeleton
       // MarkerModelToJson), or distance_median_mm (earlier MODEL.json).
       const char* distance_key = m.contains("distance_to_joint_mm")
@@ -511,8 +522,7 @@ ModelEvaluation EvaluateModel(const nlohmann::json& model,
         out.marker_distances.push_back(item);
       }
       // offset_in_segment_mm: the marker in its segment's frame from the
-      // segment's origin joint. Its error, averaged over a segment's markers,
-      // is how far the model puts that joint centre (the markers are exact).
+      // segment's origin joint.
       const auto model_offset = m.contains("offset_in_segment_mm")
                                     ? JsonVector(m["offset_in_segment_mm"])
                                     : std::nullopt;
@@ -520,30 +530,42 @@ ModelEvaluation EvaluateModel(const nlohmann::json& model,
                                     ? JsonVector(t["offset_from_segment_origin_mm"])
                                     : std::nullopt;
       if (model_offset && truth_offset && t.contains("segment")) {
-        auto& [sum, count] = joint_shift[t["segment"].get<std::string>()];
-        if (count == 0) sum.setZero();
-        sum += *truth_offset - *model_offset;
-        ++count;
+        auto& [model_offsets, truth_offsets] =
+            segment_offsets[t["segment"].get<std::string>()];
+        model_offsets.push_back(*model_offset);
+        truth_offsets.push_back(*truth_offset);
       }
     }
   }
+  // A segment's origin joint relative to its markers, once the model's
+  // segment frame is aligned onto the truth's (SegmentOriginError): a model
+  // may orient a segment frame differently (a forearm's twist) without
+  // misplacing any joint. Segments with fewer than 3 markers are not compared.
   double sum2 = 0.0;
-  for (const auto& [joint, shift] : joint_shift) {
-    sum2 += (shift.first / shift.second).squaredNorm();
+  for (const auto& [segment, offsets] : segment_offsets) {
+    if (const std::optional<double> e =
+            SegmentOriginError(offsets.first, offsets.second)) {
+      sum2 += *e * *e;
+      ++out.joint_centre_samples;
+    }
   }
-  out.joint_centre_samples = static_cast<int>(joint_shift.size());
   out.joint_centre_rms_mm =
-      joint_shift.empty() ? 0.0
-                          : std::sqrt(sum2 / static_cast<double>(joint_shift.size()));
+      out.joint_centre_samples == 0 ? 0.0 : std::sqrt(sum2 / out.joint_centre_samples);
+  out.markers_not_calibrated = not_calibrated;
   Summarize(out.bones, &out.bone_rms_mm, &out.bone_max_mm);
   Summarize(out.marker_distances, &out.marker_distance_rms_mm,
             &out.marker_distance_max_mm);
   out.available = !out.bones.empty();
-  out.note = out.available
-                 ? fmt::format("{} bones, {} marker distances, {} joint centres compared",
-                               out.bones.size(), out.marker_distances.size(),
-                               out.joint_centre_samples)
-                 : "no bone of the model matches the subject truth by name";
+  out.note =
+      out.available
+          ? fmt::format("{} bones, {} marker distances, {} joint centres compared{}",
+                        out.bones.size(), out.marker_distances.size(),
+                        out.joint_centre_samples,
+                        not_calibrated > 0
+                            ? fmt::format("; {} markers not calibrated (never seen)",
+                                          not_calibrated)
+                            : "")
+          : "no bone of the model matches the subject truth by name";
   return out;
 }
 

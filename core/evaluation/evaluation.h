@@ -99,11 +99,14 @@ struct ModelEvaluation {
   double bone_max_mm = 0.0;
   double marker_distance_rms_mm = 0.0;
   double marker_distance_max_mm = 0.0;
-  // Joint-centre error (mm): per segment, the norm of the mean error of its
-  // markers' offsets from the segment's origin joint (the markers are exact,
-  // so a shared offset error is the joint centre misplaced); RMS over segments.
+  // Joint-centre error (mm): per segment with 3 or more markers, where the
+  // model puts the segment's origin joint once its marker offsets are
+  // aligned onto the truth's (SegmentOriginError in model_scoring.h); RMS
+  // over segments. Per-frame joint centres: ScoreJointCentres.
   double joint_centre_rms_mm = 0.0;
   int joint_centre_samples = 0;  // segments compared
+  // Model markers the calibration never saw (has_distance false), not scored.
+  int markers_not_calibrated = 0;
 };
 
 // The scores of one track result.

@@ -224,7 +224,15 @@ TEST(Evaluation, ScoresACalibrationModelAgainstSubjectTruth) {
          {"joint", "l_knee"},
          {"segment", "l_thigh"},
          {"distance_to_joint_mm", 52.24},
-         {"offset_from_segment_origin_mm", {0.0, 52.0, -423.75}}}}}};
+         {"offset_from_segment_origin_mm", {0.0, 52.0, -423.75}}},
+        {{"label", "LTHI"},
+         {"joint", "l_hip"},
+         {"segment", "l_thigh"},
+         {"offset_from_segment_origin_mm", {15.0, 75.0, -250.0}}},
+        {{"label", "LTHB"},
+         {"joint", "l_hip"},
+         {"segment", "l_thigh"},
+         {"offset_from_segment_origin_mm", {-60.0, 20.0, -300.0}}}}}};
   const nlohmann::json model = {
       {"format", "skeltrack-model"},
       {"skeleton",
@@ -232,7 +240,10 @@ TEST(Evaluation, ScoresACalibrationModelAgainstSubjectTruth) {
       {"markers",
        {{{"label", "male:LKNE"},
          {"distance_to_joint_mm", 50.24},
-         {"offset_in_segment_mm", {3.0, 48.0, -423.75}}}}}};
+         {"offset_in_segment_mm", {3.0, 48.0, -423.75}}},
+        // The thigh's origin (the hip) 5 mm off: every offset shifted alike.
+        {{"label", "LTHI"}, {"offset_in_segment_mm", {18.0, 71.0, -250.0}}},
+        {{"label", "LTHB"}, {"offset_in_segment_mm", {-57.0, 16.0, -300.0}}}}}};
   const ModelEvaluation m = EvaluateModel(model, truth);
   ASSERT_TRUE(m.available) << m.note;
   ASSERT_EQ(m.bones.size(), 2u);
