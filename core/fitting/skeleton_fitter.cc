@@ -600,18 +600,19 @@ class DenseLevenbergMarquardt {
     const Eigen::Vector3d root(x.root_translation[0], x.root_translation[1],
                                x.root_translation[2]);
     for (const Observation& o : observations_) {
-      // The observed point and d residual / d point (rows x 3, times scale).
+      // The observed point and d residual / d point: scale * I (3 rows), or
+      // the sphere's gradient row.
       const bool offset = o.kind == ObservationKind::kMarkerOffset;
       Eigen::Vector3d point = joint_in_world_[o.joint];
       if (offset) point += world_from_joint_[o.joint] * o.offset_in_joint_mm;
       double residuals[3];
-      Eigen::Matrix3d dr = o.scale * Eigen::Matrix3d::Identity();
+      Eigen::Vector3d sphere_gradient = Eigen::Vector3d::Zero();
       int rows = 3;
       if (o.kind == ObservationKind::kMarkerSphere) {
         const Eigen::Vector3d d = o.observed_in_world_mm - point;
         const double distance = std::sqrt(d.squaredNorm() + 1e-6);
         residuals[0] = o.scale * (distance - o.distance_to_joint_mm);
-        dr.row(0) = -o.scale * d.transpose() / distance;
+        sphere_gradient = -o.scale * d / distance;
         rows = 1;
       } else {
         for (int c = 0; c < 3; ++c) {
@@ -619,7 +620,6 @@ class DenseLevenbergMarquardt {
         }
       }
       if (!std::isfinite(residuals[0])) return false;
-      const auto d_residual = dr.topRows(rows);
       // This observation's Jacobian in the free tangent coordinates it
       // touches: d point / d DOF is axis x (point - joint) along the chain
       // (the analytic chain cost's derivative, with the forward kinematics
@@ -631,7 +631,11 @@ class DenseLevenbergMarquardt {
         const int c = compact_[tangent_index];
         if (c < 0) return;
         columns_[num_columns] = c;
-        jacobian_.col(num_columns).head(rows) = d_residual * d_point;
+        if (rows == 3) {
+          jacobian_.col(num_columns) = o.scale * d_point;  // d_residual = scale I
+        } else {
+          jacobian_(0, num_columns) = sphere_gradient.dot(d_point);
+        }
         ++num_columns;
       };
       const Eigen::Vector3d arm = point - root;
