@@ -39,7 +39,7 @@ skeltrack_add_test(skeleton_tracker_test
   DEPS skeltrack::skeleton_tracker skeltrack::simulation skeltrack::evaluation)
 
 # The same on a capture simulated from a real trial (skips without ../shared/data;
-# ~25-40 s, most of it calibrating the model).
+# ~30-45 s, most of it calibrating the model).
 skeltrack_add_test(skeleton_tracker_real_data_test
   SOURCES
     skeleton_tracker_real_data_test.cc

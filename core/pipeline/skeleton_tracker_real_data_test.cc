@@ -1,6 +1,6 @@
 // The skeleton-based tracker on a capture simulated from a real labelled
 // trial (issue 6, "measured, not assumed"): HDM05 bd_05-01 (../shared/data),
-// the model calibrated on its labelled frames 0-2399, then frames 3000-3599
+// the model calibrated on its labelled frames 0-2399 (every 2nd), then frames 3000-3599
 // of the same take filmed by the simulator (8 cameras, default corruption)
 // and tracked with the model and without it (the baseline).
 #include <fmt/format.h>
@@ -25,6 +25,20 @@ namespace fs = std::filesystem;
 
 constexpr char kTrial[] = "mocaprecovery_numediart/HDM_bd_05-01_01_120.c3d";
 
+// Every 2nd frame of `in` (the frame rate halved).
+MarkerTrajectories EveryOther(const MarkerTrajectories& in) {
+  MarkerTrajectories out = in;
+  out.frame_rate_hz = in.frame_rate_hz / 2.0;
+  out.Resize((in.num_frames + 1) / 2);
+  for (int f = 0; f < out.num_frames; ++f) {
+    for (int m = 0; m < in.NumMarkers(); ++m) {
+      out.positions_mm[out.Index(f, m)] = in.Position(2 * f, m);
+      out.valid[out.Index(f, m)] = in.valid[in.Index(2 * f, m)];
+    }
+  }
+  return out;
+}
+
 TEST(SkeletonTrackerRealDataTest, HdmTrialWithTheModelBeatsTheBaseline) {
   const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kTrial;
   if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
@@ -33,11 +47,12 @@ TEST(SkeletonTrackerRealDataTest, HdmTrialWithTheModelBeatsTheBaseline) {
   MarkerSet marker_set = LoadMarkerSet(marker_set_path);
   const MarkerTrajectories trial = ReadTrajectories(trial_path);
 
-  // The model from the labelled calibration part (frames 0-2399), as
-  // `skeltrack calibrate --markers TRIAL --start 0 --frames 2400` makes it.
+  // The model from the labelled calibration part (every 2nd of frames
+  // 0-2399, for time), as `skeltrack calibrate --markers TRIAL --start 0
+  // --frames 2400 --stride 2` makes it.
   MarkerSet calibration_set = marker_set;
   const MarkerTrajectories calibration_markers =
-      SelectTrialMarkers(trial, &calibration_set, 0, 2400);
+      EveryOther(SelectTrialMarkers(trial, &calibration_set, 0, 2400));
   const CalibrationResult calibration =
       Calibrate(calibration_markers, calibration_set, DefaultSkeleton(),
                 CalibrationOptions{}, kTrial, marker_set_path.string());
