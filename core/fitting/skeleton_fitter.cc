@@ -10,7 +10,6 @@
 #include <array>
 #include <cmath>
 #include <memory>
-#include <numeric>
 
 #include "core/fitting/cost_functions.h"
 
@@ -340,17 +339,6 @@ class DenseLevenbergMarquardt {
     num_free_ = n;
     jacobian_.setZero(3, skeleton.NumDofs());
     columns_.assign(skeleton.NumDofs(), -1);
-    group_jacobian_.setZero(std::max<Eigen::Index>(3, 3 * observations.size()),
-                            skeleton.NumDofs());
-    group_residuals_.setZero(group_jacobian_.rows());
-    group_columns_.assign(skeleton.NumDofs(), -1);
-    order_.resize(observations.size());
-    std::iota(order_.begin(), order_.end(), 0);
-    std::stable_sort(order_.begin(), order_.end(), [&](int a, int b) {
-      const Observation& x = observations[a];
-      const Observation& y = observations[b];
-      return x.joint != y.joint ? x.joint < y.joint : x.kind < y.kind;
-    });
     joint_in_world_.resize(skeleton.NumJoints());
     world_from_joint_.resize(skeleton.NumJoints());
     axis_in_world_.assign(skeleton.NumDofs(), Eigen::Vector3d::Zero());
@@ -611,33 +599,7 @@ class DenseLevenbergMarquardt {
     ForwardKinematics(x);
     const Eigen::Vector3d root(x.root_translation[0], x.root_translation[1],
                                x.root_translation[2]);
-    // Observations of one joint and kind share their Jacobian's columns:
-    // their rows are stacked and J^T J is accumulated once per group.
-    int group_rows = 0;
-    int group_columns = 0;
-    int group_joint = -1;
-    ObservationKind group_kind = ObservationKind::kJointCentre;
-    const Eigen::Index stride = group_jacobian_.rows();
-    const auto flush = [&]() {
-      const double* jd = group_jacobian_.data();  // column-major
-      for (int a = 0; a < group_columns; ++a) {
-        const double* ja = jd + a * stride;
-        double g = 0.0;
-        for (int k = 0; k < group_rows; ++k) g += ja[k] * group_residuals_[k];
-        (*gradient)[group_columns_[a]] += g;
-        double* column =
-            hessian->data() + static_cast<Eigen::Index>(group_columns_[a]) * num_free_;
-        for (int b = 0; b <= a; ++b) {
-          const double* jb = jd + b * stride;
-          double sum = 0.0;
-          for (int k = 0; k < group_rows; ++k) sum += ja[k] * jb[k];
-          column[group_columns_[b]] += sum;
-        }
-      }
-      group_rows = 0;
-    };
-    for (const int index : order_) {
-      const Observation& o = observations_[index];
+    for (const Observation& o : observations_) {
       // The observed point and d residual / d point: scale * I (3 rows), or
       // the sphere's gradient row.
       const bool offset = o.kind == ObservationKind::kMarkerOffset;
@@ -720,25 +682,25 @@ class DenseLevenbergMarquardt {
       } else {
         total += 0.5 * sq_norm;
       }
-      // Stacked under the group's rows; J^T J by hand: Eigen's GEMM packing
-      // costs more than the product at this size.
-      if (group_rows > 0 && (o.joint != group_joint || o.kind != group_kind)) flush();
-      if (group_rows == 0) {
-        std::copy(columns_.begin(), columns_.begin() + num_columns,
-                  group_columns_.begin());
-      }
-      group_joint = o.joint;
-      group_kind = o.kind;
-      group_columns = num_columns;
+      // J^T J of a 1- or 3-row block by hand: Eigen's GEMM packing costs more
+      // than the product at this size.
+      const double* jd = jacobian_.data();  // column-major, 3 rows
       for (int a = 0; a < num_columns; ++a) {
-        for (int k = 0; k < rows; ++k) {
-          group_jacobian_(group_rows + k, a) = jacobian_(k, a);
+        const double* ja = jd + 3 * a;
+        double* column =
+            hessian->data() + static_cast<Eigen::Index>(columns_[a]) * num_free_;
+        if (rows == 1) {
+          (*gradient)[columns_[a]] += ja[0] * r[0];
+          for (int b = 0; b <= a; ++b) column[columns_[b]] += ja[0] * jd[3 * b];
+        } else {
+          (*gradient)[columns_[a]] += ja[0] * r[0] + ja[1] * r[1] + ja[2] * r[2];
+          for (int b = 0; b <= a; ++b) {
+            const double* jb = jd + 3 * b;
+            column[columns_[b]] += ja[0] * jb[0] + ja[1] * jb[1] + ja[2] * jb[2];
+          }
         }
       }
-      for (int k = 0; k < rows; ++k) group_residuals_[group_rows + k] = r[k];
-      group_rows += rows;
     }
-    if (group_rows > 0) flush();
     // The weak DOF prior (a NormalPrior on every active joint).
     const double prior_weight =
         1.0 / (options_.dof_prior_sigma_rad * options_.dof_prior_sigma_rad);
@@ -807,13 +769,8 @@ class DenseLevenbergMarquardt {
   std::vector<Eigen::Matrix3d> world_from_joint_;
   std::vector<Eigen::Vector3d> axis_in_world_;
   // Per-observation scratch: its Jacobian in the free coordinates (columns_
-  // says which); the stacked rows and residuals of a group of observations
-  // of one joint and kind, visited in order_.
+  // says which).
   Eigen::Matrix<double, 3, Eigen::Dynamic> jacobian_;
-  Eigen::MatrixXd group_jacobian_;
-  Eigen::VectorXd group_residuals_;
-  std::vector<int> order_;
-  std::vector<int> group_columns_;  // columns_ of the group
   std::vector<int> columns_;
 };
 
