@@ -140,12 +140,25 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
             "near their predicted position\n",
             reattached.size());
       }
+      // Long gaps one line each; gaps of a few frames (a marker hidden for a
+      // moment) summed up. The report lists every one.
+      int short_gaps = 0;
       for (const nlohmann::json& l : lost) {
+        if (l["missing_frames"].get<int>() < 10) {
+          ++short_gaps;
+          continue;
+        }
         err << fmt::format(
             "skeltrack calibrate: could not re-attach {} in {} frames (first lost in "
             "frame {})\n",
             l["label"].get<std::string>(), l["missing_frames"].get<int>(),
             l["first_lost_frame"].get<int>());
+      }
+      if (short_gaps > 0) {
+        err << fmt::format(
+            "skeltrack calibrate: {} more markers missing in fewer than 10 frames each "
+            "(see the report)\n",
+            short_gaps);
       }
     }
     if (options.start_frame >= trajectories.num_frames) {

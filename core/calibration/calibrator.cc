@@ -634,7 +634,41 @@ MotionFit FitMotion(const MarkerTrajectories& trajectories,
       }
       state.dofs = calibration.fit_dofs[best];
     }
-    const FitSummary summary = fitter.FitMarkers(model, observations, &state);
+    // The nearest calibrated frame's posture (a restart point).
+    auto nearest_fit_dofs = [&]() {
+      size_t best = 0;
+      for (size_t k = 1; k < calibration.fit_frames.size(); ++k) {
+        if (std::abs(calibration.fit_frames[k] - f) <
+            std::abs(calibration.fit_frames[best] - f)) {
+          best = k;
+        }
+      }
+      return calibration.fit_dofs[best];
+    };
+    auto frame_rms = [&](const SkeletonState& s) {
+      const Pose p = ComputePose(skeleton, s.dofs, s.bone_lengths_mm);
+      double sum_sq = 0.0;
+      for (const MarkerObservation& obs : observations) {
+        sum_sq += (PredictMarker(skeleton, p, model.markers[obs.marker]) -
+                   obs.position_in_world_mm)
+                      .squaredNorm();
+      }
+      return std::sqrt(sum_sq / observations.size());
+    };
+    const SkeletonState start = state;
+    FitSummary summary = fitter.FitMarkers(model, observations, &state);
+    // A warm start can stay in a wrong posture (an arm turned over after a
+    // fast motion): a frame fitted far worse than the calibration's frames
+    // is fitted again from the nearest calibrated posture, the better kept.
+    const double limit_mm = std::max(5.0, 3.0 * calibration.model.marker_rms_mm);
+    if (!summary.usable || frame_rms(state) > limit_mm) {
+      SkeletonState restart{nearest_fit_dofs(), start.bone_lengths_mm};
+      const FitSummary again = fitter.FitMarkers(model, observations, &restart);
+      if (again.usable && (!summary.usable || frame_rms(restart) < frame_rms(state))) {
+        state = restart;
+        summary = again;
+      }
+    }
     if (!summary.usable) continue;
     const Pose pose = ComputePose(skeleton, state.dofs, state.bone_lengths_mm);
     for (const MarkerObservation& obs : observations) {
