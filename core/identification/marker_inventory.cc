@@ -79,6 +79,11 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
       {"model-placement-after",
        "Gaps longer than this are placed by the fitted skeleton (reliable local offsets)",
        "frames", &O::model_placement_after_frames, 0.0, 1e6},
+      {"unbound-prediction",
+       "A marker the model has no joint sphere for is extrapolated this many frames, "
+       "then "
+       "missing",
+       "frames", &O::unbound_prediction_frames, 0.0, 1e6},
       {"envelope-tolerance",
        "A point farther than this off its label's joint sphere never carries the label",
        "mm", &O::envelope_tolerance_mm, 0.1, 1000.0},
@@ -407,7 +412,7 @@ int MarkerInventory::Predict(const BodyState& body, const LabelHistory& history,
     } else if (anchored) {
       if (deferred != nullptr) deferred->push_back(l);
       continue;
-    } else {
+    } else if (gap <= options_.unbound_prediction_frames) {
       position = history.Predict(l);
     }
     if (!position) continue;

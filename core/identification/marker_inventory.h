@@ -76,6 +76,11 @@ struct InventoryOptions {
   // through the marker's local offset, where that offset is reliable
   // (fit first, then place). frames, >= 0.
   int model_placement_after_frames = 2;
+  // A label without a model anchor (calibration never saw the marker, so no
+  // joint sphere binds it) is extrapolated kinematically for at most this
+  // many frames of gap, then left missing: unbound constant acceleration runs
+  // away (metres off within a second). frames, >= 0.
+  int unbound_prediction_frames = 5;
 
   // Ghost guard: a point farther than its label's joint sphere by more than
   // this (plus spread_factor spreads) never carries the label. mm, > 0.
@@ -184,8 +189,9 @@ class MarkerInventory {
   // f-3, f-2, f-1, bound to the joint within prediction_joint_factor of the
   // distance) for still-missing labels with a short gap whose last positions
   // were measured; every other missing label with an anchor is returned in
-  // `deferred` for PlaceFromModel after the skeleton fit. Returns the number
-  // predicted.
+  // `deferred` for PlaceFromModel after the skeleton fit; one without an
+  // anchor is extrapolated for up to unbound_prediction_frames, then stays
+  // missing. Returns the number predicted.
   int Predict(const BodyState& body, const LabelHistory& history,
               std::vector<LabelEstimate>* labels, std::vector<int>* deferred) const;
 

@@ -468,6 +468,37 @@ TEST(MarkerInventoryTest, PredictionKeepsAMarkerThroughALongOcclusion) {
   EXPECT_GT(naive_worst, 3.0 * worst);
 }
 
+TEST(MarkerInventoryTest, AMarkerWithoutAnchorIsPredictedOnlyBriefly) {
+  // Calibration never saw the marker: no joint sphere binds its prediction.
+  // Seen accelerating for three frames, then lost: extrapolated for
+  // unbound_prediction_frames, then missing rather than metres away.
+  InventoryOptions options;
+  options.unbound_prediction_frames = 3;
+  const MarkerInventory inventory({}, options);
+  LabelHistory history(1);
+  const Eigen::Vector3d joint = Eigen::Vector3d::Zero();
+  for (double x : {0.0, 10.0, 30.0}) {
+    history.Push({Observed(Eigen::Vector3d(x, 0, 0), MarkerSource::kTrinocular, 3)},
+                 {joint});
+  }
+  const BodyState no_model;  // not valid: no anchors
+  std::vector<bool> found;
+  for (int f = 0; f < 8; ++f) {
+    std::vector<LabelEstimate> labels(1);
+    std::vector<int> deferred;
+    inventory.Predict(no_model, history, &labels, &deferred);
+    EXPECT_TRUE(deferred.empty());
+    found.push_back(labels[0].found);
+    if (labels[0].found) {
+      EXPECT_EQ(labels[0].source, MarkerSource::kPredicted);
+      EXPECT_TRUE(labels[0].flags & kFlagPredicted);
+    }
+    history.Push(labels, {joint});
+  }
+  EXPECT_EQ(found,
+            (std::vector<bool>{true, true, true, false, false, false, false, false}));
+}
+
 TEST(MarkerInventoryTest, HistoryPredictsFromUpToThreeFrames) {
   LabelHistory history(1);
   EXPECT_FALSE(history.Predict(0).has_value());
