@@ -331,6 +331,16 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
                   "Largest distance range (mm) of markers counted as one rigid set")
       ->default_str(fmt::format(
           "{}", options->calibration.joint_centres.rigid.max_distance_range_mm));
+  sub->add_option("--rigidity-filter", options->calibration.rigidity_filter_mad_factor,
+                  "Drop marker samples off their segment's rigidity by this many robust "
+                  "sigmas (0: off)")
+      ->default_str(fmt::format("{}", options->calibration.rigidity_filter_mad_factor));
+  sub->add_option("--sphere-trim",
+                  options->calibration.joint_centres.cor.outlier_mad_factor,
+                  "Refit joint centres without samples this many robust sigmas off their "
+                  "sphere (0: off)")
+      ->default_str(
+          fmt::format("{}", options->calibration.joint_centres.cor.outlier_mad_factor));
   AddRegistryOptions(sub, FitterOptions::Registry(), &options->calibration.per_frame_fit,
                      "Per-frame fit");
   AddRegistryOptions(sub, TrackControllerOptions::Registry(), &options->tracking,
