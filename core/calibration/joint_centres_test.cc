@@ -9,15 +9,16 @@
 namespace skeltrack {
 namespace {
 
-// Every key joint's centre from the markers of the procedural calibration
-// motion, against the truth, frame by frame.
+// Every joint's centre from the markers of the procedural calibration motion,
+// against the truth, frame by frame: the 13 key joints and, the torso moving
+// rigidly here, lumbar and neck as functional joints too.
 TEST(JointCentresTest, ProceduralSubjectCentresWithin10mm) {
   const SkeletonDefinition& s = DefaultSkeleton();
   const testing::Subject subject = testing::MakeSubject(s, 200);
   const MarkerTrajectories t = testing::Observe(s, subject, 0.5, 0.03, 17);
   const std::vector<JointCentreEstimate> estimates =
       EstimateJointCentres(t, testing::MarkerSetOf(subject), s, JointCentreOptions{});
-  ASSERT_EQ(estimates.size(), 13u);
+  ASSERT_EQ(estimates.size(), 15u);
   for (const JointCentreEstimate& e : estimates) {
     const int j = s.FindJoint(e.joint);
     double sum_sq = 0.0;
