@@ -2,7 +2,6 @@
 
 #include <glog/logging.h>
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -71,42 +70,79 @@ Reconstructor::Reconstructor(std::vector<Camera> cameras,
 std::optional<ReconstructedPoint> Reconstructor::Triangulate(
     const FrameObservations& obs, const std::vector<CentroidRef>& refs) const {
   if (refs.size() < 2) return std::nullopt;
-  // Per-camera weights on the stack (a rig has a few dozen cameras at most).
+  // Each camera's two rows of the DLT system (HZ 12.2) give a fixed 3x3
+  // normal-equation block and right-hand side; the depth reweighting only
+  // scales them, so they are formed once and each round sums them weighted
+  // and solves the symmetric 3x3 system in closed form (cofactors). Kept on
+  // the stack (a rig has a few dozen cameras at most).
+  struct Normal {
+    std::array<double, 6> ata;  // xx xy xz yy yz zz
+    std::array<double, 3> atb;
+    double weight;
+  };
   constexpr size_t kStackCameras = 64;
-  std::array<double, kStackCameras> stack_weights;
-  std::vector<double> heap_weights;
-  double* weights = stack_weights.data();
+  std::array<Normal, kStackCameras> stack_normals;
+  std::vector<Normal> heap_normals;
+  Normal* normals = stack_normals.data();
   if (refs.size() > kStackCameras) {
-    heap_weights.resize(refs.size());
-    weights = heap_weights.data();
+    heap_normals.resize(refs.size());
+    normals = heap_normals.data();
   }
-  std::fill(weights, weights + refs.size(), 1.0);
+  const size_t n = refs.size();
+  for (size_t k = 0; k < n; ++k) {
+    const Camera& camera = cameras_[refs[k].camera];
+    const Eigen::Vector2d& uv = obs.normalized[refs[k].camera][refs[k].index];
+    const Eigen::Matrix3d& r = camera.cam_from_world_rotation;
+    const Eigen::Vector3d& t = camera.cam_from_world_translation_mm;
+    Normal& normal = normals[k];
+    normal.ata.fill(0.0);
+    normal.atb.fill(0.0);
+    normal.weight = 1.0;
+    for (int axis = 0; axis < 2; ++axis) {
+      const double x = r(axis, 0) - uv[axis] * r(2, 0);
+      const double y = r(axis, 1) - uv[axis] * r(2, 1);
+      const double z = r(axis, 2) - uv[axis] * r(2, 2);
+      const double rhs = uv[axis] * t.z() - t[axis];
+      normal.ata[0] += x * x;
+      normal.ata[1] += x * y;
+      normal.ata[2] += x * z;
+      normal.ata[3] += y * y;
+      normal.ata[4] += y * z;
+      normal.ata[5] += z * z;
+      normal.atb[0] += rhs * x;
+      normal.atb[1] += rhs * y;
+      normal.atb[2] += rhs * z;
+    }
+  }
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
   for (int round = 0; round <= kReweightRounds; ++round) {
-    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d atb = Eigen::Vector3d::Zero();
-    for (size_t k = 0; k < refs.size(); ++k) {
-      const Camera& camera = cameras_[refs[k].camera];
-      const Eigen::Vector2d& uv = obs.normalized[refs[k].camera][refs[k].index];
-      const Eigen::Matrix3d& r = camera.cam_from_world_rotation;
-      const Eigen::Vector3d& t = camera.cam_from_world_translation_mm;
-      const double w_sq = weights[k] * weights[k];
-      for (int axis = 0; axis < 2; ++axis) {
-        const Eigen::Vector3d row =
-            r.row(axis).transpose() - uv[axis] * r.row(2).transpose();
-        const double rhs = uv[axis] * t.z() - t[axis];
-        ata += w_sq * row * row.transpose();
-        atb += w_sq * rhs * row;
-      }
+    std::array<double, 6> a{};
+    std::array<double, 3> b{};
+    for (size_t k = 0; k < n; ++k) {
+      const Normal& normal = normals[k];
+      const double w_sq = normal.weight * normal.weight;
+      for (int e = 0; e < 6; ++e) a[e] += w_sq * normal.ata[e];
+      for (int e = 0; e < 3; ++e) b[e] += w_sq * normal.atb[e];
     }
-    const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
-    if (ldlt.info() != Eigen::Success) return std::nullopt;
-    point = ldlt.solve(atb);
+    const double c00 = a[3] * a[5] - a[4] * a[4];
+    const double c01 = a[2] * a[4] - a[1] * a[5];
+    const double c02 = a[1] * a[4] - a[2] * a[3];
+    const double c11 = a[0] * a[5] - a[2] * a[2];
+    const double c12 = a[1] * a[2] - a[0] * a[4];
+    const double c22 = a[0] * a[3] - a[1] * a[1];
+    const double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
+    if (!(std::abs(det) > 0.0)) return std::nullopt;
+    const double inv_det = 1.0 / det;
+    point = Eigen::Vector3d((c00 * b[0] + c01 * b[1] + c02 * b[2]) * inv_det,
+                            (c01 * b[0] + c11 * b[1] + c12 * b[2]) * inv_det,
+                            (c02 * b[0] + c12 * b[1] + c22 * b[2]) * inv_det);
     if (!point.allFinite()) return std::nullopt;
-    for (size_t k = 0; k < refs.size(); ++k) {
-      const double depth = cameras_[refs[k].camera].WorldToCamera(point).z();
+    for (size_t k = 0; k < n; ++k) {
+      const Camera& camera = cameras_[refs[k].camera];
+      const double depth = camera.cam_from_world_rotation.row(2).dot(point) +
+                           camera.cam_from_world_translation_mm.z();
       if (!(depth >= options_.min_depth_mm)) return std::nullopt;
-      weights[k] = focal_px_[refs[k].camera] / depth;
+      normals[k].weight = focal_px_[refs[k].camera] / depth;
     }
   }
   ReconstructedPoint result;
