@@ -69,6 +69,12 @@ Reconstructor::Reconstructor(std::vector<Camera> cameras,
 
 std::optional<ReconstructedPoint> Reconstructor::Triangulate(
     const FrameObservations& obs, const std::vector<CentroidRef>& refs) const {
+  return TriangulateWithWorst(obs, refs, nullptr, nullptr);
+}
+
+std::optional<ReconstructedPoint> Reconstructor::TriangulateWithWorst(
+    const FrameObservations& obs, const std::vector<CentroidRef>& refs, double* worst_px,
+    size_t* worst_index) const {
   if (refs.size() < 2) return std::nullopt;
   // Each camera's two rows of the DLT system (HZ 12.2) give a fixed 3x3
   // normal-equation block and right-hand side; the depth reweighting only
@@ -150,42 +156,44 @@ std::optional<ReconstructedPoint> Reconstructor::Triangulate(
   result.centroids = refs;
   SortByCamera(&result.centroids);
   double sum_px = 0.0;
-  for (const CentroidRef& ref : result.centroids) {
+  double worst = -1.0;
+  size_t worst_k = 0;
+  for (size_t k = 0; k < result.centroids.size(); ++k) {
+    const CentroidRef& ref = result.centroids[k];
     const std::optional<Eigen::Vector2d> pixel = cameras_[ref.camera].Project(point);
     if (!pixel) return std::nullopt;
-    sum_px += (*pixel - obs.pixels[ref.camera][ref.index]).norm();
+    const double error_px = (*pixel - obs.pixels[ref.camera][ref.index]).norm();
+    sum_px += error_px;
+    if (error_px > worst) {
+      worst = error_px;
+      worst_k = k;
+    }
   }
+  if (worst_px != nullptr) *worst_px = worst;
+  if (worst_index != nullptr) *worst_index = worst_k;
   result.residual_px = sum_px / static_cast<double>(result.centroids.size());
   result.origin =
       result.centroids.size() >= 3 ? PointOrigin::kTrinocular : PointOrigin::kBinocular;
   return result;
 }
 
-std::optional<ReconstructedPoint> Reconstructor::Prune(
-    const FrameObservations& obs, std::optional<ReconstructedPoint> point) const {
+std::optional<ReconstructedPoint> Reconstructor::TriangulatePruned(
+    const FrameObservations& obs, std::vector<CentroidRef> refs) const {
   // Drop the worst camera while the mean residual is too high or one camera
-  // is farther off than a re-projection would have collected.
+  // is farther off than a re-projection would have collected (the worst
+  // camera comes with the triangulation's own residuals).
+  double worst_px = 0.0;
+  size_t worst = 0;
+  std::optional<ReconstructedPoint> point =
+      TriangulateWithWorst(obs, refs, &worst_px, &worst);
   while (point && point->centroids.size() > 2) {
-    size_t worst = 0;
-    double worst_px = -1.0;
-    for (size_t k = 0; k < point->centroids.size(); ++k) {
-      const CentroidRef& ref = point->centroids[k];
-      const std::optional<Eigen::Vector2d> pixel =
-          cameras_[ref.camera].Project(point->position_in_world_mm);
-      const double error_px = pixel ? (*pixel - obs.pixels[ref.camera][ref.index]).norm()
-                                    : std::numeric_limits<double>::infinity();
-      if (error_px > worst_px) {
-        worst_px = error_px;
-        worst = k;
-      }
-    }
     if (point->residual_px <= options_.max_residual_px &&
         worst_px <= options_.reprojection_tolerance_px) {
       break;
     }
-    std::vector<CentroidRef> rest = point->centroids;
-    rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(worst));
-    point = Triangulate(obs, rest);
+    refs = std::move(point->centroids);
+    refs.erase(refs.begin() + static_cast<std::ptrdiff_t>(worst));
+    point = TriangulateWithWorst(obs, refs, &worst_px, &worst);
   }
   if (point && point->residual_px > options_.max_residual_px) return std::nullopt;
   return point;
@@ -209,39 +217,46 @@ std::optional<ReconstructedPoint> Reconstructor::SwapToNearest(
     }
   }
   if (!changed) return point;
-  return Prune(obs, Triangulate(obs, point.centroids));
+  return TriangulatePruned(obs, std::move(point.centroids));
 }
 
-void Reconstructor::CollectFurther(const FrameObservations& obs,
+bool Reconstructor::CollectFurther(const FrameObservations& obs,
                                    const CentroidOwners& owners,
-                                   ReconstructedPoint* point) const {
+                                   const ReconstructedPoint& point,
+                                   std::vector<CentroidRef>* extended) const {
   const double tolerance_px = options_.reprojection_tolerance_px;
-  const size_t before = point->centroids.size();
+  bool any = false;
   for (int c = 0; c < NumCameras(); ++c) {
-    if (HasCamera(point->centroids, c) || obs.pixels[c].empty()) continue;
+    if (HasCamera(point.centroids, c) || obs.pixels[c].empty()) continue;
     const std::optional<Eigen::Vector2d> pixel =
-        cameras_[c].Project(point->position_in_world_mm);
+        cameras_[c].Project(point.position_in_world_mm);
     if (!pixel || !cameras_[c].InImage(*pixel, -tolerance_px)) continue;
     const std::vector<int>& owner = owners[c];
     const int j = obs.pixel_index[c].Nearest(*pixel, tolerance_px,
                                              [&](int i) { return owner[i] < 0; });
-    if (j >= 0) point->centroids.push_back({c, j});
+    if (j < 0) continue;
+    if (!any) {
+      // Copied only when a camera is added (most points gain none).
+      extended->reserve(point.centroids.size() + static_cast<size_t>(NumCameras()));
+      extended->assign(point.centroids.begin(), point.centroids.end());
+      any = true;
+    }
+    extended->push_back({c, j});
   }
-  if (point->centroids.size() != before) SortByCamera(&point->centroids);
+  if (any) SortByCamera(extended);
+  return any;
 }
 
 std::optional<ReconstructedPoint> Reconstructor::BuildPoint(
     const FrameObservations& obs, std::vector<CentroidRef> refs,
     const CentroidOwners& owners) const {
-  std::optional<ReconstructedPoint> point = Prune(obs, Triangulate(obs, refs));
+  std::optional<ReconstructedPoint> point = TriangulatePruned(obs, std::move(refs));
   if (!point) return std::nullopt;
   if (point->centroids.size() >= 3) point = SwapToNearest(obs, owners, std::move(*point));
   if (!point) return std::nullopt;
-  ReconstructedPoint extended = *point;
-  CollectFurther(obs, owners, &extended);
-  if (extended.centroids.size() == point->centroids.size()) return point;
-  std::optional<ReconstructedPoint> refined =
-      Prune(obs, Triangulate(obs, extended.centroids));
+  std::vector<CentroidRef> extended;
+  if (!CollectFurther(obs, owners, *point, &extended)) return point;
+  std::optional<ReconstructedPoint> refined = TriangulatePruned(obs, std::move(extended));
   if (refined && refined->centroids.size() >= point->centroids.size()) return refined;
   return point;
 }
@@ -363,7 +378,8 @@ StereoStats Reconstructor::MatchStereo(const FrameObservations& obs, bool binocu
     }
     ++stats.dropped;
     if (free_refs.size() < min_cameras) continue;
-    std::optional<ReconstructedPoint> rebuilt = Prune(obs, Triangulate(obs, free_refs));
+    std::optional<ReconstructedPoint> rebuilt =
+        TriangulatePruned(obs, std::move(free_refs));
     if (rebuilt && rebuilt->centroids.size() >= min_cameras)
       queue.push(std::move(*rebuilt));
   }
@@ -434,7 +450,8 @@ std::vector<int> Reconstructor::MergeDuplicates(const FrameObservations& obs,
           if (!HasCamera(refs, ref.camera)) refs.push_back(ref);
         }
       }
-      std::optional<ReconstructedPoint> combined = Prune(obs, Triangulate(obs, refs));
+      std::optional<ReconstructedPoint> combined =
+          TriangulatePruned(obs, std::move(refs));
       if (combined && combined->centroids.size() >= result.centroids.size()) {
         combined->origin = result.origin;
         result = std::move(*combined);

@@ -110,19 +110,28 @@ class Reconstructor {
   double FocalPx(int camera) const { return focal_px_[camera]; }
 
  private:
-  // Adds the nearest free centroid of every camera not yet in `point`.
-  void CollectFurther(const FrameObservations& obs, const CentroidOwners& owners,
-                      ReconstructedPoint* point) const;
+  // The nearest free centroid of every camera not yet in `point`: when any is
+  // found, `extended` gets the point's centroids plus them (sorted by camera)
+  // and true is returned; otherwise `extended` is left alone.
+  bool CollectFurther(const FrameObservations& obs, const CentroidOwners& owners,
+                      const ReconstructedPoint& point,
+                      std::vector<CentroidRef>* extended) const;
   // In each camera of the point, takes the free centroid nearest its
   // re-projection when nearer than the one it has (undoes a 2-D link swap
   // where two marker images cross), then re-triangulates.
   std::optional<ReconstructedPoint> SwapToNearest(const FrameObservations& obs,
                                                   const CentroidOwners& owners,
                                                   ReconstructedPoint point) const;
-  // Drops the worst camera until the mean residual is within max_residual_px
-  // and every camera within reprojection_tolerance_px, or two remain.
-  std::optional<ReconstructedPoint> Prune(const FrameObservations& obs,
-                                          std::optional<ReconstructedPoint> point) const;
+  // Triangulate, plus the largest single-camera residual (px) and its index in
+  // the sorted centroids (either pointer may be null).
+  std::optional<ReconstructedPoint> TriangulateWithWorst(
+      const FrameObservations& obs, const std::vector<CentroidRef>& refs,
+      double* worst_px, size_t* worst_index) const;
+  // Triangulates `refs` and drops the worst camera until the mean residual is
+  // within max_residual_px and every camera within reprojection_tolerance_px,
+  // or two remain; nullopt when the residual is still above the limit.
+  std::optional<ReconstructedPoint> TriangulatePruned(
+      const FrameObservations& obs, std::vector<CentroidRef> refs) const;
 
   std::vector<Camera> cameras_;
   ReconstructionOptions options_;
