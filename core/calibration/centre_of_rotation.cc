@@ -34,6 +34,23 @@ double Percentile(std::vector<double> values, double q) {
   return values[k];
 }
 
+// The distance of `marker` to a centre fixed in its parent set's frame, in
+// every frame_stride-th frame where both are known.
+std::vector<double> MarkerDistancesToCentre(
+    const MarkerTrajectories& trajectories,
+    const std::vector<std::optional<Eigen::Isometry3d>>& world_from_parent, int marker,
+    const Eigen::Vector3d& centre_in_parent, int frame_stride) {
+  std::vector<double> distances;
+  for (int f = 0; f < trajectories.num_frames; f += frame_stride) {
+    if (!world_from_parent[f] || !trajectories.Valid(f, marker)) continue;
+    distances.push_back(
+        (world_from_parent[f]->inverse() * trajectories.Position(f, marker) -
+         centre_in_parent)
+            .norm());
+  }
+  return distances;
+}
+
 }  // namespace
 
 std::optional<RigidBodyReference> BuildRigidBodyReference(
@@ -388,14 +405,8 @@ double MarkerSphereResidual(
     const std::vector<std::optional<Eigen::Isometry3d>>& world_from_parent, int marker,
     const Eigen::Vector3d& centre_in_parent, int frame_stride, int min_frames) {
   CHECK_GE(frame_stride, 1);
-  std::vector<double> distances;
-  for (int f = 0; f < trajectories.num_frames; f += frame_stride) {
-    if (!world_from_parent[f] || !trajectories.Valid(f, marker)) continue;
-    distances.push_back(
-        (world_from_parent[f]->inverse() * trajectories.Position(f, marker) -
-         centre_in_parent)
-            .norm());
-  }
+  std::vector<double> distances = MarkerDistancesToCentre(
+      trajectories, world_from_parent, marker, centre_in_parent, frame_stride);
   if (static_cast<int>(distances.size()) < min_frames) {
     return std::numeric_limits<double>::infinity();
   }
@@ -414,14 +425,8 @@ double MarkerSphereDeviation(
     int min_frames) {
   CHECK_GE(frame_stride, 1);
   CHECK(quantile > 0.0 && quantile <= 1.0);
-  std::vector<double> distances;
-  for (int f = 0; f < trajectories.num_frames; f += frame_stride) {
-    if (!world_from_parent[f] || !trajectories.Valid(f, marker)) continue;
-    distances.push_back(
-        (world_from_parent[f]->inverse() * trajectories.Position(f, marker) -
-         centre_in_parent)
-            .norm());
-  }
+  std::vector<double> distances = MarkerDistancesToCentre(
+      trajectories, world_from_parent, marker, centre_in_parent, frame_stride);
   if (static_cast<int>(distances.size()) < min_frames) {
     return std::numeric_limits<double>::infinity();
   }
