@@ -15,6 +15,7 @@
 #include "core/io/truth.h"
 #include "core/util/atomic_file.h"
 #include "tests/support/scratch_dir.h"
+#include "tests/support/truth_result.h"
 
 namespace skeltrack {
 namespace {
@@ -36,20 +37,7 @@ fs::path SimulatedCapture(const fs::path& dir) {
   return dir / "capture";
 }
 
-// The truth as a track result.
-TrackResult TruthAsResult(const MarkerTrajectories& truth) {
-  TrackResult result;
-  result.labels = truth.labels;
-  result.Resize(truth.num_frames);
-  for (int f = 0; f < truth.num_frames; ++f) {
-    for (int m = 0; m < truth.NumMarkers(); ++m) {
-      if (!truth.Valid(f, m)) continue;
-      result.At(f, m).position_mm = truth.Position(f, m);
-      result.At(f, m).source = MarkerSource::kTrinocular;
-    }
-  }
-  return result;
-}
+using testing_support::TruthAsResult;
 
 // The table row of `label` (the line starting with it).
 std::string Row(const std::string& table, const std::string& label) {

@@ -12,6 +12,7 @@
 #include "core/io/trajectory_io.h"
 #include "core/io/truth.h"
 #include "core/util/atomic_file.h"
+#include "tests/support/truth_result.h"
 
 namespace skeltrack {
 namespace {
@@ -25,20 +26,7 @@ fs::path TmpDir(const std::string& name) {
   return dir;
 }
 
-// A result that is the truth itself.
-TrackResult TruthAsResult(const MarkerTrajectories& truth, int frames) {
-  TrackResult result;
-  result.labels = truth.labels;
-  result.Resize(frames);
-  for (int f = 0; f < truth.num_frames; ++f) {
-    for (int m = 0; m < truth.NumMarkers(); ++m) {
-      if (!truth.Valid(f, m)) continue;
-      result.At(f, m).position_mm = truth.Position(f, m);
-      result.At(f, m).source = MarkerSource::kTrinocular;
-    }
-  }
-  return result;
-}
+using testing_support::TruthAsResult;
 
 TEST(SimulateCommand, ProceduralSubjectThenEvaluateTruthGivesFullMarks) {
   const fs::path dir = TmpDir("jump");
