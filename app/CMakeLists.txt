@@ -65,6 +65,12 @@ skeltrack_add_test(calibrate_command_test
     commands/calibrate_test.cc
   DEPS skeltrack::commands nlohmann_json::nlohmann_json)
 
+# calibrate's stop flag and --review (the studio's per-joint verdicts).
+skeltrack_add_test(calibrate_review_test
+  SOURCES
+    commands/calibrate_review_test.cc
+  DEPS skeltrack::commands nlohmann_json::nlohmann_json)
+
 # simulate -> calibrate -> scored against truth (issue 5's bars), ~30 s.
 skeltrack_add_test(calibrate_simulated_test
   SOURCES

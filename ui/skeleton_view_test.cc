@@ -391,6 +391,28 @@ class SkeletonViewTest : public QObject {
       QVERIFY(dialog.outcome().model_path.empty());
       QVERIFY(!fs::exists(dir / "cancelled" / "MODEL.json"));
     }
+    {
+      // Cancelled while calibrating (core Calibrate's stop flag): no model.
+      TrackRunDialog dialog(capture, RunKind::kCalibrate);
+      dialog.request().output_dir = dir / "cancelled_calibration";
+      QStringList phases;
+      connect(&dialog, &TrackRunDialog::PhaseChanged, &dialog,
+              [&dialog, &phases](const QString& phase) {
+                phases << phase;
+                if (phase == QStringLiteral("calibrating: per-frame fit"))
+                  dialog.Cancel();
+              });
+      QSignalSpy done(&dialog, &TrackRunDialog::Done);
+      dialog.Start();
+      QVERIFY(done.wait(120000));
+      QVERIFY2(phases.contains(QStringLiteral("calibrating: per-frame fit")),
+               qPrintable(phases.join(QStringLiteral(", "))));
+      QVERIFY(dialog.outcome().stopped);
+      QVERIFY(dialog.outcome().model_path.empty());
+      QVERIFY(
+          fs::is_regular_file(dir / "cancelled_calibration" / "track" / "markers.csv"));
+      QVERIFY(!fs::exists(dir / "cancelled_calibration" / "MODEL.json"));
+    }
     TrackRunDialog dialog(capture, RunKind::kCalibrate);
     dialog.request().output_dir = dir / "out";
     dialog.request().calibrate.motion_stride = 10;

@@ -175,6 +175,22 @@ TrackRunOutcome RunCalibrateJob(
     return outcome;
   }
   if (progress) progress({0, 0, 0.0, QStringLiteral("calibrating")});
+  // The calibration's phases (joints, frames, solver iterations) as
+  // "calibrating: PHASE", at most every ~50 ms and at every phase change.
+  auto last_phase = std::make_shared<std::string>();
+  auto last_time = std::make_shared<std::chrono::steady_clock::time_point>();
+  const CalibrationProgressCallback calibration_progress =
+      [progress, last_phase, last_time](const CalibrationProgress& p) {
+        const auto now = std::chrono::steady_clock::now();
+        if (p.phase == *last_phase && now - *last_time < std::chrono::milliseconds(50))
+          return;
+        *last_phase = p.phase;
+        *last_time = now;
+        if (progress) {
+          progress({p.done, p.total, 0.0,
+                    QStringLiteral("calibrating: ") + QString::fromStdString(p.phase)});
+        }
+      };
   CalibrateCommandOptions options = request.calibrate;
   options.capture.clear();
   options.markers = (track.output_dir / "markers.csv").string();
@@ -184,9 +200,11 @@ TrackRunOutcome RunCalibrateJob(
   options.report = (request.output_dir / "report").string();
   options.tracking = request.options;
   std::ostringstream out, err;
-  const int code = RunCalibrate(options, out, err);
+  const int code = RunCalibrate(options, out, err, stop, calibration_progress);
   outcome.log += QString::fromStdString(out.str() + err.str());
-  if (code != 0) {
+  if (code == 130) {
+    outcome.stopped = true;  // MODEL.json is not written by a stopped calibration
+  } else if (code != 0) {
     outcome.error = QString::fromStdString(err.str()).trimmed();
     if (outcome.error.isEmpty()) outcome.error = QStringLiteral("calibrate failed");
   } else {
@@ -357,6 +375,7 @@ bool TrackRunDialog::running() const { return watcher_->isRunning(); }
 void TrackRunDialog::Start() {
   if (running()) return;
   stop_ = false;
+  phase_.clear();
   run_->setEnabled(false);
   cancel_->setEnabled(true);
   bar_->setValue(0);
@@ -389,16 +408,30 @@ void TrackRunDialog::Cancel() {
 }
 
 void TrackRunDialog::OnProgress(const TrackRunProgress& progress) {
+  if (progress.phase != phase_) {
+    phase_ = progress.phase;
+    emit PhaseChanged(phase_);
+  }
   if (progress.num_frames <= 0) {
     // A phase without frame counts (the calibration fit): a busy bar.
     bar_->setRange(0, 0);
     rate_->setText(progress.phase + QStringLiteral("..."));
     if (progress.phase == QStringLiteral("calibrating")) {
-      cancel_->setEnabled(false);
       Log(
-          QStringLiteral("tracked; calibrating (joint centres, global fit): this step "
-                         "cannot be cancelled"));
+          QStringLiteral("tracked; calibrating (joint centres, per-frame fits, global "
+                         "fit); Cancel stops it without writing MODEL.json"));
     }
+    return;
+  }
+  if (progress.phase.startsWith(QStringLiteral("calibrating"))) {
+    // Joints, frames or solver iterations: a count, no frame rate.
+    bar_->setMinimum(0);
+    bar_->setMaximum(std::max(1, progress.num_frames));
+    bar_->setValue(progress.frames_done);
+    rate_->setText(QStringLiteral("%1: %2 / %3")
+                       .arg(progress.phase)
+                       .arg(progress.frames_done)
+                       .arg(progress.num_frames));
     return;
   }
   bar_->setMinimum(0);
@@ -436,7 +469,7 @@ void TrackRunDialog::OnFinished() {
                      .arg(outcome.stopped ? QStringLiteral(", stopped") : QString()));
   if (request_.kind == RunKind::kCalibrate) {
     if (outcome.model_path.empty()) {
-      Log(QStringLiteral("stopped before calibrating"));
+      Log(QStringLiteral("stopped: no MODEL.json written"));
     } else {
       Log(QStringLiteral("wrote ") + QString::fromStdString(outcome.model_path.string()) +
           QStringLiteral(" and the report in ") +

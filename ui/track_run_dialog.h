@@ -82,8 +82,9 @@ TrackRunOutcome RunModelTrackJob(
 // Runs `calibrate` on a capture: tracked without a skeleton (RunTrackJob into
 // OUT/track, progress and stop per frame) and calibrated from those
 // trajectories (app/commands RunCalibrate --markers: Herda et al. 3.1-3.3)
-// into OUT/MODEL.json and OUT/report. The calibration itself cannot be
-// interrupted; `stop` is checked before it starts.
+// into OUT/MODEL.json and OUT/report. `stop` ends the tracking between
+// frames and the calibration between joints, frames and solver iterations
+// (core Calibrate's stop flag); a stopped run writes no MODEL.json.
 TrackRunOutcome RunCalibrateJob(
     std::shared_ptr<const CaptureSnapshot> capture, const TrackRunRequest& request,
     const std::function<void(const TrackRunProgress&)>& progress,
@@ -120,6 +121,8 @@ class TrackRunDialog : public QDialog {
   void Calibrated(const QString& model_path);
   // Any run ended (ok: no error).
   void Done(bool ok);
+  // The run entered a phase ("tracking", "calibrating: global fit", ...).
+  void PhaseChanged(const QString& phase);
 
  private:
   void OnProgress(const TrackRunProgress& progress);
@@ -139,6 +142,7 @@ class TrackRunDialog : public QDialog {
   QPlainTextEdit* log_ = nullptr;
   QPushButton* run_ = nullptr;
   QPushButton* cancel_ = nullptr;
+  QString phase_;  // the last phase reported
 };
 
 }  // namespace skeltrack::ui

@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <csignal>
 #include <filesystem>
+#include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -23,6 +25,11 @@
 
 namespace skeltrack {
 namespace {
+
+// Set by SIGINT while a CLI calibration runs; Calibrate polls it.
+std::atomic<bool> g_calibrate_interrupted{false};
+
+extern "C" void OnCalibrateInterrupt(int) { g_calibrate_interrupted.store(true); }
 
 // The frames [start, start + count) of `in`, every `stride`-th.
 MarkerTrajectories SliceFrames(const MarkerTrajectories& in, int start, int count,
@@ -67,7 +74,9 @@ std::string CalibrateCommandOptions::Check() const {
 }
 
 int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
-                 std::ostream& err) {
+                 std::ostream& err, const std::atomic<bool>* stop,
+                 const CalibrationProgressCallback& progress) {
+  auto stopped = [stop] { return stop != nullptr && stop->load(); };
   return RunGuarded("calibrate", err, [&]() {
     if (std::string e = options.Check(); !e.empty()) throw InputError("", 0, "", e);
     const MarkerSet marker_set = LoadMarkerSet(options.markerset);
@@ -98,7 +107,12 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
       TrackController controller(capture, labels, options.tracking);
       auto reattach_log = std::make_shared<ReattachLog>();
       controller.SetSteps(MakeCalibrationTrackSteps(options.reattach, reattach_log));
-      const TrackResult result = controller.Run(seed);
+      const TrackResult result = controller.Run(seed, {}, stop);
+      if (stopped()) {
+        err << "skeltrack calibrate: stopped while tracking the calibration motion; "
+               "nothing written\n";
+        return 130;
+      }
       if (!options.report.empty()) {
         std::filesystem::create_directories(options.report);
         WriteMarkersCsv(std::filesystem::path(options.report) / "tracked_markers.csv",
@@ -171,7 +185,11 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
     // Steps 2-4.
     const CalibrationResult calibration =
         Calibrate(trajectories, marker_set, skeleton, options.calibration, source,
-                  options.markerset);
+                  options.markerset, progress, stop);
+    if (calibration.stopped) {
+      err << "skeltrack calibrate: stopped; " << options.output << " not written\n";
+      return 130;
+    }
     if (calibration.fit_frames.empty()) {
       throw InputError(
           source, 0, "",
@@ -180,7 +198,12 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
     SaveModel(options.output, skeleton, calibration.model);
     const MotionFit motion =
         FitMotion(trajectories, skeleton, calibration, options.calibration.per_frame_fit,
-                  options.motion_stride);
+                  options.motion_stride, stop);
+    if (motion.stopped) {
+      err << "skeltrack calibrate: stopped after writing " << options.output
+          << "; the report and skeleton.bvh not written\n";
+      return 130;
+    }
     std::string bvh = options.bvh;
     if (bvh.empty() && !options.report.empty()) {
       bvh = (std::filesystem::path(options.report) / "skeleton.bvh").string();
@@ -288,7 +311,8 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
       "calibrate",
       "Calibrate the skeleton-and-marker model (MODEL.json) from a calibration motion: "
       "rigid marker sets, functional joint centres, bone lengths, marker offsets "
-      "(Herda et al. 3.1-3.3)");
+      "(Herda et al. 3.1-3.3). Ctrl-C stops it (exit 130; MODEL.json is written only "
+      "by a complete calibration).");
   sub->add_option("capture", options->capture,
                   "Capture directory (tracked without a skeleton from --seed)");
   sub->add_option("--markers", options->markers,
@@ -346,7 +370,10 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
   AddRegistryOptions(sub, TrackControllerOptions::Registry(), &options->tracking,
                      "Tracking (capture input)");
   sub->callback([options, exit_code]() {
-    *exit_code = RunCalibrate(*options, std::cout, std::cerr);
+    g_calibrate_interrupted.store(false);
+    auto previous = std::signal(SIGINT, OnCalibrateInterrupt);
+    *exit_code = RunCalibrate(*options, std::cout, std::cerr, &g_calibrate_interrupted);
+    std::signal(SIGINT, previous);
   });
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <iosfwd>
 #include <string>
 
@@ -40,9 +41,13 @@ struct CalibrateCommandOptions {
 
 // Runs the command: a summary on `out` (joint methods, bone lengths, marker
 // residuals), errors as one line on `err`. Returns 0, 2 for bad input, 1
-// for another failure.
+// for another failure, 130 when `stop` (may be null: Ctrl-C, a cancel button)
+// ended it: then MODEL.json is not written when the calibration itself was
+// stopped, and the report and BVH are not written when the motion fit after
+// it was. `progress` (may be empty) gets the calibration's progress.
 int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
-                 std::ostream& err);
+                 std::ostream& err, const std::atomic<bool>* stop = nullptr,
+                 const CalibrationProgressCallback& progress = {});
 
 // Registers `calibrate` with the CLI; its callback stores the exit code.
 void AddCalibrateCommand(CLI::App& app, int* exit_code);

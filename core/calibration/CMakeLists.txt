@@ -32,3 +32,8 @@ skeltrack_add_test(calibration_test
     centre_of_rotation_test.cc
     joint_centres_test.cc
   DEPS skeltrack::calibration)
+
+# Calibrate's stop flag and progress, and the reviewer's per-joint verdicts.
+skeltrack_add_test(calibrator_control_test
+  SOURCES calibrator_control_test.cc
+  DEPS skeltrack::calibration)

@@ -153,9 +153,23 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
                             const MarkerSet& marker_set,
                             const SkeletonDefinition& skeleton,
                             const CalibrationOptions& options, const std::string& source,
-                            const std::string& marker_set_file) {
+                            const std::string& marker_set_file,
+                            const CalibrationProgressCallback& progress,
+                            const std::atomic<bool>* stop) {
   CHECK_EQ(options.Check(), "");
   CalibrationResult result;
+  auto report = [&progress](const char* phase, int done, int total) {
+    if (progress) progress(CalibrationProgress{phase, done, total});
+  };
+  // True (and the result marked) when the stop flag is set.
+  auto stop_here = [&result, stop]() {
+    if (stop == nullptr || !stop->load()) return false;
+    if (!result.stopped) LOG(INFO) << "calibration stopped";
+    result.stopped = true;
+    return true;
+  };
+  if (stop_here()) return result;
+  report("rigidity filter", 0, 1);
   // 1a. Samples that break their segment's rigidity are left out.
   MarkerTrajectories trajectories = input_trajectories;
   result.dropped_samples =
@@ -232,8 +246,14 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
   }
 
   // 3a. Joint centres (Herda et al. 3.2).
+  if (stop_here()) return result;
   result.joint_centres =
-      EstimateJointCentres(trajectories, marker_set, skeleton, options.joint_centres);
+      EstimateJointCentres(trajectories, marker_set, skeleton, options.joint_centres,
+                           [&](int done, int total) {
+                             report("joint centres", done, total);
+                             return !stop_here();
+                           });
+  if (stop_here()) return result;
   std::vector<const JointCentreEstimate*> centre_of(skeleton.NumJoints(), nullptr);
   for (const JointCentreEstimate& e : result.joint_centres) {
     const int j = skeleton.FindJoint(e.joint);
@@ -364,7 +384,10 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
     SkeletonState state{RestDofs(skeleton), result.bone_lengths_mm};
     int previous = -1000000;
     size_t k = 0;
-    for (int f : frames) {
+    for (size_t i = 0; i < frames.size(); ++i) {
+      const int f = frames[i];
+      if (stop_here()) return result;
+      report("per-frame fit", static_cast<int>(i), static_cast<int>(frames.size()));
       if (!centre_at(pelvis, f) || !centre_at(l_hip, f) || !centre_at(r_hip, f)) continue;
       if (f - previous > 10 * stride) {
         // After a gap: the root from the pelvis, hips and shoulders.
@@ -442,6 +465,9 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
       current.markers[k].has_offset = true;
     }
     for (size_t i = 0; i < result.fit_frames.size(); ++i) {
+      if (stop_here()) return result;
+      report("marker offsets", static_cast<int>(round * result.fit_frames.size() + i),
+             static_cast<int>(options.offset_rounds * result.fit_frames.size()));
       std::vector<MarkerObservation> observations;
       for (const FitObservation& o : frame_markers[i]) {
         observations.push_back(MarkerObservation{o.target, o.position_in_world_mm, 1.0});
@@ -521,11 +547,23 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
     global.active_joints.clear();
     // The second pass starts converged but for the dropped frames.
     if (pass > 0) global.max_iterations = std::max(1, global.max_iterations / 3);
-    const SkeletonFitSummary summary =
-        FitSkeleton(skeleton, marker_obs, centre_obs, global, &result.fit_dofs,
-                    &result.bone_lengths_mm, &result.fit_markers, prior);
+    const int first_iteration = pass * options.global_fit.max_iterations;
+    const int total_iterations = options.global_fit.max_iterations +
+                                 std::max(1, options.global_fit.max_iterations / 3);
+    const SkeletonFitSummary summary = FitSkeleton(
+        skeleton, marker_obs, centre_obs, global, &result.fit_dofs,
+        &result.bone_lengths_mm, &result.fit_markers, prior, [&](int iteration) {
+          report("global fit", std::min(first_iteration + iteration, total_iterations),
+                 total_iterations);
+          return !stop_here();
+        });
     LOG(INFO) << "calibration global fit: " << summary.message;
+    if (summary.aborted || stop_here()) {
+      result.stopped = true;
+      return result;
+    }
   }
+  report("statistics", 0, 1);
 
   // 5. Statistics.
   update_poses();
@@ -600,7 +638,7 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
 MotionFit FitMotion(const MarkerTrajectories& trajectories,
                     const SkeletonDefinition& skeleton,
                     const CalibrationResult& calibration, const FitterOptions& options,
-                    int frame_stride) {
+                    int frame_stride, const std::atomic<bool>* stop) {
   CHECK_GE(frame_stride, 1);
   MotionFit out;
   out.per_marker_rms_mm.assign(calibration.fit_markers.size(), 0.0);
@@ -613,6 +651,10 @@ MotionFit FitMotion(const MarkerTrajectories& trajectories,
   SkeletonState state{Eigen::VectorXd(), calibration.bone_lengths_mm};
   int previous_frame = -1000000;
   for (int f = 0; f < trajectories.num_frames; f += frame_stride) {
+    if (stop != nullptr && stop->load()) {
+      out.stopped = true;
+      break;
+    }
     std::vector<MarkerObservation> observations;
     for (size_t i = 0; i < model.markers.size(); ++i) {
       const int column = calibration.marker_columns[i];

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -69,7 +71,20 @@ struct CalibrationResult {
   std::vector<int> marker_columns;
   // Samples left out by the rigidity filter (CalibrationOptions).
   int dropped_samples = 0;
+  // The stop flag ended the calibration early: the result is incomplete and
+  // must not be saved.
+  bool stopped = false;
 };
+
+// How far a calibration is: the phase running ("rigidity filter", "joint
+// centres", "per-frame fit", "marker offsets", "global fit", "statistics")
+// and its steps done of the total (joints, frames, solver iterations).
+struct CalibrationProgress {
+  std::string phase;
+  int done = 0;
+  int total = 0;
+};
+using CalibrationProgressCallback = std::function<void(const CalibrationProgress&)>;
 
 // Calibrates the skeleton-and-marker model from labelled trajectories of a
 // calibration motion: rigid marker sets, functional joint centres
@@ -78,12 +93,18 @@ struct CalibrationResult {
 // the global fit of bone lengths, marker offsets and DOF to the markers
 // (Herda et al. 3.2-3.3). `source` is recorded in the model. Throws InputError
 // (naming `marker_set_file`) when the marker set names an unknown joint or segment.
+// `progress` (may be empty) is called from the calling thread after every
+// joint, frame and solver iteration; `stop` (may be null: Ctrl-C, a cancel
+// button) is checked as often, and when set Calibrate returns at once with
+// `stopped` (the global fit is aborted through a ceres::IterationCallback).
 CalibrationResult Calibrate(const MarkerTrajectories& trajectories,
                             const MarkerSet& marker_set,
                             const SkeletonDefinition& skeleton,
                             const CalibrationOptions& options,
                             const std::string& source = "",
-                            const std::string& marker_set_file = "markerset.toml");
+                            const std::string& marker_set_file = "markerset.toml",
+                            const CalibrationProgressCallback& progress = {},
+                            const std::atomic<bool>* stop = nullptr);
 
 // Residuals of a model fitted frame by frame to a motion.
 struct MotionFit {
@@ -93,13 +114,15 @@ struct MotionFit {
   double marker_median_mm = 0.0;
   double marker_p95_mm = 0.0;
   std::vector<double> per_marker_rms_mm;  // per model marker (0 when unused)
+  bool stopped = false;  // the stop flag ended the fit: frames hold those done
 };
 
 // Fits the calibrated model (bone lengths and marker offsets fixed) to every
-// `frame_stride`-th frame, warm-starting each from the previous one.
+// `frame_stride`-th frame, warm-starting each from the previous one. `stop`
+// (may be null) is checked between frames.
 MotionFit FitMotion(const MarkerTrajectories& trajectories,
                     const SkeletonDefinition& skeleton,
                     const CalibrationResult& calibration, const FitterOptions& options,
-                    int frame_stride = 1);
+                    int frame_stride = 1, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace skeltrack

@@ -186,7 +186,8 @@ std::vector<int> MarkerJoints(const MarkerTrajectories& trajectories,
 
 std::vector<JointCentreEstimate> EstimateJointCentres(
     const MarkerTrajectories& trajectories, const MarkerSet& marker_set,
-    const SkeletonDefinition& skeleton, const JointCentreOptions& options) {
+    const SkeletonDefinition& skeleton, const JointCentreOptions& options,
+    const JointCentreProgress& progress) {
   CHECK_EQ(options.Check(), "");
   MarkerTrajectories augmented = trajectories;
   augmented.descriptions.resize(augmented.labels.size());
@@ -210,6 +211,10 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
 
   std::vector<JointCentreEstimate> out;
   for (const std::string& name : options.joints) {
+    if (progress && !progress(static_cast<int>(out.size()),
+                              static_cast<int>(options.joints.size()))) {
+      break;
+    }
     JointCentreEstimate estimate;
     estimate.joint = name;
     estimate.position_in_world.assign(trajectories.num_frames, std::nullopt);

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -98,9 +99,13 @@ struct JointCentreEstimate {
 // Fallbacks (documented per joint in `note`): the midpoint of J's markers
 // that are rigid with the parent set (wrists, ankles), the hip midpoint
 // (pelvis). Markers map to joints through the marker set (segment first).
+// `progress` (may be empty) is called before each joint with the joints done
+// and the total; when it returns false the estimates so far are returned.
+using JointCentreProgress = std::function<bool(int done, int total)>;
 std::vector<JointCentreEstimate> EstimateJointCentres(
     const MarkerTrajectories& trajectories, const MarkerSet& marker_set,
-    const SkeletonDefinition& skeleton, const JointCentreOptions& options);
+    const SkeletonDefinition& skeleton, const JointCentreOptions& options,
+    const JointCentreProgress& progress = {});
 
 // For every trajectory marker, the skeleton joint whose segment it rides on
 // (marker set `segment` first, then `joint`), or -1 when the label is not in

@@ -83,6 +83,23 @@ struct BonePriorResidual {
   }
 };
 
+// Hands every iteration to a FitIterationCallback; SOLVER_ABORT when it
+// returns false (Ceres' documented way to cancel a solve).
+class IterationHook : public ceres::IterationCallback {
+ public:
+  explicit IterationHook(const FitIterationCallback& callback) : callback_(callback) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    if (!callback_ || callback_(summary.iteration)) return ceres::SOLVER_CONTINUE;
+    aborted_ = true;
+    return ceres::SOLVER_ABORT;
+  }
+  bool aborted() const { return aborted_; }
+
+ private:
+  const FitIterationCallback& callback_;
+  bool aborted_ = false;
+};
+
 }  // namespace
 
 std::string SkeletonFitOptions::Check() const {
@@ -109,7 +126,8 @@ SkeletonFitSummary FitSkeleton(const SkeletonDefinition& skeleton,
                                std::vector<Eigen::VectorXd>* frame_dofs,
                                Eigen::VectorXd* bone_lengths_mm,
                                std::vector<FitMarker>* markers,
-                               const Eigen::VectorXd& bone_prior_mm) {
+                               const Eigen::VectorXd& bone_prior_mm,
+                               const FitIterationCallback& on_iteration) {
   CHECK_EQ(options.Check(), "");
   CHECK(frame_dofs != nullptr && bone_lengths_mm != nullptr);
   CHECK_EQ(bone_lengths_mm->size(), skeleton.NumBones());
@@ -230,8 +248,11 @@ SkeletonFitSummary FitSkeleton(const SkeletonDefinition& skeleton,
   }
   solver.num_threads = 1;
   solver.logging_type = ceres::SILENT;
+  IterationHook hook(on_iteration);
+  if (on_iteration) solver.callbacks.push_back(&hook);
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
+  out.aborted = hook.aborted();
   out.usable = summary.IsSolutionUsable();
   out.iterations = static_cast<int>(summary.iterations.size());
   out.initial_cost = summary.initial_cost;

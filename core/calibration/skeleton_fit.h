@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -55,13 +56,21 @@ struct SkeletonFitSummary {
   int iterations = 0;
   double initial_cost = 0.0;
   double final_cost = 0.0;
+  bool aborted = false;  // the iteration callback stopped the solve
   std::string message;
 };
+
+// Called after every Ceres iteration of FitSkeleton with the iteration's
+// number (0 before the first step); returning false aborts the solve
+// (ceres::IterationCallback returning SOLVER_ABORT: a cancel button).
+using FitIterationCallback = std::function<bool(int iteration)>;
 
 // Fits `frame_dofs` (per frame, NumDofs() each, updated in place), and when
 // the options say so `bone_lengths_mm` (NumBones()) and the markers' offsets,
 // to the marker and joint-centre observations. `bone_prior_mm` (NumBones(),
 // or empty) pulls bone lengths weakly toward the anthropometric prior.
+// `on_iteration` (may be empty) can abort the solve: the summary then says
+// `aborted` and the values are not a solution.
 SkeletonFitSummary FitSkeleton(const SkeletonDefinition& skeleton,
                                const std::vector<FitObservation>& marker_observations,
                                const std::vector<FitObservation>& joint_observations,
@@ -69,7 +78,8 @@ SkeletonFitSummary FitSkeleton(const SkeletonDefinition& skeleton,
                                std::vector<Eigen::VectorXd>* frame_dofs,
                                Eigen::VectorXd* bone_lengths_mm,
                                std::vector<FitMarker>* markers,
-                               const Eigen::VectorXd& bone_prior_mm = Eigen::VectorXd());
+                               const Eigen::VectorXd& bone_prior_mm = Eigen::VectorXd(),
+                               const FitIterationCallback& on_iteration = {});
 
 // A first guess of the root DOF (translation and rotation vector) from the
 // pelvis centre, the left and right hip centres and a point above the pelvis
