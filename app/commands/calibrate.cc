@@ -79,6 +79,11 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
   auto stopped = [stop] { return stop != nullptr && stop->load(); };
   return RunGuarded("calibrate", err, [&]() {
     if (std::string e = options.Check(); !e.empty()) throw InputError("", 0, "", e);
+    CalibrationOptions calibration_options = options.calibration;
+    if (!options.review.empty()) {
+      calibration_options.joint_reviews =
+          LoadJointReviews(options.review, options.calibration.joint_centres);
+    }
     const MarkerSet marker_set = LoadMarkerSet(options.markerset);
     SkeletonDefinition loaded;
     if (!options.skeleton.empty()) loaded = LoadSkeleton(options.skeleton);
@@ -184,7 +189,7 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
 
     // Steps 2-4.
     const CalibrationResult calibration =
-        Calibrate(trajectories, marker_set, skeleton, options.calibration, source,
+        Calibrate(trajectories, marker_set, skeleton, calibration_options, source,
                   options.markerset, progress, stop);
     if (calibration.stopped) {
       err << "skeltrack calibrate: stopped; " << options.output << " not written\n";
@@ -280,9 +285,11 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
                        model.fitted_frames);
     out << "joint centres:\n";
     for (const JointStatistics& j : model.joints) {
-      out << fmt::format("  {:<11} {:<16} residual {:5.2f} mm  coverage {:5.1f} deg{}\n",
-                         j.joint, j.method, j.residual_mm, j.coverage_deg,
-                         j.note.empty() ? "" : "  (" + j.note + ")");
+      out << fmt::format(
+          "  {:<11} {:<16} residual {:5.2f} mm  coverage {:5.1f} deg{}{}\n", j.joint,
+          j.method, j.residual_mm, j.coverage_deg,
+          j.review.empty() ? "" : "  [" + j.review + "]",
+          j.note.empty() ? "" : "  (" + j.note + ")");
     }
     out << "bones (fitted / prior, mm):\n";
     for (const BoneStatistics& b : model.bones) {
@@ -334,6 +341,10 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
       "--truth", options->truth,
       "Simulator truth directory (subject.json, joints.csv) to score the model "
       "against");
+  sub->add_option("--review", options->review,
+                  "MODEL.review.json (the studio's calibration inspection): per-joint "
+                  "verdicts applied (accepted, re-run with the reviewer's options, "
+                  "rejected: the fallback centre) and recorded in MODEL.json");
   sub->add_option("--start", options->start_frame, "First frame used (0-based)")
       ->default_str("0");
   sub->add_option("--frames", options->num_frames,

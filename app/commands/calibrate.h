@@ -27,6 +27,9 @@ struct CalibrateCommandOptions {
   // A simulator's truth directory (subject.json, joints.csv): the model is
   // scored against it (bones, marker distances, joint centres per frame).
   std::string truth;
+  // MODEL.review.json (core/calibration/joint_review.h): a reviewer's
+  // per-joint verdicts, applied to calibration.joint_reviews; "" for none.
+  std::string review;
   int start_frame = 0;    // first frame of the motion used
   int num_frames = -1;    // frames used, -1: to the end
   int frame_stride = 1;   // use every n-th frame of the input

@@ -59,5 +59,81 @@ TEST(CalibrateReviewTest, StopFlagEndsWithoutModel) {
   EXPECT_FALSE(fs::exists(options.output));
 }
 
+const JointStatistics& Joint(const CalibrationModel& model, const std::string& name) {
+  for (const JointStatistics& j : model.joints) {
+    if (j.joint == name) return j;
+  }
+  ADD_FAILURE() << "no joint " << name;
+  return model.joints.front();
+}
+
+TEST(CalibrateReviewTest, ReviewFileIsAppliedAndRecorded) {
+  const fs::path dir = testing_support::TestScratchDir("calibrate_review");
+  CalibrateCommandOptions options = WriteMotion(dir);
+  std::ostringstream out, err;
+  ASSERT_EQ(RunCalibrate(options, out, err), 0) << err.str();
+  const CalibrationModel before = LoadModel(options.output);
+  ASSERT_EQ(Joint(before, "l_elbow").method, "sphere_fit");
+  EXPECT_EQ(Joint(before, "l_elbow").review, "");
+
+  // As the studio writes it: a re-run with a coverage bar above the elbow's
+  // coverage (its fallback), a rejected wrist, an accepted hip.
+  const fs::path review = dir / "MODEL.review.json";
+  WriteFileAtomically(review, R"({
+  "format": "skeltrack-joint-review", "version": 1, "model": "MODEL.json",
+  "joints": [
+    {"joint": "l_elbow", "verdict": "rerun",
+     "options": {"min_coverage_deg": 170, "max_residual_mm": 25,
+                 "rigid_max_distance_range_mm": 10},
+     "rerun": {"method": "marker_midpoint", "residual_mm": 0.0}},
+    {"joint": "r_wrist", "verdict": "rejected"},
+    {"joint": "l_hip", "verdict": "accepted"}
+  ]
+})");
+  options.review = review.string();
+  out.str("");
+  ASSERT_EQ(RunCalibrate(options, out, err), 0) << err.str();
+  const CalibrationModel after = LoadModel(options.output);
+  EXPECT_EQ(Joint(after, "l_elbow").method, "marker_midpoint");
+  EXPECT_EQ(Joint(after, "l_elbow").review, "rerun");
+  EXPECT_EQ(Joint(after, "r_wrist").method, "marker_midpoint");
+  EXPECT_EQ(Joint(after, "r_wrist").review, "rejected");
+  EXPECT_EQ(Joint(after, "l_hip").review, "accepted");
+  EXPECT_EQ(Joint(after, "l_hip").method, Joint(before, "l_hip").method);
+  EXPECT_NEAR(Joint(after, "l_hip").residual_mm, Joint(before, "l_hip").residual_mm,
+              1e-6);
+  EXPECT_EQ(Joint(after, "r_elbow").review, "");
+  // The summary shows them.
+  EXPECT_NE(out.str().find("[rerun]"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("[rejected]"), std::string::npos);
+}
+
+TEST(CalibrateReviewTest, MalformedReviewIsAnInputError) {
+  const fs::path dir = testing_support::TestScratchDir("calibrate_review");
+  CalibrateCommandOptions options = WriteMotion(dir);
+  const fs::path review = dir / "MODEL.review.json";
+  options.review = review.string();
+  auto run = [&](const std::string& text) {
+    WriteFileAtomically(review, text);
+    std::ostringstream out, err;
+    EXPECT_EQ(RunCalibrate(options, out, err), 2);
+    EXPECT_FALSE(fs::exists(options.output));
+    return err.str();
+  };
+  std::string message = run("{\"joints\": [\n  {\"joint\": \"l_knee\",,}\n]}");
+  EXPECT_NE(message.find(review.string() + ":2:"), std::string::npos) << message;
+  message = run(R"({"joints": [{"joint": "l_knee", "verdict": "redo"}]})");
+  EXPECT_NE(message.find(review.string()), std::string::npos) << message;
+  EXPECT_NE(message.find("/joints/0/verdict"), std::string::npos) << message;
+  message = run(R"({"joints": [{"joint": "l_knee", "verdict": "rerun",
+                               "options": {"max_residual_mm": "big"}}]})");
+  EXPECT_NE(message.find("/joints/0/options/max_residual_mm"), std::string::npos)
+      << message;
+  options.review = (dir / "absent.review.json").string();
+  std::ostringstream out, err;
+  EXPECT_EQ(RunCalibrate(options, out, err), 2);
+  EXPECT_NE(err.str().find("absent.review.json"), std::string::npos) << err.str();
+}
+
 }  // namespace
 }  // namespace skeltrack

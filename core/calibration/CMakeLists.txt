@@ -8,6 +8,7 @@ skeltrack_add_library(calibration
     calibrator.cc
     centre_of_rotation.cc
     joint_centres.cc
+    joint_review.cc
     reattach.cc
     rigid_clusters.cc
     rigid_transform.cc

@@ -152,6 +152,7 @@ std::string ModelToJson(const SkeletonDefinition& skeleton,
         {"child_markers", j.child_markers},
         {"skeleton_fit_rms_mm", j.skeleton_fit_rms_mm},
     });
+    if (!j.review.empty()) joints.back()["review"] = j.review;
   }
   json sets = json::array();
   for (const MarkerSetStatistics& s : model.marker_sets) {
@@ -261,6 +262,7 @@ CalibrationModel ModelFromJson(const SkeletonDefinition& skeleton,
         js.parent_markers = r.Strings(j, p, "parent_markers");
         js.child_markers = r.Strings(j, p, "child_markers");
         js.skeleton_fit_rms_mm = r.OptionalNumber(j, p, "skeleton_fit_rms_mm", 0.0);
+        js.review = r.OptionalString(j, p, "review");
         model.joints.push_back(std::move(js));
       }
     }

@@ -46,6 +46,9 @@ struct JointStatistics {
   std::vector<std::string> child_markers;
   // RMS distance between the fitted skeleton's joint and the estimated centre, mm.
   double skeleton_fit_rms_mm = 0.0;
+  // A reviewer's verdict applied by the calibration (core/calibration/
+  // joint_review.h): "accepted", "rerun", "rejected", or "" when none.
+  std::string review;
 };
 
 // A rigid marker set found in the motion.

@@ -146,6 +146,11 @@ std::string CalibrationOptions::Check() const {
   if (!(rigidity_filter_min_mm >= 0.0 && rigidity_filter_min_mm <= 1000.0)) {
     return "rigidity_filter_min_mm must be in [0, 1000]";
   }
+  for (const auto& [joint, review] : joint_reviews) {
+    if (std::string e = review.options.Check(); !e.empty()) {
+      return fmt::format("joint_reviews[{}]: {}", joint, e);
+    }
+  }
   return "";
 }
 
@@ -247,13 +252,15 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
 
   // 3a. Joint centres (Herda et al. 3.2).
   if (stop_here()) return result;
-  result.joint_centres =
-      EstimateJointCentres(trajectories, marker_set, skeleton, options.joint_centres,
-                           [&](int done, int total) {
-                             report("joint centres", done, total);
-                             return !stop_here();
-                           });
+  result.joint_centres = EstimateJointCentres(
+      trajectories, marker_set, skeleton, options.joint_centres,
+      [&](int done, int total) {
+        report("joint centres", done, total);
+        return !stop_here();
+      },
+      JointCentreOverridesOf(options.joint_reviews, options.joint_centres));
   if (stop_here()) return result;
+  NoteJointReviews(options.joint_reviews, &result.joint_centres);
   std::vector<const JointCentreEstimate*> centre_of(skeleton.NumJoints(), nullptr);
   for (const JointCentreEstimate& e : result.joint_centres) {
     const int j = skeleton.FindJoint(e.joint);
@@ -269,6 +276,9 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
     s.parent_rigidity_mm = e.parent_rigidity_mm;
     s.parent_markers = e.parent_markers;
     s.child_markers = e.child_markers;
+    if (const auto r = options.joint_reviews.find(e.joint);
+        r != options.joint_reviews.end())
+      s.review = ToString(r->second.verdict);
     model.joints.push_back(std::move(s));
   }
 

@@ -8,6 +8,7 @@
 
 #include "core/calibration/calibration_model.h"
 #include "core/calibration/joint_centres.h"
+#include "core/calibration/joint_review.h"
 #include "core/calibration/skeleton_fit.h"
 #include "core/fitting/skeleton_fitter.h"
 #include "core/io/marker_trajectories.h"
@@ -52,6 +53,10 @@ struct CalibrationOptions {
   double rigidity_filter_mad_factor = 6.0;
   // ... mm, [0, 1000].
   double rigidity_filter_min_mm = 15.0;
+  // A reviewer's verdicts per key joint (the studio's calibration inspection,
+  // `calibrate --review`): re-run joints are estimated with their own
+  // options, rejected ones take their fallback; the model records them.
+  JointCentreReviews joint_reviews;
   CalibrationOptions();
   // Returns "" when valid, else a readable message.
   std::string Check() const;

@@ -187,8 +187,9 @@ std::vector<int> MarkerJoints(const MarkerTrajectories& trajectories,
 std::vector<JointCentreEstimate> EstimateJointCentres(
     const MarkerTrajectories& trajectories, const MarkerSet& marker_set,
     const SkeletonDefinition& skeleton, const JointCentreOptions& options,
-    const JointCentreProgress& progress) {
+    const JointCentreProgress& progress, const JointCentreOverrides& per_joint) {
   CHECK_EQ(options.Check(), "");
+  for (const auto& [joint, o] : per_joint) CHECK_EQ(o.Check(), "") << joint;
   MarkerTrajectories augmented = trajectories;
   augmented.descriptions.resize(augmented.labels.size());
   const std::vector<int> segment_joint = MarkerJoints(trajectories, marker_set, skeleton);
@@ -215,6 +216,10 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
                               static_cast<int>(options.joints.size()))) {
       break;
     }
+    // The options of this joint: a reviewer's re-run, else the common ones.
+    const auto override_it = per_joint.find(name);
+    const JointCentreOptions& joint_options =
+        override_it == per_joint.end() ? options : override_it->second;
     JointCentreEstimate estimate;
     estimate.joint = name;
     estimate.position_in_world.assign(trajectories.num_frames, std::nullopt);
@@ -227,9 +232,10 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
     const int parent = skeleton.joint(joint).parent;
 
     // The midpoint of the markers at the joint: the documented fallback.
-    const bool may_fall_back = std::find(options.no_midpoint_fallback.begin(),
-                                         options.no_midpoint_fallback.end(),
-                                         name) == options.no_midpoint_fallback.end();
+    const bool may_fall_back =
+        std::find(joint_options.no_midpoint_fallback.begin(),
+                  joint_options.no_midpoint_fallback.end(),
+                  name) == joint_options.no_midpoint_fallback.end();
     auto fallback = [&](const std::string& why) {
       if (!may_fall_back) {
         estimate.method = JointCentreMethod::kMissing;
@@ -298,15 +304,16 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
       // Skin motion and a flexing spine loosen real marker sets: the rigid
       // range is relaxed step by step until the parent set has 3 markers.
       std::vector<int> parent_set;
-      JointCentreOptions relaxed = options;
-      for (int step = 0; step <= options.max_relax_steps; ++step) {
+      JointCentreOptions relaxed = joint_options;
+      for (int step = 0; step <= joint_options.max_relax_steps; ++step) {
         parent_set =
             PickCluster(augmented, parent_pool, parent_centre, on_segment[parent],
                         relaxed, &estimate.parent_rigidity_mm);
         if (parent_set.size() >= 3) break;
         relaxed.rigid.max_distance_range_mm *= 1.5;
       }
-      if (relaxed.rigid.max_distance_range_mm > options.rigid.max_distance_range_mm &&
+      if (relaxed.rigid.max_distance_range_mm >
+              joint_options.rigid.max_distance_range_mm &&
           parent_set.size() >= 3) {
         estimate.note = fmt::format("parent set rigid within {:.0f} mm (relaxed)",
                                     relaxed.rigid.max_distance_range_mm);
@@ -327,7 +334,7 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
       // any, of its children's); markers of the children's segments join
       // below when they stay on the sphere about the centre.
       std::vector<int> child_set = PickCluster(
-          augmented, primary.empty() ? distal : primary, -1, {}, options, nullptr);
+          augmented, primary.empty() ? distal : primary, -1, {}, joint_options, nullptr);
       if (primary.empty()) distal.clear();
       for (int m : child_set) estimate.child_markers.push_back(label_of(m));
 
@@ -339,8 +346,8 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
       } else if (child_set.empty()) {
         problem = "no child markers";
       } else {
-        const std::optional<RigidBodyReference> reference =
-            BuildRigidBodyReference(augmented, parent_set, options.distance_frame_stride);
+        const std::optional<RigidBodyReference> reference = BuildRigidBodyReference(
+            augmented, parent_set, joint_options.distance_frame_stride);
         if (!reference) {
           problem = "parent set never seen with 3 markers";
         } else {
@@ -353,19 +360,19 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
           } else {
             prior = Midpoints(augmented, attached[joint]);
           }
-          const CentreOfRotationOptions& cor_options = options.cor;
+          const CentreOfRotationOptions& cor_options = joint_options.cor;
           cor = EstimateCentreOfRotation(augmented, world_from_parent, child_set,
                                          cor_options, prior);
           if (cor && !distal.empty()) {
-            const double tolerance_mm =
-                std::max(options.extension_residual_mm, 2.0 * cor->fit.rms_residual_mm);
+            const double tolerance_mm = std::max(joint_options.extension_residual_mm,
+                                                 2.0 * cor->fit.rms_residual_mm);
             bool extended = false;
             for (int m : distal) {
               if (Contains(child_set, m)) continue;
-              if (MarkerSphereDeviation(augmented, world_from_parent, m,
-                                        cor->centre_in_parent, options.extension_quantile,
-                                        options.cor.frame_stride,
-                                        options.cor.min_frames) < tolerance_mm) {
+              if (MarkerSphereDeviation(
+                      augmented, world_from_parent, m, cor->centre_in_parent,
+                      joint_options.extension_quantile, joint_options.cor.frame_stride,
+                      joint_options.cor.min_frames) < tolerance_mm) {
                 child_set.push_back(m);
                 extended = true;
               }
@@ -392,18 +399,20 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
                     *world_from_parent[f] * cor->centre_in_parent;
               }
             }
-            if (cor->coverage_deg < options.min_coverage_deg) {
+            if (cor->coverage_deg < joint_options.min_coverage_deg) {
               problem = fmt::format("coverage {:.1f} deg below {:.1f}", cor->coverage_deg,
-                                    options.min_coverage_deg);
-            } else if (cor->fit.rms_residual_mm > options.max_residual_mm) {
-              problem = fmt::format("sphere residual {:.1f} mm above {:.1f}",
-                                    cor->fit.rms_residual_mm, options.max_residual_mm);
-            } else if (std::find(options.spine_joints.begin(), options.spine_joints.end(),
-                                 name) != options.spine_joints.end() &&
-                       cor->fit.rms_residual_mm > options.spine_max_residual_mm) {
+                                    joint_options.min_coverage_deg);
+            } else if (cor->fit.rms_residual_mm > joint_options.max_residual_mm) {
+              problem =
+                  fmt::format("sphere residual {:.1f} mm above {:.1f}",
+                              cor->fit.rms_residual_mm, joint_options.max_residual_mm);
+            } else if (std::find(joint_options.spine_joints.begin(),
+                                 joint_options.spine_joints.end(),
+                                 name) != joint_options.spine_joints.end() &&
+                       cor->fit.rms_residual_mm > joint_options.spine_max_residual_mm) {
               problem = fmt::format(
                   "sphere residual {:.1f} mm above {:.1f}: the torso is not rigid",
-                  cor->fit.rms_residual_mm, options.spine_max_residual_mm);
+                  cor->fit.rms_residual_mm, joint_options.spine_max_residual_mm);
             }
           }
         }

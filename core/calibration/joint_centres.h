@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -101,11 +102,16 @@ struct JointCentreEstimate {
 // (pelvis). Markers map to joints through the marker set (segment first).
 // `progress` (may be empty) is called before each joint with the joints done
 // and the total; when it returns false the estimates so far are returned.
+// `per_joint` gives some joints their own options (a reviewer's re-run with
+// other thresholds: the studio's calibration inspection); the order, the
+// joints estimated and the distance statistics stay those of `options`, and
+// the joints after one see its new centre.
 using JointCentreProgress = std::function<bool(int done, int total)>;
+using JointCentreOverrides = std::map<std::string, JointCentreOptions>;
 std::vector<JointCentreEstimate> EstimateJointCentres(
     const MarkerTrajectories& trajectories, const MarkerSet& marker_set,
     const SkeletonDefinition& skeleton, const JointCentreOptions& options,
-    const JointCentreProgress& progress = {});
+    const JointCentreProgress& progress = {}, const JointCentreOverrides& per_joint = {});
 
 // For every trajectory marker, the skeleton joint whose segment it rides on
 // (marker set `segment` first, then `joint`), or -1 when the label is not in
