@@ -8,6 +8,7 @@ skeltrack_add_library(identification
     inventory_geometry.cc
     label_state.cc
     marker_inventory.cc
+    partner_distances.cc
     visibility.cc
   DEPS
     skeltrack::geometry
@@ -23,5 +24,6 @@ skeltrack_add_test(identification_test
     body_state_builder_test.cc
     inventory_geometry_test.cc
     marker_inventory_test.cc
+    partner_distances_test.cc
     visibility_test.cc
   DEPS skeltrack::identification)

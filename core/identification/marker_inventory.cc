@@ -102,6 +102,21 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
        "A label the fit disagrees with is kept when its distances to its rigid "
        "partners changed by at most this since the last frame",
        "mm", &O::fit_consistency_mm, 0.0, 1000.0},
+      {"partners",
+       "Check tracked labels and find lost ones by the learned distances to their "
+       "rigid partners",
+       "", &O::partners, 0.0, 1.0},
+      {"partner-max-spread",
+       "A related pair whose learned distance spreads by at most this is rigid", "mm",
+       &O::partner_max_spread_mm, 0.1, 1000.0},
+      {"partner-min-samples", "Frames a rigid pair's distance is learned from first",
+       "frames", &O::partner_min_samples, 1.0, 1e6},
+      {"partner-tolerance",
+       "A distance to a rigid partner agrees within this of the learned one", "mm",
+       &O::partner_tolerance_mm, 0.1, 1000.0},
+      {"partner-min-agreeing",
+       "Rigid partners that must agree before a lost label takes a point", "",
+       &O::partner_min_agreeing, 1.0, 1000.0},
       {"fit-ambiguity",
        "A point about as near (within this) to two labels' model positions is left", "mm",
        &O::fit_ambiguity_mm, 0.0, 1000.0},
@@ -437,8 +452,19 @@ int MarkerInventory::Predict(const BodyState& body, const LabelHistory& history,
 int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
                                     const LabelHistory& history,
                                     const std::vector<int>& deferred,
-                                    std::vector<LabelEstimate>* labels) const {
+                                    std::vector<LabelEstimate>* labels,
+                                    const PartnerDistances* partners) const {
   int placed = 0;
+  const bool use_partners = partners != nullptr && options_.partners &&
+                            partners->NumLabels() == static_cast<int>(labels->size());
+  std::vector<Eigen::Vector3d> now_in_world_mm;
+  std::vector<bool> reliable_now;
+  if (use_partners) {
+    for (const LabelEstimate& estimate : *labels) {
+      now_in_world_mm.push_back(estimate.position_in_world_mm);
+      reliable_now.push_back(PartnerDistances::Measured(estimate));
+    }
+  }
   for (int l : deferred) {
     LabelEstimate& estimate = (*labels)[l];
     if (estimate.found || !HasAnchor(fitted_body, l)) continue;
@@ -454,10 +480,36 @@ int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
       position = anchor.model_in_world_mm;
     }
     if (!position) continue;
-    estimate.found = true;
-    estimate.position_in_world_mm =
+    *position =
         ClampToJointDistance(*position, anchor.joint_in_world_mm,
                              options_.prediction_joint_factor * anchor.distance_mm);
+    if (use_partners) {
+      // The marker's rigid partners seen now place it better than the
+      // fitted skeleton where they can (the model's offsets are biased in
+      // postures calibration did not show).
+      const std::vector<int> rigid = partners->Partners(l, options_.partner_min_samples,
+                                                        options_.partner_max_spread_mm);
+      constexpr double kMinPartnerSpreadMm = 15.0;
+      if (const std::optional<Eigen::Vector3d> carried = partners->Carried(
+              l, rigid, now_in_world_mm, reliable_now, kMinPartnerSpreadMm)) {
+        position = carried;
+      }
+      std::vector<Eigen::Vector3d> at;
+      std::vector<double> distance, sigma;
+      for (int n : rigid) {
+        if (!reliable_now[n]) continue;
+        const PartnerDistances::Stat& stat = partners->Get(l, n);
+        at.push_back(now_in_world_mm[n]);
+        distance.push_back(stat.mean_mm);
+        sigma.push_back(options_.partner_tolerance_mm + stat.spread_mm);
+      }
+      constexpr double kPriorSigmaMm = 30.0;
+      if (at.size() >= 2)
+        *position =
+            RefineByPartnerDistances(*position, kPriorSigmaMm, at, distance, sigma);
+    }
+    estimate.found = true;
+    estimate.position_in_world_mm = *position;
     estimate.source = MarkerSource::kPredicted;
     estimate.point = -1;
     estimate.centroids.clear();
@@ -471,7 +523,8 @@ int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
 int MarkerInventory::RejectByFit(const BodyState& fitted_body,
                                  const LabelHistory& history,
                                  std::vector<LabelEstimate>* labels,
-                                 std::vector<int>* point_label, int* vetoed) const {
+                                 std::vector<int>* point_label, int* vetoed,
+                                 const PartnerDistances* partners) const {
   if (vetoed != nullptr) *vetoed = 0;
   if (!options_.fit_check || !fitted_body.valid) return 0;
   const int num_labels = static_cast<int>(labels->size());
@@ -522,8 +575,16 @@ int MarkerInventory::RejectByFit(const BodyState& fitted_body,
   }
   // Decided on the labels as tracking gave them, then dropped.
   std::vector<int> dropped;
+  auto partners_agree = [&](int l) {
+    if (partners == nullptr || !options_.partners || partners->NumLabels() != num_labels)
+      return false;
+    int agree = 0, disagree = 0;
+    CountPartnerAgreement(l, (*labels)[l].position_in_world_mm, *partners, *labels,
+                          &agree, &disagree);
+    return agree >= options_.partner_min_agreeing && disagree == 0;
+  };
   for (int l : off_labels) {
-    if (kept_its_distances(l)) {
+    if (kept_its_distances(l) || partners_agree(l)) {
       if (vetoed != nullptr) ++*vetoed;
     } else {
       dropped.push_back(l);
@@ -612,6 +673,230 @@ int MarkerInventory::IdentifyByFit(const std::vector<ReconstructedPoint>& points
     estimate.SetFromPoint(points[k.index], k.index, MarkerSource::kClosestLimb);
     (*point_label)[k.index] = k.label;
     taken[k.label] = true;
+    ++accepted;
+  }
+  return accepted;
+}
+
+namespace {
+
+// Normalised squared deviation of a position's distance to a partner from
+// the learned one.
+double PartnerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& partner,
+                   const PartnerDistances::Stat& stat, double tolerance_mm) {
+  const double deviation = ((p - partner).norm() - stat.mean_mm) / tolerance_mm;
+  return deviation * deviation;
+}
+
+}  // namespace
+
+void MarkerInventory::CountPartnerAgreement(int label,
+                                            const Eigen::Vector3d& position_in_world_mm,
+                                            const PartnerDistances& partners,
+                                            const std::vector<LabelEstimate>& labels,
+                                            int* agree, int* disagree) const {
+  *agree = 0;
+  *disagree = 0;
+  for (int n : partners.Partners(label, options_.partner_min_samples,
+                                 options_.partner_max_spread_mm)) {
+    if (!PartnerDistances::Measured(labels[n])) continue;
+    const PartnerDistances::Stat& stat = partners.Get(label, n);
+    const double tolerance =
+        options_.partner_tolerance_mm + options_.spread_factor * stat.spread_mm;
+    const double deviation = std::abs(
+        (position_in_world_mm - labels[n].position_in_world_mm).norm() - stat.mean_mm);
+    if (deviation <= tolerance) ++*agree;
+    if (deviation > 2.0 * tolerance) ++*disagree;
+  }
+}
+
+int MarkerInventory::CheckByPartners(const PartnerDistances& partners,
+                                     std::vector<LabelEstimate>* labels,
+                                     std::vector<int>* point_label, int* swapped) const {
+  if (swapped != nullptr) *swapped = 0;
+  const int num_labels = static_cast<int>(labels->size());
+  if (!options_.partners || partners.NumLabels() != num_labels) return 0;
+  auto tolerance = [&](const PartnerDistances::Stat& stat) {
+    return options_.partner_tolerance_mm + options_.spread_factor * stat.spread_mm;
+  };
+  std::vector<std::vector<int>> rigid(num_labels);
+  for (int l = 0; l < num_labels; ++l) {
+    if ((*labels)[l].found && (*labels)[l].point >= 0)
+      rigid[l] = partners.Partners(l, options_.partner_min_samples,
+                                   options_.partner_max_spread_mm);
+  }
+  auto reliable = [&](int n) { return PartnerDistances::Measured((*labels)[n]); };
+  // Cost of label l at p against its rigid partners found reliably, not
+  // counting `skip`; `terms` counts the partners used.
+  auto cost_at = [&](int l, const Eigen::Vector3d& p, int skip, int* terms) {
+    double cost = 0.0;
+    for (int n : rigid[l]) {
+      if (n == skip || !reliable(n)) continue;
+      const PartnerDistances::Stat& stat = partners.Get(l, n);
+      cost += PartnerCost(p, (*labels)[n].position_in_world_mm, stat, tolerance(stat));
+      ++*terms;
+    }
+    return cost;
+  };
+  // Swaps of two partners (each carries the other's point).
+  constexpr double kSwapGain = 4.0;
+  for (int a = 0; a < num_labels; ++a) {
+    for (int b : rigid[a]) {
+      if (b <= a || rigid[b].empty()) continue;
+      LabelEstimate& x = (*labels)[a];
+      LabelEstimate& y = (*labels)[b];
+      if (!x.found || !y.found || x.point < 0 || y.point < 0) continue;
+      int terms = 0, swapped_terms = 0;
+      const double now = cost_at(a, x.position_in_world_mm, b, &terms) +
+                         cost_at(b, y.position_in_world_mm, a, &terms);
+      const double exchanged = cost_at(a, y.position_in_world_mm, b, &swapped_terms) +
+                               cost_at(b, x.position_in_world_mm, a, &swapped_terms);
+      // The present assignment must be wrong (beyond tolerance on average)
+      // and the exchanged one right.
+      if (terms < 2 || now <= terms || exchanged * kSwapGain >= now ||
+          exchanged > swapped_terms) {
+        continue;
+      }
+      std::swap(x, y);
+      std::swap(x.flags, y.flags);  // each label keeps its own flags
+      if (point_label != nullptr) {
+        (*point_label)[x.point] = a;
+        (*point_label)[y.point] = b;
+      }
+      if (swapped != nullptr) ++*swapped;
+    }
+  }
+  // A label on the point of a partner that has none (the wrist bar's other
+  // marker, lost): the point moves to the partner when it fits the other
+  // partners far better there; the label is then missing.
+  for (int a = 0; a < num_labels; ++a) {
+    LabelEstimate& x = (*labels)[a];
+    if (!x.found || x.point < 0) continue;
+    for (int b : partners.Partners(a, options_.partner_min_samples,
+                                   options_.partner_max_spread_mm)) {
+      LabelEstimate& y = (*labels)[b];
+      if (y.found && y.source != MarkerSource::kPredicted) continue;
+      if (rigid[b].empty())
+        rigid[b] = partners.Partners(b, options_.partner_min_samples,
+                                     options_.partner_max_spread_mm);
+      int terms = 0, moved_terms = 0;
+      const double now = cost_at(a, x.position_in_world_mm, b, &terms);
+      const double moved = cost_at(b, x.position_in_world_mm, a, &moved_terms);
+      if (terms < 1 || moved_terms < 1 || now <= terms || moved * kSwapGain >= now ||
+          moved > moved_terms) {
+        continue;
+      }
+      const uint32_t flags = y.flags & ~kFlagPredicted;
+      y = x;
+      y.flags = flags;
+      x.Clear();
+      x.flags |= kFlagFitRejected;
+      if (point_label != nullptr) (*point_label)[y.point] = b;
+      if (swapped != nullptr) ++*swapped;
+      break;
+    }
+  }
+  // Labels on a wrong point: every partner disagrees, by far.
+  std::vector<int> dropped;
+  for (int l = 0; l < num_labels; ++l) {
+    const LabelEstimate& estimate = (*labels)[l];
+    if (!estimate.found || estimate.point < 0) continue;
+    int agree = 0, disagree = 0;
+    for (int n : rigid[l]) {
+      if (!reliable(n)) continue;
+      const PartnerDistances::Stat& stat = partners.Get(l, n);
+      const double deviation = std::abs(
+          (estimate.position_in_world_mm - (*labels)[n].position_in_world_mm).norm() -
+          stat.mean_mm);
+      if (deviation <= tolerance(stat)) ++agree;
+      if (deviation > 2.0 * tolerance(stat)) ++disagree;
+    }
+    if (agree == 0 && disagree >= 2) dropped.push_back(l);
+  }
+  for (int l : dropped) {
+    LabelEstimate& estimate = (*labels)[l];
+    if (point_label != nullptr &&
+        estimate.point < static_cast<int>(point_label->size()) &&
+        (*point_label)[estimate.point] == l) {
+      (*point_label)[estimate.point] = -1;
+    }
+    estimate.Clear();
+    estimate.flags |= kFlagFitRejected;
+  }
+  return static_cast<int>(dropped.size());
+}
+
+int MarkerInventory::IdentifyByPartners(const std::vector<ReconstructedPoint>& points,
+                                        const BodyState& body,
+                                        const LabelHistory& history,
+                                        const PartnerDistances& partners,
+                                        std::vector<int>* point_label,
+                                        std::vector<LabelEstimate>* labels) const {
+  const int num_labels = static_cast<int>(labels->size());
+  if (!options_.partners || partners.NumLabels() != num_labels) return 0;
+  std::vector<Candidate> candidates;
+  for (int l = 0; l < num_labels; ++l) {
+    const LabelEstimate& estimate = (*labels)[l];
+    if (estimate.found && estimate.source != MarkerSource::kPredicted) continue;
+    std::optional<Eigen::Vector3d> reference = Reference(l, body, history);
+    if (!reference) reference = ModelPosition(l, body, history);
+    if (!reference) continue;
+    struct Used {
+      Eigen::Vector3d at;
+      PartnerDistances::Stat stat;
+    };
+    std::vector<Used> used;
+    for (int n : partners.Partners(l, options_.partner_min_samples,
+                                   options_.partner_max_spread_mm)) {
+      if (PartnerDistances::Measured((*labels)[n]))
+        used.push_back({(*labels)[n].position_in_world_mm, partners.Get(l, n)});
+    }
+    if (used.empty()) continue;
+    // A label with fewer partners only contends (makes a point ambiguous).
+    const bool contender = static_cast<int>(used.size()) < options_.partner_min_agreeing;
+    const size_t first = candidates.size();
+    for (int i = 0; i < static_cast<int>(points.size()); ++i) {
+      if ((*point_label)[i] != -1 || points[i].NumCameras() < 3) continue;
+      const Eigen::Vector3d& p = points[i].position_in_world_mm;
+      // The partners place the point; the reference (a prediction, perhaps
+      // from placed positions) only bounds the search.
+      if ((p - *reference).norm() > 2.0 * options_.closest_limb_lost_gate_mm) continue;
+      double cost = 0.0;
+      bool agrees = true;
+      for (const Used& u : used) {
+        const double tolerance =
+            options_.partner_tolerance_mm + options_.spread_factor * u.stat.spread_mm;
+        const double c = PartnerCost(p, u.at, u.stat, tolerance);
+        if (c > 1.0) {
+          agrees = false;
+          break;
+        }
+        cost += c;
+      }
+      if (agrees) candidates.push_back({cost / used.size(), l, contender ? 1 : 0, i, p});
+    }
+    // One candidate point per label, or none.
+    if (!contender && candidates.size() - first > 1) candidates.resize(first);
+  }
+  // A point two labels want is nobody's.
+  for (Candidate& a : candidates) {
+    for (const Candidate& b : candidates) {
+      if (b.index == a.index && b.label != a.label) {
+        a.label = -1;
+        break;
+      }
+    }
+  }
+  int accepted = 0;
+  for (const Candidate& k : candidates) {
+    // (camera marks a contender's candidate.)
+    if (k.label < 0 || k.camera != 0 || (*point_label)[k.index] != -1) continue;
+    LabelEstimate& estimate = (*labels)[k.label];
+    const uint32_t flags = estimate.flags & ~kFlagPredicted;
+    estimate = LabelEstimate{};
+    estimate.flags = flags;
+    estimate.SetFromPoint(points[k.index], k.index, MarkerSource::kClosestLimb);
+    (*point_label)[k.index] = k.label;
     ++accepted;
   }
   return accepted;

@@ -8,6 +8,7 @@
 #include "core/geometry/camera.h"
 #include "core/identification/body_state.h"
 #include "core/identification/label_state.h"
+#include "core/identification/partner_distances.h"
 #include "core/reconstruction/frame_observations.h"
 #include "core/reconstruction/reconstructed_point.h"
 #include "core/util/option_registry.h"
@@ -108,6 +109,24 @@ struct InventoryOptions {
   // moved together, so the fit, not the labels, is wrong. mm, >= 0.
   double fit_consistency_mm = 8.0;
 
+  // Beyond the paper: the distances between related markers learned in this
+  // capture (PartnerDistances) check the tracked labels (swaps of two labels
+  // of one segment, a label on a wrong point) and identify lost labels on
+  // anonymous points of three or more cameras; a placed marker rides with
+  // them. Switchable.
+  bool partners = true;
+  // A related pair whose learned distance spreads by at most this is a
+  // rigid pair. mm, > 0.
+  double partner_max_spread_mm = 8.0;
+  // ... once learned from at least this many frames, >= 1.
+  int partner_min_samples = 20;
+  // A distance agrees when within this (plus spread_factor learned spreads)
+  // of the learned one. mm, > 0.
+  double partner_tolerance_mm = 10.0;
+  // A lost label takes a point only when at least this many rigid partners
+  // (reliably found now) agree and none disagrees, >= 1.
+  int partner_min_agreeing = 2;
+
   // "" when valid, else a readable message naming the first bad field.
   std::string Check() const;
   // The numeric fields, for the CLI and the option panels.
@@ -201,9 +220,38 @@ class MarkerInventory {
   // (reliable local offset), else moved with its joint from its last
   // position, else (never seen) at its unreliable local offset; bound within
   // prediction_joint_factor of the distance. Returns the count.
+  // With `partners` (may be null), a label with three or more rigid
+  // partners found reliably now, not on one line, rides with them from its
+  // last reliable sighting (PartnerDistances::Carried) instead; with two or
+  // more, the position is then moved to match their learned distances
+  // (RefineByPartnerDistances, the first position as the prior).
   int PlaceFromModel(const BodyState& fitted_body, const LabelHistory& history,
-                     const std::vector<int>& deferred,
-                     std::vector<LabelEstimate>* labels) const;
+                     const std::vector<int>& deferred, std::vector<LabelEstimate>* labels,
+                     const PartnerDistances* partners = nullptr) const;
+
+  // Beyond the paper: two found labels that are rigid partners of each
+  // other and whose points fit their other rigid partners' learned
+  // distances far better exchanged (a swap of a wrist bar's two markers)
+  // exchange them; then a found label whose distances to two or more rigid
+  // partners (found reliably) all disagree by twice the tolerance and that
+  // no partner agrees with is dropped (flag kFlagFitRejected, its point
+  // anonymous). Counts the swaps resolved in `swapped` (may be null).
+  // Returns the count dropped; no-op when partners is off.
+  int CheckByPartners(const PartnerDistances& partners,
+                      std::vector<LabelEstimate>* labels, std::vector<int>* point_label,
+                      int* swapped = nullptr) const;
+
+  // Beyond the paper: each missing label (or predicted) takes the anonymous
+  // point of three or more cameras whose distances to its rigid partners
+  // found reliably now agree with the learned ones (partner_min_agreeing
+  // or more, none disagreeing), within closest_limb_lost_gate_mm of its
+  // reference (Reference, else ModelPosition in `body`); only when that
+  // point is the label's single candidate and no other label wants it.
+  // Source kClosestLimb. Returns the count.
+  int IdentifyByPartners(const std::vector<ReconstructedPoint>& points,
+                         const BodyState& body, const LabelHistory& history,
+                         const PartnerDistances& partners, std::vector<int>* point_label,
+                         std::vector<LabelEstimate>* labels) const;
 
   // Beyond the paper: the fitted skeleton checks the labels. A found label
   // with a point (not predicted) is dropped (flag kFlagFitRejected; its point
@@ -220,9 +268,21 @@ class MarkerInventory {
   // (fit_consistency_mm) is kept all the same and counted in `vetoed` (may
   // be null): then the fit is what went wrong. Returns the count dropped;
   // no-op when fit_check is off.
+  // With `partners` (may be null), a label whose point agrees with two or
+  // more rigid partners measured now (PartnerDistances) and disagrees with
+  // none is kept and counted as vetoed the same way.
   int RejectByFit(const BodyState& fitted_body, const LabelHistory& history,
                   std::vector<LabelEstimate>* labels, std::vector<int>* point_label,
-                  int* vetoed = nullptr) const;
+                  int* vetoed = nullptr,
+                  const PartnerDistances* partners = nullptr) const;
+
+  // How many rigid partners (PartnerDistances::Partners) measured now agree
+  // with `label` at `position_in_world_mm` (within partner_tolerance_mm plus
+  // spread_factor learned spreads) and how many disagree (beyond twice that).
+  void CountPartnerAgreement(int label, const Eigen::Vector3d& position_in_world_mm,
+                             const PartnerDistances& partners,
+                             const std::vector<LabelEstimate>& labels, int* agree,
+                             int* disagree) const;
 
   // Identification by the fitted skeleton (Herda et al. 2.4 step 4 with the
   // posture fitted to this frame rather than predicted): each label without

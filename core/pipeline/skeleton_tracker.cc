@@ -93,13 +93,15 @@ struct SkeletonTracker::Loop {
         plain_fitter(skeleton, PlainFitterOptions(options.fitter)),
         visibility(capture.cameras, options.visibility),
         inventory(capture.cameras, options.inventory),
-        history(model.marker_model.NumMarkers()) {
+        history(model.marker_model.NumMarkers()),
+        partners(model.marker_model.NumMarkers()) {
     for (int l = 0; l < num_labels; ++l) model_of_label.push_back(l);
   }
 
   // Resets the per-run state.
   void Start(int num_frames) {
     history = LabelHistory(num_labels);
+    partners = PartnerDistances(num_labels);
     last_fit.reset();
     before_last_fit.reset();
     stats = SkeletonTrackStats{};
@@ -245,6 +247,7 @@ struct SkeletonTracker::Loop {
   bool fitted_this_frame = false;
   BodyState fitted_body;
   LabelHistory history;
+  PartnerDistances partners;  // learned in this run
 
   SkeletonTrackStats stats;
   std::vector<MarkerSource> sources;  // [frame * num_labels + label]
@@ -368,6 +371,34 @@ class OffBodyStep : public TrackStep {
     }
     L.stats.inventory.envelope_rejected += rejected;
     return rejected;
+  }
+
+ private:
+  Loop& loop_;
+};
+
+// Beyond the paper: the learned distances between rigid partners resolve
+// swaps, drop labels on a wrong point and identify lost labels on
+// anonymous points of three or more cameras. Count: labels changed.
+class PartnerStep : public TrackStep {
+ public:
+  explicit PartnerStep(Loop& loop) : loop_(loop) {}
+  std::string_view Name() const override { return "partners"; }
+  int Run(TrackContext& context) override {
+    Loop& L = loop_;
+    FrameState& current = context.current;
+    int swapped = 0;
+    const int dropped = L.inventory.CheckByPartners(L.partners, &L.labels,
+                                                    &current.label_of_point, &swapped);
+    for (int l = 0; l < L.num_labels; ++l) {
+      if (!L.labels[l].found) current.point_of_label[l] = -1;
+    }
+    const int taken =
+        L.inventory.IdentifyByPartners(current.points, L.body, L.history, L.partners,
+                                       &current.label_of_point, &L.labels);
+    L.stats.inventory.fit_rejected += dropped;
+    L.stats.inventory.fit_identified += taken;
+    return swapped + dropped + taken;
   }
 
  private:
@@ -503,8 +534,8 @@ class FitStep : public TrackStep {
       const BodyState checked = FittedBody();
       FrameState& current = context.current;
       int vetoed = 0;
-      const int rejected = L.inventory.RejectByFit(checked, L.history, &L.labels,
-                                                   &current.label_of_point, &vetoed);
+      const int rejected = L.inventory.RejectByFit(
+          checked, L.history, &L.labels, &current.label_of_point, &vetoed, &L.partners);
       const int taken = L.inventory.IdentifyByFit(current.points, checked, L.history,
                                                   &current.label_of_point, &L.labels);
       L.stats.inventory.fit_rejected += rejected;
@@ -576,7 +607,8 @@ class PlaceStep : public TrackStep {
     Loop& L = loop_;
     FrameState& current = context.current;
     const BodyState& body = L.fitted_this_frame ? L.fitted_body : L.body;
-    const int placed = L.inventory.PlaceFromModel(body, L.history, L.deferred, &L.labels);
+    const int placed =
+        L.inventory.PlaceFromModel(body, L.history, L.deferred, &L.labels, &L.partners);
     L.stats.inventory.model_placed += placed;
     // Back into the frame: points for labels found without one.
     std::vector<Eigen::Vector3d> joints(L.num_labels);
@@ -616,6 +648,7 @@ class PlaceStep : public TrackStep {
       current.label_of_point[p] = l;
     }
     L.history.Push(L.labels, body);
+    L.partners.Update(L.labels, body);
     return placed;
   }
 
@@ -690,6 +723,7 @@ TrackResult SkeletonTracker::Run(const std::vector<SeedMarker>& seed,
   steps.push_back(std::make_unique<IdentifyStep>(1));
   steps.push_back(std::make_unique<IdentifyStep>(2));
   steps.push_back(std::make_unique<OffBodyStep>(L));
+  steps.push_back(std::make_unique<PartnerStep>(L));
   steps.push_back(std::make_unique<MonocularStep>(L));
   steps.push_back(std::make_unique<ClosestLimbStep>(L));
   steps.push_back(std::make_unique<BindStep>(L));

@@ -1,0 +1,139 @@
+#include "core/identification/partner_distances.h"
+
+#include <glog/logging.h>
+
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+
+namespace skeltrack {
+
+PartnerDistances::PartnerDistances(int num_labels)
+    : num_labels_(num_labels),
+      related_(num_labels),
+      stats_(static_cast<size_t>(num_labels) * num_labels),
+      snapshots_(num_labels) {}
+
+bool PartnerDistances::Measured(const LabelEstimate& estimate) {
+  return estimate.found && estimate.point >= 0 && estimate.centroids.size() >= 2 &&
+         (estimate.source == MarkerSource::kTrinocular ||
+          estimate.source == MarkerSource::kTracked);
+}
+
+void PartnerDistances::Update(const std::vector<LabelEstimate>& labels,
+                              const BodyState& body) {
+  CHECK_EQ(static_cast<int>(labels.size()), num_labels_);
+  if (!pairs_ready_) {
+    if (!body.valid || body.NumLabels() != num_labels_) return;
+    for (int a = 0; a < num_labels_; ++a) {
+      for (int b = a + 1; b < num_labels_; ++b) {
+        const MarkerAnchor& x = body.anchors[a];
+        const MarkerAnchor& y = body.anchors[b];
+        const bool same_segment = x.segment >= 0 && x.segment == y.segment;
+        if (!same_segment && !body.Related(a, b)) continue;
+        pairs_.emplace_back(a, b);
+        related_[a].push_back(b);
+        related_[b].push_back(a);
+      }
+    }
+    pairs_ready_ = true;
+  }
+  std::vector<bool> reliable(num_labels_);
+  for (int l = 0; l < num_labels_; ++l) reliable[l] = Measured(labels[l]);
+  for (const auto& [a, b] : pairs_) {
+    if (!reliable[a] || !reliable[b]) continue;
+    const double d =
+        (labels[a].position_in_world_mm - labels[b].position_in_world_mm).norm();
+    Stat& s = stats_[static_cast<size_t>(a) * num_labels_ + b];
+    ++s.samples;
+    // Running mean and variance over the samples, exponentially weighted
+    // once the window is full (skin offsets drift with the posture).
+    const double alpha = 1.0 / std::min(s.samples, kWindow);
+    const double delta = d - s.mean_mm;
+    s.mean_mm += alpha * delta;
+    s.variance_mm2 = (1.0 - alpha) * (s.variance_mm2 + alpha * delta * delta);
+    s.spread_mm = std::sqrt(s.variance_mm2);
+    stats_[static_cast<size_t>(b) * num_labels_ + a] = s;
+  }
+  for (int l = 0; l < num_labels_; ++l) {
+    if (!reliable[l]) continue;
+    Snapshot& snapshot = snapshots_[l];
+    snapshot.valid = true;
+    snapshot.self_in_world_mm = labels[l].position_in_world_mm;
+    snapshot.partner_in_world_mm.resize(num_labels_);
+    snapshot.partner_valid.assign(num_labels_, false);
+    for (int n : related_[l]) {
+      if (!reliable[n]) continue;
+      snapshot.partner_valid[n] = true;
+      snapshot.partner_in_world_mm[n] = labels[n].position_in_world_mm;
+    }
+  }
+}
+
+std::vector<int> PartnerDistances::Partners(int label, int min_samples,
+                                            double max_spread_mm) const {
+  std::vector<int> partners;
+  if (label < 0 || label >= num_labels_) return partners;
+  for (int n : related_[label]) {
+    const Stat& s = Get(label, n);
+    if (s.samples >= min_samples && s.spread_mm <= max_spread_mm) partners.push_back(n);
+  }
+  return partners;
+}
+
+std::optional<Eigen::Vector3d> PartnerDistances::Carried(
+    int label, const std::vector<int>& partners,
+    const std::vector<Eigen::Vector3d>& now_in_world_mm,
+    const std::vector<bool>& found_now, double min_spread_mm) const {
+  if (label < 0 || label >= num_labels_ || !snapshots_[label].valid) return std::nullopt;
+  const Snapshot& snapshot = snapshots_[label];
+  std::vector<int> used;
+  for (int n : partners) {
+    if (n >= 0 && n < num_labels_ && found_now[n] && snapshot.partner_valid[n])
+      used.push_back(n);
+  }
+  if (used.size() < 3) return std::nullopt;
+  Eigen::Matrix3Xd then(3, used.size()), now(3, used.size());
+  for (size_t i = 0; i < used.size(); ++i) {
+    then.col(i) = snapshot.partner_in_world_mm[used[i]];
+    now.col(i) = now_in_world_mm[used[i]];
+  }
+  const Eigen::Matrix3Xd centred = then.colwise() - then.rowwise().mean();
+  const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(centred);
+  // Singular values of the centred points: sqrt(sum of squared spreads).
+  if (svd.singularValues()[1] < min_spread_mm) return std::nullopt;
+  const Eigen::Matrix4d now_from_then = Eigen::umeyama(then, now, false);
+  return (now_from_then * snapshot.self_in_world_mm.homogeneous()).head<3>();
+}
+
+Eigen::Vector3d RefineByPartnerDistances(
+    const Eigen::Vector3d& prior_in_world_mm, double prior_sigma_mm,
+    const std::vector<Eigen::Vector3d>& partner_in_world_mm,
+    const std::vector<double>& distance_mm, const std::vector<double>& sigma_mm) {
+  CHECK_EQ(partner_in_world_mm.size(), distance_mm.size());
+  CHECK_EQ(partner_in_world_mm.size(), sigma_mm.size());
+  CHECK_GT(prior_sigma_mm, 0.0);
+  Eigen::Vector3d p = prior_in_world_mm;
+  const double prior_weight = 1.0 / (prior_sigma_mm * prior_sigma_mm);
+  constexpr int kIterations = 8;
+  for (int iteration = 0; iteration < kIterations; ++iteration) {
+    Eigen::Matrix3d normal = prior_weight * Eigen::Matrix3d::Identity();
+    Eigen::Vector3d rhs = prior_weight * (prior_in_world_mm - p);
+    for (size_t i = 0; i < partner_in_world_mm.size(); ++i) {
+      const Eigen::Vector3d offset = p - partner_in_world_mm[i];
+      const double length = offset.norm();
+      if (length < 1e-6) continue;
+      const Eigen::Vector3d jacobian = offset / length;
+      const double weight = 1.0 / (sigma_mm[i] * sigma_mm[i]);
+      normal += weight * jacobian * jacobian.transpose();
+      rhs += weight * jacobian * (distance_mm[i] - length);
+    }
+    const Eigen::Vector3d step = normal.ldlt().solve(rhs);
+    p += step;
+    if (step.norm() < 1e-3) break;
+  }
+  return p;
+}
+
+}  // namespace skeltrack

@@ -1,0 +1,194 @@
+#include "core/identification/partner_distances.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "core/identification/marker_inventory.h"
+#include "core/identification/test_rig.h"
+
+namespace skeltrack {
+namespace {
+
+// Five markers on one rigid segment (all attached to joint 0), turning and
+// moving; frame f's positions.
+constexpr int kLabels = 5;
+const Eigen::Vector3d kOffsets[kLabels] = {{60.0, 0.0, 0.0},
+                                           {0.0, 80.0, 10.0},
+                                           {-50.0, 20.0, 40.0},
+                                           {10.0, -70.0, -30.0},
+                                           {30.0, 40.0, -60.0}};
+
+Eigen::Vector3d MarkerAt(int label, int frame) {
+  const Eigen::AngleAxisd turn(0.03 * frame, Eigen::Vector3d(0.2, 0.3, 1.0).normalized());
+  return Eigen::Vector3d(5.0 * frame, -2.0 * frame, 1000.0) + turn * kOffsets[label];
+}
+
+// The segment's joint rides at the centre of the markers' turn.
+Eigen::Vector3d JointAt(int frame) {
+  return Eigen::Vector3d(5.0 * frame, -2.0 * frame, 1000.0);
+}
+
+BodyState OneSegmentBody(int frame = 0) {
+  BodyState body;
+  body.valid = true;
+  body.joint_in_world_mm = {JointAt(frame)};
+  body.joint_parent = {-1};
+  for (int l = 0; l < kLabels; ++l) {
+    MarkerAnchor anchor;
+    anchor.joint = 0;
+    anchor.segment = 0;
+    anchor.joint_in_world_mm = JointAt(frame);
+    anchor.distance_mm = kOffsets[l].norm();
+    body.anchors.push_back(anchor);
+  }
+  return body;
+}
+
+LabelEstimate Measured(const Eigen::Vector3d& position, int point) {
+  LabelEstimate estimate;
+  estimate.found = true;
+  estimate.position_in_world_mm = position;
+  estimate.source = MarkerSource::kTrinocular;
+  estimate.point = point;
+  estimate.centroids = {{0, point}, {1, point}, {2, point}};
+  return estimate;
+}
+
+std::vector<LabelEstimate> FrameLabels(int frame) {
+  std::vector<LabelEstimate> labels;
+  for (int l = 0; l < kLabels; ++l) labels.push_back(Measured(MarkerAt(l, frame), l));
+  return labels;
+}
+
+PartnerDistances Learned(int frames) {
+  PartnerDistances partners(kLabels);
+  const BodyState body = OneSegmentBody();
+  for (int f = 0; f < frames; ++f) partners.Update(FrameLabels(f), body);
+  return partners;
+}
+
+TEST(PartnerDistancesTest, LearnsTheDistancesOfARigidSegment) {
+  const PartnerDistances partners = Learned(30);
+  for (int a = 0; a < kLabels; ++a) {
+    for (int b = 0; b < kLabels; ++b) {
+      if (a == b) continue;
+      EXPECT_EQ(partners.Get(a, b).samples, 30);
+      EXPECT_NEAR(partners.Get(a, b).mean_mm, (kOffsets[a] - kOffsets[b]).norm(), 1e-9);
+      EXPECT_NEAR(partners.Get(a, b).spread_mm, 0.0, 1e-6);
+    }
+    EXPECT_EQ(partners.Partners(a, 20, 1.0).size(), static_cast<size_t>(kLabels - 1));
+    EXPECT_TRUE(partners.Partners(a, 31, 1.0).empty());
+  }
+  // A placed or monocular label is not measured: it teaches nothing.
+  LabelEstimate placed = Measured(Eigen::Vector3d::Zero(), -1);
+  placed.source = MarkerSource::kPredicted;
+  EXPECT_FALSE(PartnerDistances::Measured(placed));
+}
+
+TEST(PartnerDistancesTest, CarriesAnUnseenMarkerWithItsPartners) {
+  const PartnerDistances partners = Learned(30);
+  // Frame 80: label 0 unseen; the others moved on by 50 frames.
+  std::vector<Eigen::Vector3d> now;
+  std::vector<bool> found;
+  for (int l = 0; l < kLabels; ++l) {
+    now.push_back(MarkerAt(l, 80));
+    found.push_back(l != 0);
+  }
+  const std::optional<Eigen::Vector3d> carried =
+      partners.Carried(0, partners.Partners(0, 20, 1.0), now, found, 15.0);
+  ASSERT_TRUE(carried);
+  EXPECT_NEAR((*carried - MarkerAt(0, 80)).norm(), 0.0, 1e-6);
+  // Two partners do not fix a rigid motion.
+  found = {false, true, true, false, false};
+  EXPECT_FALSE(partners.Carried(0, partners.Partners(0, 20, 1.0), now, found, 15.0));
+}
+
+TEST(PartnerDistancesTest, RefineMovesAPriorOntoThePartnerDistances) {
+  const Eigen::Vector3d truth(100.0, 50.0, 1200.0);
+  const std::vector<Eigen::Vector3d> at = {
+      {160.0, 50.0, 1200.0}, {100.0, 130.0, 1210.0}, {50.0, 70.0, 1240.0}};
+  std::vector<double> distance, sigma;
+  for (const Eigen::Vector3d& p : at) {
+    distance.push_back((p - truth).norm());
+    sigma.push_back(1.0);
+  }
+  const Eigen::Vector3d prior = truth + Eigen::Vector3d(25.0, -20.0, 10.0);
+  const Eigen::Vector3d refined =
+      RefineByPartnerDistances(prior, 30.0, at, distance, sigma);
+  EXPECT_LT((refined - truth).norm(), 2.0);
+  EXPECT_GT((prior - truth).norm(), 30.0);
+}
+
+TEST(PartnerDistancesTest, InventoryResolvesASwapAndDropsAWrongPoint) {
+  const PartnerDistances partners = Learned(30);
+  const MarkerInventory inventory(testing::RingRig(4), InventoryOptions{});
+  // Labels 1 and 2 carry each other's points.
+  std::vector<LabelEstimate> labels = FrameLabels(40);
+  std::swap(labels[1].position_in_world_mm, labels[2].position_in_world_mm);
+  std::swap(labels[1].point, labels[2].point);
+  std::vector<int> point_label = {0, 2, 1, 3, 4};
+  int swapped = 0;
+  EXPECT_EQ(inventory.CheckByPartners(partners, &labels, &point_label, &swapped), 0);
+  EXPECT_EQ(swapped, 1);
+  for (int l = 0; l < kLabels; ++l) {
+    EXPECT_EQ(labels[l].point, l);
+    EXPECT_NEAR((labels[l].position_in_world_mm - MarkerAt(l, 40)).norm(), 0.0, 1e-9);
+    EXPECT_EQ(point_label[l], l);
+  }
+  // Label 3 on a point 120 mm off: every partner disagrees; it is dropped.
+  labels[3].position_in_world_mm += Eigen::Vector3d(120.0, 0.0, 0.0);
+  EXPECT_EQ(inventory.CheckByPartners(partners, &labels, &point_label, &swapped), 1);
+  EXPECT_FALSE(labels[3].found);
+  EXPECT_TRUE(labels[3].flags & kFlagFitRejected);
+  EXPECT_EQ(point_label[3], -1);
+  EXPECT_TRUE(labels[0].found && labels[4].found);
+}
+
+TEST(PartnerDistancesTest, InventoryFindsALostMarkerByItsPartnersOnly) {
+  const PartnerDistances partners = Learned(30);
+  const MarkerInventory inventory(testing::RingRig(4), InventoryOptions{});
+  const BodyState body = OneSegmentBody(40);
+  LabelHistory history(kLabels);
+  // Label 0 was last placed 40 mm off (a biased model); its real point
+  // and a static ghost are anonymous.
+  std::vector<LabelEstimate> labels = FrameLabels(40);
+  labels[0] = LabelEstimate{};
+  labels[0].found = true;
+  labels[0].source = MarkerSource::kPredicted;
+  labels[0].position_in_world_mm = MarkerAt(0, 40) + Eigen::Vector3d(0.0, 40.0, 0.0);
+  for (int f = 37; f < 40; ++f) {
+    std::vector<LabelEstimate> past = FrameLabels(f);
+    past[0] = labels[0];
+    history.Push(past, std::vector<Eigen::Vector3d>(kLabels, body.joint_in_world_mm[0]));
+  }
+  std::vector<ReconstructedPoint> points(kLabels + 2);
+  for (int l = 0; l < kLabels; ++l)
+    points[l].position_in_world_mm = labels[l].position_in_world_mm;
+  points[kLabels].position_in_world_mm = MarkerAt(0, 40);
+  points[kLabels + 1].position_in_world_mm =
+      MarkerAt(0, 40) + Eigen::Vector3d(0, 0, 90.0);
+  for (ReconstructedPoint& p : points) p.centroids = {{0, 0}, {1, 0}, {2, 0}};
+  std::vector<int> point_label = {-1, 1, 2, 3, 4, -1, -1};
+  EXPECT_EQ(inventory.IdentifyByPartners(points, body, history, partners, &point_label,
+                                         &labels),
+            1);
+  EXPECT_EQ(labels[0].point, kLabels);
+  EXPECT_EQ(labels[0].source, MarkerSource::kClosestLimb);
+  EXPECT_EQ(point_label[kLabels], 0);
+  EXPECT_EQ(point_label[kLabels + 1], -1);  // the ghost keeps no label
+
+  // With partners off, nothing is taken.
+  InventoryOptions off;
+  off.partners = false;
+  labels[0] = LabelEstimate{};
+  point_label = {-1, 1, 2, 3, 4, -1, -1};
+  EXPECT_EQ(
+      MarkerInventory(testing::RingRig(4), off)
+          .IdentifyByPartners(points, body, history, partners, &point_label, &labels),
+      0);
+}
+
+}  // namespace
+}  // namespace skeltrack
