@@ -4,6 +4,8 @@
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
+#include <QPointer>
+#include <QProgressBar>
 #include <QPushButton>
 #include <QSlider>
 #include <QSplitter>
@@ -13,6 +15,7 @@
 #include <QtConcurrent/QtConcurrent>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -31,7 +34,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kReviewColumn = 7;
+constexpr int kReviewColumn = 6;
 
 QTableWidget* MakeTable(const QStringList& headers, QWidget* parent) {
   auto* table = new QTableWidget(0, headers.size(), parent);
@@ -54,16 +57,28 @@ QTableWidgetItem* Text(const std::string& text) {
   return new QTableWidgetItem(QString::fromStdString(text));
 }
 
-QString ReviewText(const JointReview& review) {
+// The verdict, and the one the model was built with (`in_model`).
+QString ReviewText(const JointReview& review, const std::string& in_model) {
   QString text;
   if (review.rerun) {
     text = QStringLiteral("re-run: %1, %2 mm, %3 deg")
                .arg(QString::fromStdString(ToString(review.rerun->method)))
                .arg(review.rerun->residual_mm, 0, 'f', 2)
                .arg(review.rerun->coverage_deg, 0, 'f', 1);
+  } else if (review.rerun_options) {
+    text = QStringLiteral("re-run (min coverage %1 deg, max residual %2 mm)")
+               .arg(review.rerun_options->min_coverage_deg, 0, 'f', 1)
+               .arg(review.rerun_options->max_residual_mm, 0, 'f', 1);
   }
-  if (review.accepted)
+  if (review.rejected) {
+    text = QStringLiteral("rejected: fallback centre");
+  } else if (review.accepted) {
     text = QStringLiteral("accepted") + (text.isEmpty() ? "" : "; ") + text;
+  }
+  if (!in_model.empty()) {
+    text += (text.isEmpty() ? QString() : QStringLiteral("; ")) +
+            QStringLiteral("in the model: ") + QString::fromStdString(in_model);
+  }
   return text;
 }
 
@@ -102,19 +117,103 @@ std::optional<JointCentreEstimate> ReestimateJointCentre(
   if (const std::string problem = options.Check(); !problem.empty()) {
     throw InputError("", 0, "joint_centres", problem);
   }
-  JointCentreOptions o = options;
+  // The joints before it in the list (its parents' and the pelvis's) with
+  // the calibration's default options, `joint` with `options`.
+  JointCentreOptions o;
+  o.joints = options.joints;
   const auto it = std::find(o.joints.begin(), o.joints.end(), joint);
   if (it == o.joints.end()) return std::nullopt;
-  // The joints before it in the list are its parents' (and the pelvis's).
   o.joints.erase(it + 1, o.joints.end());
   std::vector<JointCentreEstimate> estimates =
-      EstimateJointCentres(trajectories, MarkerSetOfModel(model), DefaultSkeleton(), o);
+      EstimateJointCentres(trajectories, MarkerSetOfModel(model), DefaultSkeleton(), o,
+                           {}, JointCentreOverrides{{joint, options}});
   for (JointCentreEstimate& e : estimates) {
     if (e.joint != joint) continue;
     e.position_in_world.clear();
     return std::move(e);
   }
   return std::nullopt;
+}
+
+JointCentreReviews ReviewsOf(const std::vector<JointReview>& review) {
+  JointCentreReviews out;
+  for (const JointReview& r : review) {
+    if (r.rejected) {
+      out[r.joint] = {JointVerdict::kRejected, JointCentreOptions{}};
+    } else if (r.rerun_options) {
+      out[r.joint] = {JointVerdict::kRerun, *r.rerun_options};
+    } else if (r.accepted) {
+      out[r.joint] = {JointVerdict::kAccepted, JointCentreOptions{}};
+    }
+  }
+  return out;
+}
+
+RebuildOutcome RebuildCalibration(const fs::path& model_path,
+                                  const CalibrationModel& model,
+                                  const MarkerTrajectories& trajectories,
+                                  const CalibrationOptions& options,
+                                  const fs::path& bvh_path,
+                                  const CalibrationProgressCallback& progress,
+                                  const std::atomic<bool>* stop) {
+  RebuildOutcome out;
+  try {
+    if (const std::string problem = options.Check(); !problem.empty()) {
+      throw InputError("", 0, "calibration", problem);
+    }
+    const SkeletonDefinition& skeleton = DefaultSkeleton();
+    const CalibrationResult result =
+        Calibrate(trajectories, MarkerSetOfModel(model), skeleton, options, model.source,
+                  model_path.string(), progress, stop);
+    if (result.stopped) {
+      out.stopped = true;
+      return out;
+    }
+    if (result.fit_frames.empty()) {
+      out.error = QStringLiteral("no frame shows the pelvis and both hips: not rebuilt");
+      return out;
+    }
+    // The fitted motion for the 3-D view, about 500 frames of it.
+    const int stride = std::max(1, trajectories.num_frames / 500);
+    if (progress) progress({"motion fit", 0, 1});
+    const MotionFit motion =
+        FitMotion(trajectories, skeleton, result, options.per_frame_fit, stride, stop);
+    if (motion.stopped) {
+      out.stopped = true;
+      return out;
+    }
+    // Nothing was written so far: a stopped or failed rebuild leaves the
+    // files as they were. The previous model is kept.
+    const fs::path backup = model_path.string() + ".bak";
+    std::error_code ec;
+    if (fs::is_regular_file(model_path, ec)) {
+      fs::copy_file(model_path, backup, fs::copy_options::overwrite_existing);
+    }
+    WriteFileAtomically(model_path, ModelToJson(skeleton, result.model));
+    QStringList log;
+    log << QStringLiteral("wrote %1 (previous model in %2)")
+               .arg(QString::fromStdString(model_path.string()),
+                    QString::fromStdString(backup.string()));
+    fs::path bvh = bvh_path;
+    if (bvh.empty()) bvh = model_path.parent_path() / "report" / "skeleton.bvh";
+    if (!motion.dofs.empty()) {
+      fs::create_directories(bvh.parent_path());
+      const double rate_hz =
+          trajectories.frame_rate_hz > 0.0 ? trajectories.frame_rate_hz : 100.0;
+      WriteBvh(bvh, skeleton, result.bone_lengths_mm, motion.dofs, stride / rate_hz);
+      log << QStringLiteral("wrote %1 (%2 frames, marker RMS %3 mm)")
+                 .arg(QString::fromStdString(bvh.string()))
+                 .arg(motion.dofs.size())
+                 .arg(motion.marker_rms_mm, 0, 'f', 2);
+    }
+    out.loaded.model = std::make_shared<const CalibrationModel>(LoadModel(model_path));
+    out.loaded.motion = LoadCalibrationMotion(model_path, *out.loaded.model);
+    out.log = log.join(QStringLiteral("; "));
+  } catch (const std::exception& e) {
+    out.error = QString::fromStdString(e.what());
+    out.loaded.model.reset();
+  }
+  return out;
 }
 
 CalibrationMotion LoadCalibrationMotion(const fs::path& model_path,
@@ -227,7 +326,7 @@ CalibrationDialog::CalibrationDialog(const std::filesystem::path& model_path,
   bone_chart_ = new ChartWidget(this);
   page(QStringLiteral("Bones"), bones_, bone_chart_);
   joints_ = MakeTable({"Joint", "Method", "Residual mm", "Coverage deg", "Frames",
-                       "Fit RMS mm", "Note", "Review"},
+                       "Fit RMS mm", "Review", "Note"},
                       this);
   joint_chart_ = new ChartWidget(this);
   {
@@ -250,11 +349,38 @@ CalibrationDialog::CalibrationDialog(const std::filesystem::path& model_path,
     column->addLayout(form);
     auto* buttons = new QHBoxLayout;
     auto* accept = new QPushButton(QStringLiteral("&Accept joint"), left);
+    auto* reject = new QPushButton(QStringLiteral("Re&ject joint"), left);
+    reject->setToolTip(
+        QStringLiteral("Drop the functional centre: the joint's marker midpoint, else "
+                       "the anthropometric table"));
     auto* rerun = new QPushButton(QStringLiteral("&Re-run joint centre"), left);
     buttons->addWidget(accept);
+    buttons->addWidget(reject);
     buttons->addWidget(rerun);
     buttons->addStretch(1);
     column->addLayout(buttons);
+    // Calibrate again with the verdicts: progress, cancel, MODEL.json rewritten.
+    auto* rebuild_row = new QHBoxLayout;
+    rebuild_button_ = new QPushButton(QStringLiteral("Re&build model"), left);
+    rebuild_button_->setToolTip(
+        QStringLiteral("Calibrate again with the verdicts; MODEL.json is rewritten (the "
+                       "previous one kept as MODEL.json.bak)"));
+    cancel_rebuild_button_ = new QPushButton(QStringLiteral("Cancel"), left);
+    cancel_rebuild_button_->setEnabled(false);
+    rebuild_bar_ = new QProgressBar(left);
+    rebuild_bar_->setRange(0, 1);
+    rebuild_bar_->setValue(0);
+    rebuild_bar_->setTextVisible(false);
+    rebuild_label_ = new QLabel(left);
+    rebuild_label_->setWordWrap(true);
+    rebuild_row->addWidget(rebuild_button_);
+    rebuild_row->addWidget(cancel_rebuild_button_);
+    rebuild_row->addWidget(rebuild_bar_, 1);
+    column->addLayout(rebuild_row);
+    column->addWidget(rebuild_label_);
+    connect(rebuild_button_, &QPushButton::clicked, this, [this] { RebuildModel(); });
+    connect(cancel_rebuild_button_, &QPushButton::clicked, this,
+            [this] { CancelRebuild(); });
     auto selected_joint = [this]() -> std::string {
       const int row = joints_->currentRow();
       if (!model_ || row < 0 || row >= static_cast<int>(model_->joints.size())) return {};
@@ -263,13 +389,16 @@ CalibrationDialog::CalibrationDialog(const std::filesystem::path& model_path,
     connect(accept, &QPushButton::clicked, this, [this, selected_joint] {
       if (const std::string j = selected_joint(); !j.empty()) AcceptJoint(j);
     });
+    connect(reject, &QPushButton::clicked, this, [this, selected_joint] {
+      if (const std::string j = selected_joint(); !j.empty()) RejectJoint(j);
+    });
     connect(rerun, &QPushButton::clicked, this, [this, selected_joint] {
       if (const std::string j = selected_joint(); !j.empty()) RerunJoint(j);
     });
     auto* splitter = new QSplitter(Qt::Horizontal, tabs);
     splitter->addWidget(left);
     splitter->addWidget(joint_chart_);
-    splitter->setSizes({620, 580});
+    splitter->setSizes({760, 440});
     tabs->addTab(splitter, QStringLiteral("Joint centres"));
   }
   markers_ =
@@ -315,11 +444,17 @@ CalibrationDialog::CalibrationDialog(const std::filesystem::path& model_path,
       return;
     }
     review_[row].rerun = done.estimate;
+    review_[row].rerun_options = done.options;
     review_[row].accepted = false;
+    review_[row].rejected = false;
     ShowReview(row);
     SaveReview();
     emit JointRerun(QString::fromStdString(done.joint), true);
   });
+
+  rebuild_watcher_ = new QFutureWatcher<RebuildOutcome>(this);
+  connect(rebuild_watcher_, &QFutureWatcher<RebuildOutcome>::finished, this,
+          &CalibrationDialog::OnRebuilt);
 
   watcher_ = new QFutureWatcher<LoadedModel>(this);
   connect(watcher_, &QFutureWatcher<LoadedModel>::finished, this,
@@ -341,7 +476,16 @@ CalibrationDialog::~CalibrationDialog() {
   watcher_->waitForFinished();
   rerun_watcher_->disconnect(this);
   rerun_watcher_->waitForFinished();
+  rebuild_stop_ = true;
+  rebuild_watcher_->disconnect(this);
+  rebuild_watcher_->waitForFinished();
 }
+
+std::filesystem::path CalibrationDialog::BackupFile() const {
+  return path_.string() + ".bak";
+}
+
+bool CalibrationDialog::rebuilding() const { return rebuild_watcher_->isRunning(); }
 
 std::filesystem::path CalibrationDialog::ReviewFile() const {
   return path_.parent_path() / (path_.stem().string() + ".review.json");
@@ -355,13 +499,22 @@ int CalibrationDialog::JointRow(const std::string& joint) const {
 }
 
 void CalibrationDialog::ShowReview(int row) {
-  joints_->setItem(row, kReviewColumn, new QTableWidgetItem(ReviewText(review_[row])));
+  const std::string in_model = model_ && row < static_cast<int>(model_->joints.size())
+                                   ? model_->joints[row].review
+                                   : std::string();
+  joints_->setItem(row, kReviewColumn,
+                   new QTableWidgetItem(ReviewText(review_[row], in_model)));
 }
 
 void CalibrationDialog::SaveReview() {
-  nlohmann::json joints = nlohmann::json::array();
-  for (const JointReview& r : review_) {
-    nlohmann::json entry = {{"joint", r.joint}, {"accepted", r.accepted}};
+  // The file `calibrate --review` reads (core/calibration/joint_review.h),
+  // with the studio's re-run summaries beside the verdicts.
+  nlohmann::json doc = JointReviewsToJson(ReviewsOf(review_), path_.filename().string());
+  for (nlohmann::json& entry : doc["joints"]) {
+    const int row = JointRow(entry["joint"].get<std::string>());
+    if (row < 0) continue;
+    const JointReview& r = review_[row];
+    entry["accepted"] = r.accepted;
     if (r.rerun) {
       entry["rerun"] = {{"method", ToString(r.rerun->method)},
                         {"note", r.rerun->note},
@@ -369,18 +522,9 @@ void CalibrationDialog::SaveReview() {
                         {"coverage_deg", r.rerun->coverage_deg},
                         {"frames_used", r.rerun->frames_used}};
     }
-    joints.push_back(std::move(entry));
   }
-  const nlohmann::json options = {
-      {"min_coverage_deg", joint_options_.min_coverage_deg},
-      {"max_residual_mm", joint_options_.max_residual_mm},
-      {"rigid_max_distance_range_mm", joint_options_.rigid.max_distance_range_mm}};
   try {
-    WriteFileAtomically(ReviewFile(), nlohmann::json{{"model", path_.filename().string()},
-                                                     {"joint_centre_options", options},
-                                                     {"joints", joints}}
-                                              .dump(2) +
-                                          "\n");
+    WriteFileAtomically(ReviewFile(), doc.dump(2) + "\n");
   } catch (const std::exception& e) {
     summary_->setText(QStringLiteral("review not saved: ") + e.what());
   }
@@ -390,8 +534,129 @@ void CalibrationDialog::AcceptJoint(const std::string& joint) {
   const int row = JointRow(joint);
   if (row < 0) return;
   review_[row].accepted = true;
+  review_[row].rejected = false;
   ShowReview(row);
   SaveReview();
+}
+
+void CalibrationDialog::RejectJoint(const std::string& joint) {
+  const int row = JointRow(joint);
+  if (row < 0) return;
+  review_[row].rejected = true;
+  review_[row].accepted = false;
+  review_[row].rerun_options.reset();
+  ShowReview(row);
+  SaveReview();
+}
+
+void CalibrationDialog::RestoreReview() {
+  std::error_code ec;
+  if (!fs::is_regular_file(ReviewFile(), ec)) return;
+  try {
+    const JointCentreReviews saved = LoadJointReviews(ReviewFile(), JointCentreOptions{});
+    for (const auto& [joint, verdict] : saved) {
+      const int row = JointRow(joint);
+      if (row < 0) continue;
+      JointReview& r = review_[row];
+      r.accepted = verdict.verdict == JointVerdict::kAccepted;
+      r.rejected = verdict.verdict == JointVerdict::kRejected;
+      if (verdict.verdict == JointVerdict::kRerun) r.rerun_options = verdict.options;
+    }
+  } catch (const std::exception& e) {
+    summary_->setText(summary_->text() + QStringLiteral("\nreview file not read: ") +
+                      e.what());
+  }
+}
+
+void CalibrationDialog::RebuildModel() {
+  if (!model_ || !motion_.trajectories) {
+    last_rebuild_ = RebuildOutcome{};
+    last_rebuild_.error = model_ ? QStringLiteral("cannot rebuild: ") + motion_.note
+                                 : QStringLiteral("cannot rebuild: no model loaded");
+    rebuild_label_->setText(last_rebuild_.error);
+    emit Rebuilt(false);
+    return;
+  }
+  if (rebuilding()) return;
+  CalibrationOptions options = rebuild_options_;
+  options.joint_reviews = ReviewsOf(review_);
+  if (const std::string problem = options.Check(); !problem.empty()) {
+    last_rebuild_ = RebuildOutcome{};
+    last_rebuild_.error = QString::fromStdString(problem);
+    rebuild_label_->setText(QStringLiteral("cannot rebuild: ") + last_rebuild_.error);
+    emit Rebuilt(false);
+    return;
+  }
+  SaveReview();
+  rebuild_stop_ = false;
+  rebuild_button_->setEnabled(false);
+  cancel_rebuild_button_->setEnabled(true);
+  rebuild_bar_->setRange(0, 0);
+  rebuild_label_->setText(
+      QStringLiteral("rebuilding with %1 verdicts...").arg(options.joint_reviews.size()));
+  QPointer<CalibrationDialog> self(this);
+  // Published to the GUI thread as values, at most every ~50 ms and at every
+  // phase change; the worker never waits for the GUI.
+  auto last_phase = std::make_shared<std::string>();
+  auto last_time = std::make_shared<std::chrono::steady_clock::time_point>();
+  const CalibrationProgressCallback progress = [self, last_phase,
+                                                last_time](const CalibrationProgress& p) {
+    const auto now = std::chrono::steady_clock::now();
+    if (p.phase == *last_phase && now - *last_time < std::chrono::milliseconds(50))
+      return;
+    *last_phase = p.phase;
+    *last_time = now;
+    QMetaObject::invokeMethod(
+        self.data(),
+        [self, p] {
+          if (self) self->OnRebuildProgress(p);
+        },
+        Qt::QueuedConnection);
+  };
+  rebuild_watcher_->setFuture(QtConcurrent::run(
+      [path = path_, model = model_, trajectories = motion_.trajectories, options,
+       bvh = motion_.bvh_path, progress, stop = &rebuild_stop_] {
+        return RebuildCalibration(path, *model, *trajectories, options, bvh, progress,
+                                  stop);
+      }));
+}
+
+void CalibrationDialog::CancelRebuild() {
+  if (!rebuilding()) return;
+  rebuild_stop_ = true;
+  rebuild_label_->setText(QStringLiteral("stopping..."));
+}
+
+void CalibrationDialog::OnRebuildProgress(const CalibrationProgress& progress) {
+  if (!rebuilding()) return;
+  if (progress.total > 0) {
+    rebuild_bar_->setRange(0, progress.total);
+    rebuild_bar_->setValue(progress.done);
+  } else {
+    rebuild_bar_->setRange(0, 0);
+  }
+  rebuild_label_->setText(QStringLiteral("rebuilding: %1 %2 / %3")
+                              .arg(QString::fromStdString(progress.phase))
+                              .arg(progress.done)
+                              .arg(progress.total));
+}
+
+void CalibrationDialog::OnRebuilt() {
+  last_rebuild_ = rebuild_watcher_->result();
+  rebuild_button_->setEnabled(true);
+  cancel_rebuild_button_->setEnabled(false);
+  rebuild_bar_->setRange(0, 1);
+  rebuild_bar_->setValue(last_rebuild_.loaded.model ? 1 : 0);
+  if (!last_rebuild_.loaded.model) {
+    rebuild_label_->setText(
+        last_rebuild_.stopped ? QStringLiteral("rebuild stopped: MODEL.json unchanged")
+                              : QStringLiteral("rebuild failed: ") + last_rebuild_.error);
+    emit Rebuilt(false);
+    return;
+  }
+  Populate(last_rebuild_.loaded);
+  rebuild_label_->setText(QStringLiteral("rebuilt: ") + last_rebuild_.log);
+  emit Rebuilt(true);
 }
 
 void CalibrationDialog::RerunJoint(const std::string& joint) {
@@ -411,6 +676,7 @@ void CalibrationDialog::RerunJoint(const std::string& joint) {
                          options = joint_options_] {
         Rerun rerun;
         rerun.joint = joint;
+        rerun.options = options;
         try {
           rerun.estimate = ReestimateJointCentre(*trajectories, *model, joint, options);
         } catch (const std::exception& e) {
@@ -453,7 +719,13 @@ void CalibrationDialog::OnLoaded() {
     emit Ready(false);
     return;
   }
+  Populate(loaded);
+  emit Ready(true);
+}
+
+void CalibrationDialog::Populate(const LoadedModel& loaded) {
   model_ = loaded.model;
+  review_.clear();
   motion_ = loaded.motion;
   const CalibrationModel& m = *model_;
   QString summary =
@@ -512,15 +784,16 @@ void CalibrationDialog::OnLoaded() {
     joints_->setItem(i, 3, Number(j.coverage_deg));
     joints_->setItem(i, 4, Number(j.frames_used, 0));
     joints_->setItem(i, 5, Number(j.skeleton_fit_rms_mm));
-    joints_->setItem(i, 6, Text(j.note + (j.weak_direction ? " (weak direction)" : "")));
-    review_.push_back({j.joint, false, std::nullopt});
-    ShowReview(i);
+    joints_->setItem(i, 7, Text(j.note + (j.weak_direction ? " (weak direction)" : "")));
+    review_.push_back({j.joint, false, false, std::nullopt, std::nullopt});
     joint_names.push_back(j.joint);
     residual.x.push_back(i);
     residual.y.push_back(j.residual_mm);
     coverage.x.push_back(i);
     coverage.y.push_back(j.coverage_deg / 10.0);
   }
+  RestoreReview();
+  for (int i = 0; i < static_cast<int>(review_.size()); ++i) ShowReview(i);
   joints_->resizeColumnsToContents();
   joint_chart_->SetSeries(QStringLiteral("Centre of rotation: residual and coverage"),
                           QString(), QString(), {residual, coverage}, joint_names);
@@ -563,9 +836,9 @@ void CalibrationDialog::OnLoaded() {
   if (motion_.scene) {
     scene_->SetCapture(motion_.scene);
     frame_slider_->setRange(0, std::max(0, static_cast<int>(motion_.bodies.size()) - 1));
-    ShowMotionFrame(0);
+    ShowMotionFrame(std::clamp(frame_slider_->value(), 0,
+                               std::max(0, static_cast<int>(motion_.bodies.size()) - 1)));
   }
-  emit Ready(true);
 }
 
 void CalibrationDialog::ShowMarker(int row) {

@@ -481,6 +481,54 @@ class SkeletonViewTest : public QObject {
       }
     }
     QVERIFY(found);
+
+    // Rebuild with the verdicts (core Calibrate with the joint reviews).
+    const std::string before_text = ReadFileToString(model_path);
+    inspection.rebuild_options().max_fit_frames = 40;
+    QSignalSpy rebuilt(&inspection, &CalibrationDialog::Rebuilt);
+    // A cancelled rebuild writes nothing.
+    inspection.RebuildModel();
+    QVERIFY(inspection.rebuilding());
+    inspection.CancelRebuild();
+    QVERIFY(rebuilt.wait(60000));
+    QVERIFY(!rebuilt.back().front().toBool());
+    QVERIFY(inspection.last_rebuild().stopped);
+    QCOMPARE(ReadFileToString(model_path), before_text);
+    QVERIFY(!fs::exists(inspection.BackupFile()));
+    // The knee re-run with the stricter bar, the right elbow rejected.
+    QVERIFY(review.rerun->method != JointCentreMethod::kSphereFit);
+    inspection.RejectJoint("r_elbow");
+    inspection.RebuildModel();
+    QVERIFY(rebuilt.wait(240000));
+    QVERIFY2(rebuilt.back().front().toBool(),
+             qPrintable(inspection.last_rebuild().error));
+    const CalibrationModel after = LoadModel(model_path);
+    auto joint_of = [](const CalibrationModel& m, const char* name) {
+      return *std::find_if(m.joints.begin(), m.joints.end(),
+                           [name](const JointStatistics& j) { return j.joint == name; });
+    };
+    QCOMPARE(joint_of(after, "l_knee").review, std::string("rerun"));
+    QCOMPARE(joint_of(after, "l_knee").method, ToString(review.rerun->method));
+    QVERIFY(joint_of(after, "l_knee").method != knee->method);
+    QCOMPARE(joint_of(after, "r_elbow").review, std::string("rejected"));
+    QCOMPARE(joint_of(after, "r_elbow").method, std::string("marker_midpoint"));
+    QCOMPARE(joint_of(after, "l_hip").review, std::string());
+    // The thigh's initial length follows the knee's new centre.
+    const int thigh = DefaultSkeleton().joint(DefaultSkeleton().FindJoint("l_knee")).bone;
+    QVERIFY(std::abs(after.bones[thigh].initial_mm - model.bones[thigh].initial_mm) >
+            0.5);
+    // The previous model is kept, as it was.
+    QCOMPARE(ReadFileToString(inspection.BackupFile()), before_text);
+    // The inspection shows the new model, the verdicts restored from the file.
+    QCOMPARE(joint_of(*inspection.model(), "l_knee").method,
+             joint_of(after, "l_knee").method);
+    const auto restored =
+        std::find_if(inspection.review().begin(), inspection.review().end(),
+                     [](const JointReview& r) { return r.joint == "l_knee"; });
+    QVERIFY(restored->rerun_options.has_value());
+    QCOMPARE(restored->rerun_options->min_coverage_deg, knee->coverage_deg + 10.0);
+    QCOMPARE(inspection.ShowMotionFrame(250), 250);
+    QCOMPARE(inspection.scene_view()->DrawnBoneCount(), DefaultSkeleton().NumBones());
   }
 
  private:
