@@ -8,6 +8,7 @@ skeltrack_add_library(calibration
     calibrator.cc
     centre_of_rotation.cc
     joint_centres.cc
+    missing_joint_bones.cc
     joint_review.cc
     reattach.cc
     rigid_clusters.cc
@@ -32,6 +33,7 @@ skeltrack_add_test(calibration_test
     calibrator_test.cc
     centre_of_rotation_test.cc
     joint_centres_test.cc
+    missing_joint_bones_test.cc
   DEPS skeltrack::calibration)
 
 # Calibrate's stop flag and progress, and the reviewer's per-joint verdicts.

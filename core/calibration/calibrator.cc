@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/calibration/missing_joint_bones.h"
 #include "core/fitting/skeleton_fitter.h"
 #include "core/skeleton/forward_kinematics.h"
 
@@ -310,6 +311,19 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
   result.bone_lengths_mm = prior;
   for (int b = 0; b < skeleton.NumBones(); ++b) {
     if (measured(b) > 0.0) result.bone_lengths_mm(b) = measured(b);
+  }
+  // Bones through a joint no centre measures (the lumbar of a bending spine)
+  // from the centres around it: the torso's shoulders as far apart as theirs.
+  // A joint the reviewer rejected stays with the anthropometric table.
+  std::vector<bool> left_to_table(skeleton.NumJoints(), false);
+  for (const auto& [joint, review] : options.joint_reviews) {
+    const int j = skeleton.FindJoint(joint);
+    if (j >= 0 && review.verdict == JointVerdict::kRejected) left_to_table[j] = true;
+  }
+  const Eigen::VectorXd through_missing = BonesThroughMissingJoints(
+      skeleton, centre_of, trajectories.num_frames, measured, prior, left_to_table);
+  for (int b = 0; b < skeleton.NumBones(); ++b) {
+    if (through_missing(b) > 0.0) result.bone_lengths_mm(b) = through_missing(b);
   }
   const Eigen::VectorXd initial_lengths = result.bone_lengths_mm;
 
@@ -640,7 +654,9 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
     model.bone_lengths_mm.push_back(result.bone_lengths_mm(b));
     model.bones.push_back(BoneStatistics{
         skeleton.bones()[b].name, result.bone_lengths_mm(b), initial_lengths(b), prior(b),
-        measured(b) > 0.0 ? "joint_centres" : "anthropometry"});
+        measured(b) > 0.0            ? "joint_centres"
+        : through_missing(b) > 0.0 ? "joint_centre_geometry"
+                                   : "anthropometry"});
   }
   return result;
 }
