@@ -487,8 +487,7 @@ int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
       // The marker's rigid partners seen now place it better than the
       // fitted skeleton where they can (the model's offsets are biased in
       // postures calibration did not show).
-      const std::vector<int> rigid = partners->Partners(l, options_.partner_min_samples,
-                                                        options_.partner_max_spread_mm);
+      const std::vector<int>& rigid = partners->Rigid(l);
       constexpr double kMinPartnerSpreadMm = 15.0;
       if (const std::optional<Eigen::Vector3d> carried = partners->Carried(
               l, rigid, now_in_world_mm, reliable_now, kMinPartnerSpreadMm)) {
@@ -697,8 +696,7 @@ void MarkerInventory::CountPartnerAgreement(int label,
                                             int* agree, int* disagree) const {
   *agree = 0;
   *disagree = 0;
-  for (int n : partners.Partners(label, options_.partner_min_samples,
-                                 options_.partner_max_spread_mm)) {
+  for (int n : partners.Rigid(label)) {
     if (!PartnerDistances::Measured(labels[n])) continue;
     const PartnerDistances::Stat& stat = partners.Get(label, n);
     const double tolerance =
@@ -719,33 +717,46 @@ int MarkerInventory::CheckByPartners(const PartnerDistances& partners,
   auto tolerance = [&](const PartnerDistances::Stat& stat) {
     return options_.partner_tolerance_mm + options_.spread_factor * stat.spread_mm;
   };
-  std::vector<std::vector<int>> rigid(num_labels);
-  for (int l = 0; l < num_labels; ++l) {
-    if ((*labels)[l].found && (*labels)[l].point >= 0)
-      rigid[l] = partners.Partners(l, options_.partner_min_samples,
-                                   options_.partner_max_spread_mm);
-  }
-  auto reliable = [&](int n) { return PartnerDistances::Measured((*labels)[n]); };
-  // Cost of label l at p against its rigid partners found reliably, not
+  auto measured = [&](int n) { return PartnerDistances::Measured((*labels)[n]); };
+  auto has_point = [&](int n) { return (*labels)[n].found && (*labels)[n].point >= 0; };
+  // Cost of label l at p against its rigid partners measured now, not
   // counting `skip`; `terms` counts the partners used.
   auto cost_at = [&](int l, const Eigen::Vector3d& p, int skip, int* terms) {
     double cost = 0.0;
-    for (int n : rigid[l]) {
-      if (n == skip || !reliable(n)) continue;
+    for (int n : partners.Rigid(l)) {
+      if (n == skip || !measured(n)) continue;
       const PartnerDistances::Stat& stat = partners.Get(l, n);
       cost += PartnerCost(p, (*labels)[n].position_in_world_mm, stat, tolerance(stat));
       ++*terms;
     }
     return cost;
   };
+  // Only labels some partner disagrees with are looked at (most frames: none).
+  std::vector<uint8_t> doubtful(num_labels, 0);
+  bool any = false;
+  for (int l = 0; l < num_labels; ++l) {
+    if (!has_point(l)) continue;
+    const Eigen::Vector3d& p = (*labels)[l].position_in_world_mm;
+    for (int n : partners.Rigid(l)) {
+      if (!measured(n)) continue;
+      const PartnerDistances::Stat& stat = partners.Get(l, n);
+      if (PartnerCost(p, (*labels)[n].position_in_world_mm, stat, tolerance(stat)) >
+          1.0) {
+        doubtful[l] = 1;
+        any = true;
+        break;
+      }
+    }
+  }
+  if (!any) return 0;
   // Swaps of two partners (each carries the other's point).
   constexpr double kSwapGain = 4.0;
   for (int a = 0; a < num_labels; ++a) {
-    for (int b : rigid[a]) {
-      if (b <= a || rigid[b].empty()) continue;
+    if (!doubtful[a]) continue;
+    for (int b : partners.Rigid(a)) {
+      if (!has_point(a) || !has_point(b)) continue;
       LabelEstimate& x = (*labels)[a];
       LabelEstimate& y = (*labels)[b];
-      if (!x.found || !y.found || x.point < 0 || y.point < 0) continue;
       int terms = 0, swapped_terms = 0;
       const double now = cost_at(a, x.position_in_world_mm, b, &terms) +
                          cost_at(b, y.position_in_world_mm, a, &terms);
@@ -763,22 +774,20 @@ int MarkerInventory::CheckByPartners(const PartnerDistances& partners,
         (*point_label)[x.point] = a;
         (*point_label)[y.point] = b;
       }
+      doubtful[a] = doubtful[b] = 0;
       if (swapped != nullptr) ++*swapped;
+      break;
     }
   }
   // A label on the point of a partner that has none (the wrist bar's other
   // marker, lost): the point moves to the partner when it fits the other
   // partners far better there; the label is then missing.
   for (int a = 0; a < num_labels; ++a) {
+    if (!doubtful[a] || !has_point(a)) continue;
     LabelEstimate& x = (*labels)[a];
-    if (!x.found || x.point < 0) continue;
-    for (int b : partners.Partners(a, options_.partner_min_samples,
-                                   options_.partner_max_spread_mm)) {
+    for (int b : partners.Rigid(a)) {
       LabelEstimate& y = (*labels)[b];
       if (y.found && y.source != MarkerSource::kPredicted) continue;
-      if (rigid[b].empty())
-        rigid[b] = partners.Partners(b, options_.partner_min_samples,
-                                     options_.partner_max_spread_mm);
       int terms = 0, moved_terms = 0;
       const double now = cost_at(a, x.position_in_world_mm, b, &terms);
       const double moved = cost_at(b, x.position_in_world_mm, a, &moved_terms);
@@ -792,6 +801,7 @@ int MarkerInventory::CheckByPartners(const PartnerDistances& partners,
       x.Clear();
       x.flags |= kFlagFitRejected;
       if (point_label != nullptr) (*point_label)[y.point] = b;
+      doubtful[a] = 0;
       if (swapped != nullptr) ++*swapped;
       break;
     }
@@ -799,18 +809,10 @@ int MarkerInventory::CheckByPartners(const PartnerDistances& partners,
   // Labels on a wrong point: every partner disagrees, by far.
   std::vector<int> dropped;
   for (int l = 0; l < num_labels; ++l) {
-    const LabelEstimate& estimate = (*labels)[l];
-    if (!estimate.found || estimate.point < 0) continue;
+    if (!doubtful[l] || !has_point(l)) continue;
     int agree = 0, disagree = 0;
-    for (int n : rigid[l]) {
-      if (!reliable(n)) continue;
-      const PartnerDistances::Stat& stat = partners.Get(l, n);
-      const double deviation = std::abs(
-          (estimate.position_in_world_mm - (*labels)[n].position_in_world_mm).norm() -
-          stat.mean_mm);
-      if (deviation <= tolerance(stat)) ++agree;
-      if (deviation > 2.0 * tolerance(stat)) ++disagree;
-    }
+    CountPartnerAgreement(l, (*labels)[l].position_in_world_mm, partners, *labels, &agree,
+                          &disagree);
     if (agree == 0 && disagree >= 2) dropped.push_back(l);
   }
   for (int l : dropped) {
@@ -846,8 +848,7 @@ int MarkerInventory::IdentifyByPartners(const std::vector<ReconstructedPoint>& p
       PartnerDistances::Stat stat;
     };
     std::vector<Used> used;
-    for (int n : partners.Partners(l, options_.partner_min_samples,
-                                   options_.partner_max_spread_mm)) {
+    for (int n : partners.Rigid(l)) {
       if (PartnerDistances::Measured((*labels)[n]))
         used.push_back({(*labels)[n].position_in_world_mm, partners.Get(l, n)});
     }

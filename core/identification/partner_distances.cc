@@ -9,8 +9,11 @@
 
 namespace skeltrack {
 
-PartnerDistances::PartnerDistances(int num_labels)
+PartnerDistances::PartnerDistances(int num_labels, int min_samples, double max_spread_mm)
     : num_labels_(num_labels),
+      min_samples_(min_samples),
+      max_spread_mm_(max_spread_mm),
+      rigid_(num_labels),
       related_(num_labels),
       stats_(static_cast<size_t>(num_labels) * num_labels),
       snapshots_(num_labels) {}
@@ -22,7 +25,7 @@ bool PartnerDistances::Measured(const LabelEstimate& estimate) {
 }
 
 void PartnerDistances::Update(const std::vector<LabelEstimate>& labels,
-                              const BodyState& body) {
+                              const BodyState& body, double gate_mm) {
   CHECK_EQ(static_cast<int>(labels.size()), num_labels_);
   if (!pairs_ready_) {
     if (!body.valid || body.NumLabels() != num_labels_) return;
@@ -46,6 +49,16 @@ void PartnerDistances::Update(const std::vector<LabelEstimate>& labels,
     const double d =
         (labels[a].position_in_world_mm - labels[b].position_in_world_mm).norm();
     Stat& s = stats_[static_cast<size_t>(a) * num_labels_ + b];
+    if (s.samples >= min_samples_ &&
+        std::abs(d - s.mean_mm) > gate_mm + 3.0 * s.spread_mm) {
+      // A distance that stays off for long changed for real: learnt anew.
+      if (++s.rejected_in_row < kRelearnFrames) {
+        stats_[static_cast<size_t>(b) * num_labels_ + a] = s;
+        continue;
+      }
+      s = Stat{};
+    }
+    s.rejected_in_row = 0;
     ++s.samples;
     // Running mean and variance over the samples, exponentially weighted
     // once the window is full (skin offsets drift with the posture).
@@ -61,12 +74,20 @@ void PartnerDistances::Update(const std::vector<LabelEstimate>& labels,
     Snapshot& snapshot = snapshots_[l];
     snapshot.valid = true;
     snapshot.self_in_world_mm = labels[l].position_in_world_mm;
-    snapshot.partner_in_world_mm.resize(num_labels_);
-    snapshot.partner_valid.assign(num_labels_, false);
+    const std::vector<int>& related = related_[l];
+    snapshot.partner_in_world_mm.resize(related.size());
+    snapshot.partner_valid.resize(related.size());
+    for (size_t i = 0; i < related.size(); ++i) {
+      snapshot.partner_valid[i] = reliable[related[i]] ? 1 : 0;
+      snapshot.partner_in_world_mm[i] = labels[related[i]].position_in_world_mm;
+    }
+  }
+  for (int l = 0; l < num_labels_; ++l) {
+    rigid_[l].clear();
     for (int n : related_[l]) {
-      if (!reliable[n]) continue;
-      snapshot.partner_valid[n] = true;
-      snapshot.partner_in_world_mm[n] = labels[n].position_in_world_mm;
+      const Stat& s = Get(l, n);
+      if (s.samples >= min_samples_ && s.spread_mm <= max_spread_mm_)
+        rigid_[l].push_back(n);
     }
   }
 }
@@ -88,15 +109,22 @@ std::optional<Eigen::Vector3d> PartnerDistances::Carried(
     const std::vector<bool>& found_now, double min_spread_mm) const {
   if (label < 0 || label >= num_labels_ || !snapshots_[label].valid) return std::nullopt;
   const Snapshot& snapshot = snapshots_[label];
-  std::vector<int> used;
+  std::vector<int> used;   // labels
+  std::vector<size_t> at;  // their index in the snapshot
+  const std::vector<int>& related = related_[label];
   for (int n : partners) {
-    if (n >= 0 && n < num_labels_ && found_now[n] && snapshot.partner_valid[n])
-      used.push_back(n);
+    if (n < 0 || n >= num_labels_ || !found_now[n]) continue;
+    const auto it = std::find(related.begin(), related.end(), n);
+    if (it == related.end()) continue;
+    const size_t i = static_cast<size_t>(it - related.begin());
+    if (i >= snapshot.partner_valid.size() || !snapshot.partner_valid[i]) continue;
+    used.push_back(n);
+    at.push_back(i);
   }
   if (used.size() < 3) return std::nullopt;
   Eigen::Matrix3Xd then(3, used.size()), now(3, used.size());
   for (size_t i = 0; i < used.size(); ++i) {
-    then.col(i) = snapshot.partner_in_world_mm[used[i]];
+    then.col(i) = snapshot.partner_in_world_mm[at[i]];
     now.col(i) = now_in_world_mm[used[i]];
   }
   const Eigen::Matrix3Xd centred = then.colwise() - then.rowwise().mean();

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -26,10 +28,16 @@ class PartnerDistances {
     double mean_mm = 0.0;
     double spread_mm = 0.0;  // standard deviation, mm
     double variance_mm2 = 0.0;
+    int rejected_in_row = 0;  // consecutive samples the gate turned away
   };
   static constexpr int kWindow = 50;
+  // Samples in a row off the learned distance after which it is learnt anew.
+  static constexpr int kRelearnFrames = 10;
 
-  explicit PartnerDistances(int num_labels = 0);
+  // A related pair is a rigid pair (Rigid) once learned from at least
+  // `min_samples` frames with a spread of at most `max_spread_mm`.
+  explicit PartnerDistances(int num_labels = 0, int min_samples = 20,
+                            double max_spread_mm = 8.0);
 
   // True when a label's estimate is measured well enough to learn from and
   // to judge others by: a point of two or more cameras that stereo matching
@@ -38,10 +46,15 @@ class PartnerDistances {
 
   int NumLabels() const { return num_labels_; }
   // Adds a finished frame: every pair of related labels both Measured
-  // updates its distance; every Measured label records its partners'
-  // positions. `body` gives the relation (the pairs
-  // are fixed at the first valid body).
-  void Update(const std::vector<LabelEstimate>& labels, const BodyState& body);
+  // updates its distance (a learned pair only with a distance within
+  // `gate_mm` plus three spreads of its mean: a swap or a wrong point does
+  // not teach; kRelearnFrames such frames in a row restart it), every Measured label
+  // records its partners' positions, and the rigid pairs are re-listed. `body` gives the
+  // relation (the pairs are fixed at the first valid body).
+  void Update(const std::vector<LabelEstimate>& labels, const BodyState& body,
+              double gate_mm = std::numeric_limits<double>::infinity());
+  // The rigid partners of `label` as of the last Update.
+  const std::vector<int>& Rigid(int label) const { return rigid_[label]; }
 
   // The pair's learned distance (samples 0 when never measured).
   const Stat& Get(int label_a, int label_b) const {
@@ -65,10 +78,14 @@ class PartnerDistances {
   struct Snapshot {
     bool valid = false;
     Eigen::Vector3d self_in_world_mm = Eigen::Vector3d::Zero();
-    std::vector<Eigen::Vector3d> partner_in_world_mm;  // per label
-    std::vector<bool> partner_valid;                   // per label
+    // Parallel to related_[label].
+    std::vector<Eigen::Vector3d> partner_in_world_mm;
+    std::vector<uint8_t> partner_valid;
   };
   int num_labels_ = 0;
+  int min_samples_ = 20;
+  double max_spread_mm_ = 8.0;
+  std::vector<std::vector<int>> rigid_;  // per label
   bool pairs_ready_ = false;
   std::vector<std::pair<int, int>> pairs_;  // a < b
   std::vector<std::vector<int>> related_;   // per label

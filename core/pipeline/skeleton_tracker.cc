@@ -94,14 +94,16 @@ struct SkeletonTracker::Loop {
         visibility(capture.cameras, options.visibility),
         inventory(capture.cameras, options.inventory),
         history(model.marker_model.NumMarkers()),
-        partners(model.marker_model.NumMarkers()) {
+        partners(model.marker_model.NumMarkers(), options.inventory.partner_min_samples,
+                 options.inventory.partner_max_spread_mm) {
     for (int l = 0; l < num_labels; ++l) model_of_label.push_back(l);
   }
 
   // Resets the per-run state.
   void Start(int num_frames) {
     history = LabelHistory(num_labels);
-    partners = PartnerDistances(num_labels);
+    partners = PartnerDistances(num_labels, options.inventory.partner_min_samples,
+                                options.inventory.partner_max_spread_mm);
     last_fit.reset();
     before_last_fit.reset();
     stats = SkeletonTrackStats{};
@@ -648,7 +650,8 @@ class PlaceStep : public TrackStep {
       current.label_of_point[p] = l;
     }
     L.history.Push(L.labels, body);
-    L.partners.Update(L.labels, body);
+    if (L.options.inventory.partners)
+      L.partners.Update(L.labels, body, L.options.inventory.partner_tolerance_mm);
     return placed;
   }
 
