@@ -65,6 +65,8 @@ std::string CalibrateCommandOptions::Check() const {
   if (num_frames == 0 || num_frames < -1) return "--frames must be positive";
   if (frame_stride < 1) return "--stride must be at least 1";
   if (motion_stride < 1) return "--motion-stride must be at least 1";
+  if (heldout_start < 0) return "--heldout-start must not be negative";
+  if (heldout_frames < 0) return "--heldout-frames must not be negative";
   if (std::string e = calibration.Check(); !e.empty()) return e;
   if (!capture.empty()) {
     if (std::string e = tracking.Check(); !e.empty()) return e;
@@ -184,6 +186,15 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
       throw InputError(source, 0, "--start",
                        fmt::format("beyond the {} frames", trajectories.num_frames));
     }
+    MarkerTrajectories heldout;
+    if (options.heldout_frames > 0) {
+      if (options.heldout_start >= trajectories.num_frames) {
+        throw InputError(source, 0, "--heldout-start",
+                         fmt::format("beyond the {} frames", trajectories.num_frames));
+      }
+      heldout = SliceFrames(trajectories, options.heldout_start, options.heldout_frames,
+                            options.frame_stride);
+    }
     trajectories = SliceFrames(trajectories, options.start_frame, options.num_frames,
                                options.frame_stride);
 
@@ -203,7 +214,7 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
     SaveModel(options.output, skeleton, calibration.model);
     const MotionFit motion =
         FitMotion(trajectories, skeleton, calibration, options.calibration.per_frame_fit,
-                  options.motion_stride, stop);
+                  options.motion_stride, stop, options.calibration.restarts);
     if (motion.stopped) {
       err << "skeltrack calibrate: stopped after writing " << options.output
           << "; the report and skeleton.bvh not written\n";
@@ -304,6 +315,18 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
         model.marker_rms_mm, model.marker_median_mm, model.marker_p95_mm,
         motion.frames.size(), motion.marker_rms_mm, motion.marker_median_mm,
         motion.marker_p95_mm);
+    if (heldout.num_frames > 0) {
+      const MotionFit held =
+          FitMotion(heldout, skeleton, calibration, options.calibration.per_frame_fit,
+                    options.motion_stride, stop, options.calibration.restarts);
+      out << fmt::format(
+          "held-out frames {}-{} ({} fitted): marker residuals RMS {:.2f} mm (median "
+          "{:.2f}, p95 {:.2f})\n",
+          options.heldout_start,
+          options.heldout_start + heldout.num_frames * options.frame_stride - 1,
+          held.frames.size(), held.marker_rms_mm, held.marker_median_mm,
+          held.marker_p95_mm);
+    }
     for (const std::string& u : model.unattached_markers) {
       err << "skeltrack calibrate: marker not used: " << u << "\n";
     }
@@ -354,6 +377,11 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--motion-stride", options->motion_stride,
                   "Fit every n-th frame for skeleton.bvh and the motion residuals")
       ->default_str("1");
+  sub->add_option("--heldout-start", options->heldout_start,
+                  "First input frame of a held-out part fitted with the model (0-based)");
+  sub->add_option(
+      "--heldout-frames", options->heldout_frames,
+      "Frames of the held-out part (0: none); its marker residuals are printed");
   sub->add_option("--fit-frames", options->calibration.max_fit_frames,
                   "Frames in the global fit of bones and marker offsets")
       ->default_str(std::to_string(options->calibration.max_fit_frames));

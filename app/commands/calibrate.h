@@ -34,6 +34,11 @@ struct CalibrateCommandOptions {
   int num_frames = -1;    // frames used, -1: to the end
   int frame_stride = 1;   // use every n-th frame of the input
   int motion_stride = 1;  // fit every n-th frame for the BVH and motion residuals
+  // Held-out frames of the input (0 frames: none), fitted with the model
+  // after calibration to measure its whole-motion residual on motion it was
+  // not calibrated on (every motion_stride-th frame).
+  int heldout_start = 0;
+  int heldout_frames = 0;
   CalibrationOptions calibration;
   TrackControllerOptions tracking;
   ReattachOptions reattach;  // re-attachment of lost markers (capture input)

@@ -9,6 +9,7 @@ skeltrack_add_library(calibration
     centre_of_rotation.cc
     joint_centres.cc
     missing_joint_bones.cc
+    posture_restarts.cc
     joint_review.cc
     reattach.cc
     rigid_clusters.cc
@@ -34,6 +35,7 @@ skeltrack_add_test(calibration_test
     centre_of_rotation_test.cc
     joint_centres_test.cc
     missing_joint_bones_test.cc
+    posture_restarts_test.cc
   DEPS skeltrack::calibration)
 
 # Calibrate's stop flag and progress, and the reviewer's per-joint verdicts.

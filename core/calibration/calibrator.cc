@@ -8,6 +8,7 @@
 #include <map>
 
 #include "core/calibration/missing_joint_bones.h"
+#include "core/calibration/posture_restarts.h"
 #include "core/fitting/skeleton_fitter.h"
 #include "core/skeleton/forward_kinematics.h"
 
@@ -147,6 +148,7 @@ std::string CalibrationOptions::Check() const {
   if (!(rigidity_filter_min_mm >= 0.0 && rigidity_filter_min_mm <= 1000.0)) {
     return "rigidity_filter_min_mm must be in [0, 1000]";
   }
+  if (std::string e = restarts.Check(); !e.empty()) return "restarts: " + e;
   for (const auto& [joint, review] : joint_reviews) {
     if (std::string e = review.options.Check(); !e.empty()) {
       return fmt::format("joint_reviews[{}]: {}", joint, e);
@@ -424,7 +426,14 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
                                                *centre_at(r_hip, f), above)
                                    .head<6>();
       }
-      joint_fitter.FitJoints(joint_observations_of(f), &state);
+      // Limbs left in a wrong posture by the warm start are refitted from
+      // a grid of starts.
+      const std::vector<JointObservation> centres = joint_observations_of(f);
+      std::vector<int> centre_joints;
+      for (const JointObservation& o : centres) centre_joints.push_back(o.joint);
+      FitWithPostureRestarts(
+          skeleton, [&](SkeletonState* s) { return joint_fitter.FitJoints(centres, s); },
+          centre_joints, options.restarts, &state);
       previous = f;
       while (k < result.fit_frames.size() && result.fit_frames[k] == f) {
         result.fit_dofs.push_back(state.dofs);
@@ -497,7 +506,15 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
         observations.push_back(MarkerObservation{o.target, o.position_in_world_mm, 1.0});
       }
       SkeletonState state{result.fit_dofs[i], result.bone_lengths_mm};
-      const FitSummary summary = marker_fitter.FitMarkers(current, observations, &state);
+      const FitSummary summary =
+          FitWithPostureRestarts(
+              skeleton,
+              [&](SkeletonState* s) {
+                return marker_fitter.FitMarkers(current, observations, s);
+              },
+              MarkerObservationJoints(skeleton, current, observations), options.restarts,
+              &state)
+              .fit;
       if (summary.usable) result.fit_dofs[i] = state.dofs;
     }
     update_offsets();
@@ -654,7 +671,7 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
     model.bone_lengths_mm.push_back(result.bone_lengths_mm(b));
     model.bones.push_back(BoneStatistics{
         skeleton.bones()[b].name, result.bone_lengths_mm(b), initial_lengths(b), prior(b),
-        measured(b) > 0.0            ? "joint_centres"
+        measured(b) > 0.0          ? "joint_centres"
         : through_missing(b) > 0.0 ? "joint_centre_geometry"
                                    : "anthropometry"});
   }
@@ -664,7 +681,8 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
 MotionFit FitMotion(const MarkerTrajectories& trajectories,
                     const SkeletonDefinition& skeleton,
                     const CalibrationResult& calibration, const FitterOptions& options,
-                    int frame_stride, const std::atomic<bool>* stop) {
+                    int frame_stride, const std::atomic<bool>* stop,
+                    const PostureRestartOptions& restarts) {
   CHECK_GE(frame_stride, 1);
   MotionFit out;
   out.per_marker_rms_mm.assign(calibration.fit_markers.size(), 0.0);
@@ -701,6 +719,8 @@ MotionFit FitMotion(const MarkerTrajectories& trajectories,
         }
       }
       state.dofs = calibration.fit_dofs[best];
+      AlignRootToMarkers(skeleton, model, observations, state.bone_lengths_mm,
+                         &state.dofs);
     }
     // The nearest calibrated frame's posture (a restart point).
     auto nearest_fit_dofs = [&]() {
@@ -724,14 +744,24 @@ MotionFit FitMotion(const MarkerTrajectories& trajectories,
       return std::sqrt(sum_sq / observations.size());
     };
     const SkeletonState start = state;
-    FitSummary summary = fitter.FitMarkers(model, observations, &state);
+    const std::vector<int> observation_joints =
+        MarkerObservationJoints(skeleton, model, observations);
+    auto fit = [&](SkeletonState* s) {
+      return fitter.FitMarkers(model, observations, s);
+    };
+    FitSummary summary =
+        FitWithPostureRestarts(skeleton, fit, observation_joints, restarts, &state).fit;
     // A warm start can stay in a wrong posture (an arm turned over after a
     // fast motion): a frame fitted far worse than the calibration's frames
     // is fitted again from the nearest calibrated posture, the better kept.
     const double limit_mm = std::max(5.0, 3.0 * calibration.model.marker_rms_mm);
     if (!summary.usable || frame_rms(state) > limit_mm) {
       SkeletonState restart{nearest_fit_dofs(), start.bone_lengths_mm};
-      const FitSummary again = fitter.FitMarkers(model, observations, &restart);
+      AlignRootToMarkers(skeleton, model, observations, restart.bone_lengths_mm,
+                         &restart.dofs);
+      const FitSummary again =
+          FitWithPostureRestarts(skeleton, fit, observation_joints, restarts, &restart)
+              .fit;
       if (again.usable && (!summary.usable || frame_rms(restart) < frame_rms(state))) {
         state = restart;
         summary = again;

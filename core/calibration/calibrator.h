@@ -9,6 +9,7 @@
 #include "core/calibration/calibration_model.h"
 #include "core/calibration/joint_centres.h"
 #include "core/calibration/joint_review.h"
+#include "core/calibration/posture_restarts.h"
 #include "core/calibration/skeleton_fit.h"
 #include "core/fitting/skeleton_fitter.h"
 #include "core/io/marker_trajectories.h"
@@ -53,6 +54,9 @@ struct CalibrationOptions {
   double rigidity_filter_mad_factor = 6.0;
   // ... mm, [0, 1000].
   double rigidity_filter_min_mm = 15.0;
+  // Steps 3d and 4a: limbs that a per-frame fit leaves in a wrong posture
+  // are refitted from a grid of starts (posture_restarts.h).
+  PostureRestartOptions restarts;
   // A reviewer's verdicts per key joint (the studio's calibration inspection,
   // `calibrate --review`): re-run joints are estimated with their own
   // options, rejected ones take their fallback; the model records them.
@@ -123,11 +127,14 @@ struct MotionFit {
 };
 
 // Fits the calibrated model (bone lengths and marker offsets fixed) to every
-// `frame_stride`-th frame, warm-starting each from the previous one. `stop`
-// (may be null) is checked between frames.
+// `frame_stride`-th frame, warm-starting each from the previous one (after a
+// gap: the nearest calibrated frame's posture, its root moved onto the
+// markers); limbs left in a wrong posture are refitted from a grid of starts
+// (`restarts`). `stop` (may be null) is checked between frames.
 MotionFit FitMotion(const MarkerTrajectories& trajectories,
                     const SkeletonDefinition& skeleton,
                     const CalibrationResult& calibration, const FitterOptions& options,
-                    int frame_stride = 1, const std::atomic<bool>* stop = nullptr);
+                    int frame_stride = 1, const std::atomic<bool>* stop = nullptr,
+                    const PostureRestartOptions& restarts = PostureRestartOptions());
 
 }  // namespace skeltrack
