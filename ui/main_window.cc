@@ -1,5 +1,6 @@
 #include "ui/main_window.h"
 
+#include <fmt/format.h>
 #include <unistd.h>
 #include <QAction>
 #include <QApplication>
@@ -22,10 +23,12 @@
 #include <QToolBar>
 #include <QUndoStack>
 #include <QtConcurrent/QtConcurrent>
+
 #include <algorithm>
 #include <chrono>
 
 #include "core/io/trajectory_io.h"
+#include "core/pipeline/gap_prediction.h"
 #include "core/skeleton/bvh.h"
 #include "core/util/error.h"
 #include "ui/calibration_dialog.h"
@@ -812,28 +815,88 @@ void MainWindow::FillGapFromSkeleton(int label, int frame) {
   while (last + 1 < track.num_frames &&
          track.At(last + 1, label).source == MarkerSource::kMissing)
     ++last;
-  // The prediction: the model's placement of the marker on the fitted
-  // posture of every frame of the gap (core/skeleton PredictMarker).
-  const std::vector<std::optional<Eigen::Vector3d>> predicted =
-      PredictLabel(*skeleton_, label, first, last);
-  TrackEdit edit{EditKind::kFillPredicted, track.labels[label], "", first, last};
-  int placed = 0;
-  for (const auto& p : predicted) {
-    edit.positions_mm.push_back(
-        p ? *p : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
-    placed += p.has_value();
-  }
-  if (placed == 0) {
-    const QString message =
-        QStringLiteral("the model has no placement for %1 in frames %2..%3")
-            .arg(name)
-            .arg(first)
-            .arg(last);
-    Log(message);
-    emit EditFailed(message);
-    return;
-  }
-  RequestEdit(edit);
+  // The prediction re-run over the gap on a worker (core/pipeline
+  // PredictGapFromSkeleton, the skeleton tracker's "fit first, then place":
+  // the skeleton fitted to the other markers found in each frame, warm-started
+  // from the run's postures, then the label placed on it). Frames it cannot
+  // fit, and the whole gap without a capture, take the model's placement on
+  // the run's fitted posture (PredictLabel). The edit's note says which.
+  struct Filled {
+    TrackEdit edit;
+    int placed = 0;
+    QString message;
+  };
+  auto* watcher = new QFutureWatcher<Filled>(this);
+  connect(watcher, &QFutureWatcher<Filled>::finished, this, [this, watcher] {
+    const Filled filled = watcher->result();
+    watcher->deleteLater();
+    Log(filled.message);
+    if (filled.placed == 0) {
+      emit EditFailed(filled.message);
+      return;
+    }
+    RequestEdit(filled.edit);
+  });
+  watcher->setFuture(QtConcurrent::run([result = result_->result, skeleton = skeleton_,
+                                        have_capture = capture_ != nullptr, label, first,
+                                        last]() {
+    Filled out;
+    const TrackResult& track = *result;
+    out.edit = TrackEdit{EditKind::kFillPredicted, track.labels[label], "", first, last};
+    const std::vector<std::optional<Eigen::Vector3d>> fitted =
+        PredictLabel(*skeleton, label, first, last);
+    std::vector<std::optional<Eigen::Vector3d>> rerun(fitted.size());
+    QString why;
+    if (have_capture) {
+      try {
+        rerun = PredictGapFromSkeleton(track, label, first, last, DefaultSkeleton(),
+                                       *skeleton->model, GapPredictionOptions{},
+                                       &skeleton->dofs)
+                    .positions_mm;
+        out.edit.note = "skeleton prediction re-run over the gap";
+      } catch (const std::exception& e) {
+        why = QStringLiteral(" (re-run impossible: %1)").arg(e.what());
+      }
+    } else {
+      why = QStringLiteral(" (no capture loaded: no re-run)");
+    }
+    int from_rerun = 0;
+    int from_fitted = 0;
+    for (size_t i = 0; i < fitted.size(); ++i) {
+      const std::optional<Eigen::Vector3d>& p = rerun[i] ? rerun[i] : fitted[i];
+      from_rerun += rerun[i].has_value();
+      from_fitted += !rerun[i] && fitted[i];
+      out.edit.positions_mm.push_back(
+          p ? *p : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+    }
+    out.placed = from_rerun + from_fitted;
+    if (from_fitted > 0) {
+      out.edit.note = from_rerun > 0 ? fmt::format(
+                                           "skeleton prediction re-run over the gap; {} "
+                                           "frames from the run's fitted postures",
+                                           from_fitted)
+                                     : std::string("from the run's fitted postures");
+    }
+    const QString name = QString::fromStdString(track.labels[label]);
+    if (out.placed == 0) {
+      out.message = QStringLiteral("the model has no placement for %1 in frames %2..%3%4")
+                        .arg(name)
+                        .arg(first)
+                        .arg(last)
+                        .arg(why);
+    } else {
+      out.message = QStringLiteral(
+                        "fill %1 in frames %2..%3: %4 frames by the re-run "
+                        "prediction, %5 from the run's fitted postures%6")
+                        .arg(name)
+                        .arg(first)
+                        .arg(last)
+                        .arg(from_rerun)
+                        .arg(from_fitted)
+                        .arg(why);
+    }
+    return out;
+  }));
 }
 
 void MainWindow::SaveSessionAs() {

@@ -297,6 +297,12 @@ class SkeletonViewTest : public QObject {
     const auto log = window.review()->session().edits;
     QCOMPARE(log.size(), size_t{2});
     QVERIFY(log.back().kind == EditKind::kFillPredicted);
+    // Re-run over the gap (the skeleton fitted to the other markers), not
+    // the run's postures, and the log says so.
+    QCOMPARE(log.back().note, std::string("skeleton prediction re-run over the gap"));
+    const auto from_postures = PredictLabel(*window.skeleton(), label, first, last);
+    QVERIFY(from_postures[3].has_value());
+    QVERIFY((*from_postures[3] - filled.At(first + 3, label).position_mm).norm() > 1e-6);
     // The log replays without the model.
     const TrackResult replayed = ReplayEdits(before, log);
     QCOMPARE(replayed.At(63, label).position_mm, filled.At(63, label).position_mm);

@@ -20,6 +20,7 @@ skeltrack_add_test(edits_test
 # visibility tests, marker inventory, skeleton fit.
 skeltrack_add_library(skeleton_tracker
   SOURCES
+    gap_prediction.cc
     skeleton_tracker.cc
   DEPS
     skeltrack::tracking
@@ -37,6 +38,12 @@ skeltrack_add_test(skeleton_tracker_test
     skeleton_tracker_test.cc
     skeleton_tracker_test_scene.cc
   DEPS skeltrack::skeleton_tracker skeltrack::simulation skeltrack::evaluation)
+
+# Re-running the skeleton prediction over a gap, against truth and a spline.
+skeltrack_add_test(gap_prediction_test
+  SOURCES
+    gap_prediction_test.cc
+  DEPS skeltrack::skeleton_tracker skeltrack::edits skeltrack::simulation)
 
 # The same on a capture simulated from a real trial (skips without ../shared/data;
 # ~30-45 s, most of it calibrating the model).

@@ -122,8 +122,8 @@ std::string Describe(const TrackEdit& edit) {
     case EditKind::kConfirm:
       return fmt::format("confirm {} {}", edit.label, range);
     case EditKind::kFillPredicted:
-      return fmt::format("fill gaps of {} {} by the skeleton prediction", edit.label,
-                         range);
+      return fmt::format("fill gaps of {} {} by the skeleton prediction{}", edit.label,
+                         range, edit.note.empty() ? "" : " (" + edit.note + ")");
   }
   return {};
 }
@@ -260,6 +260,7 @@ nlohmann::json EditToJson(const TrackEdit& edit) {
     }
     json["positions_mm"] = std::move(positions);
   }
+  if (!edit.note.empty()) json["note"] = edit.note;
   return json;
 }
 
@@ -298,6 +299,7 @@ TrackEdit EditFromJson(const nlohmann::json& json, const std::string& file,
   edit.first_frame = integer("first_frame", 0);
   if (edit.first_frame < 0) fail("first_frame", "negative");
   edit.last_frame = integer("last_frame", -1);
+  edit.note = text("note", false);
   if (edit.kind == EditKind::kFillPredicted) {
     const auto it = json.find("positions_mm");
     if (it == json.end() || !it->is_array()) fail("positions_mm", "expected an array");

@@ -22,8 +22,9 @@ enum class EditKind {
   kFillGap,  // gaps of `label` inside the range filled by a cubic spline
   kConfirm,  // `label`'s doubtful frames in the range confirmed (flag cleared)
   // `label`'s missing frames in the range take the given `positions_mm` (the
-  // skeleton prediction the studio computed from the fitted postures), so the
-  // log replays without the model.
+  // skeleton prediction the studio computed: re-run over the gap, or from the
+  // run's fitted postures; `note` says which), so the log replays without
+  // the model.
   kFillPredicted,
 };
 std::string_view ToString(EditKind kind);
@@ -39,6 +40,9 @@ struct TrackEdit {
   // kFillPredicted: one position per frame of the range (first .. last), mm;
   // a NaN position leaves its frame as it is.
   std::vector<Eigen::Vector3d> positions_mm;
+  // How the edit was made (kFillPredicted: which prediction), for the edit
+  // log and the undo history; "" for none.
+  std::string note;
 
   bool operator==(const TrackEdit& other) const = default;
 };
@@ -76,8 +80,8 @@ void RestorePatch(const PointPatch& patch, TrackResult* result);
 TrackResult ReplayEdits(const TrackResult& base, const std::vector<TrackEdit>& edits);
 
 // JSON form of an edit: {"kind": "swap", "label": .., "other_label": ..,
-// "first_frame": .., "last_frame": ..}. EditFromJson throws InputError naming
-// `file` and the field (e.g. "edits[3].kind").
+// "first_frame": .., "last_frame": .. [, "note": ..]}. EditFromJson throws InputError
+// naming `file` and the field (e.g. "edits[3].kind").
 nlohmann::json EditToJson(const TrackEdit& edit);
 TrackEdit EditFromJson(const nlohmann::json& json, const std::string& file,
                        const std::string& field_prefix);

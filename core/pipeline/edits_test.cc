@@ -187,9 +187,13 @@ TEST(EditsTest, FillPredictedPlacesGivenPositionsInGapsOnlyAndReplaysFromJson) {
   TrackEdit fill{EditKind::kFillPredicted, "RKNE", "", 4, 8};
   const double nan = std::numeric_limits<double>::quiet_NaN();
   fill.positions_mm = {{1, 2, 3}, {10, 20, 30}, {nan, nan, nan}, {12, 22, 32}, {4, 5, 6}};
+  fill.note = "skeleton prediction re-run";
   const TrackEdit parsed =
       EditFromJson(nlohmann::json::parse(EditToJson(fill).dump()), "s.json", "edits[0]");
   ASSERT_EQ(parsed.positions_mm.size(), size_t{5});
+  // The log says which prediction made it.
+  EXPECT_EQ(parsed.note, fill.note);
+  EXPECT_NE(Describe(parsed).find("(skeleton prediction re-run)"), std::string::npos);
   EXPECT_EQ(parsed.positions_mm[1], Eigen::Vector3d(10, 20, 30));
   EXPECT_FALSE(parsed.positions_mm[2].allFinite());
   ApplyEdit(parsed, &result);
