@@ -3,6 +3,7 @@
 #include <glog/logging.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/identification/inventory_geometry.h"
@@ -215,8 +216,11 @@ int MarkerInventory::RejectOffBody(const BodyState& body,
 
 int MarkerInventory::Monocular(const FrameObservations& obs, const BodyState& body,
                                const LabelHistory& history, CentroidOwners* owners,
-                               std::vector<LabelEstimate>* labels) const {
+                               std::vector<LabelEstimate>* labels,
+                               const PartnerDistances* partners) const {
   if (!options_.monocular || !body.valid) return 0;
+  const bool use_partners = partners != nullptr && options_.partners &&
+                            partners->NumLabels() == static_cast<int>(labels->size());
   std::vector<Candidate> candidates;
   for (int l = 0; l < static_cast<int>(labels->size()); ++l) {
     if ((*labels)[l].found || !HasAnchor(body, l)) continue;
@@ -251,6 +255,12 @@ int MarkerInventory::Monocular(const FrameObservations& obs, const BodyState& bo
                 std::abs(radial.dot(ray.direction_in_world)) <
                     options_.monocular_min_incidence * radial.norm()) {
               return;
+            }
+            if (use_partners) {
+              int agree = 0, disagree = 0;
+              CountPartnerAgreement(l, hit.point_in_world_mm, *partners, *labels, &agree,
+                                    &disagree);
+              if (disagree > 0) return;
             }
             candidates.push_back(
                 {hit.distance_to_reference_mm, l, c, index, hit.point_in_world_mm});
@@ -781,7 +791,8 @@ int MarkerInventory::CheckByPartners(const PartnerDistances& partners,
   }
   // A label on the point of a partner that has none (the wrist bar's other
   // marker, lost): the point moves to the partner when it fits the other
-  // partners far better there; the label is then missing.
+  // partners far better there (two or more on each side: one partner's
+  // distance matches by chance); the label is then missing.
   for (int a = 0; a < num_labels; ++a) {
     if (!doubtful[a] || !has_point(a)) continue;
     LabelEstimate& x = (*labels)[a];
@@ -791,7 +802,7 @@ int MarkerInventory::CheckByPartners(const PartnerDistances& partners,
       int terms = 0, moved_terms = 0;
       const double now = cost_at(a, x.position_in_world_mm, b, &terms);
       const double moved = cost_at(b, x.position_in_world_mm, a, &moved_terms);
-      if (terms < 1 || moved_terms < 1 || now <= terms || moved * kSwapGain >= now ||
+      if (terms < 2 || moved_terms < 2 || now <= terms || moved * kSwapGain >= now ||
           moved > moved_terms) {
         continue;
       }
@@ -899,6 +910,82 @@ int MarkerInventory::IdentifyByPartners(const std::vector<ReconstructedPoint>& p
     estimate.SetFromPoint(points[k.index], k.index, MarkerSource::kClosestLimb);
     (*point_label)[k.index] = k.label;
     ++accepted;
+  }
+  return accepted + IdentifyLostTriples(points, partners, point_label, labels);
+}
+
+int MarkerInventory::IdentifyLostTriples(const std::vector<ReconstructedPoint>& points,
+                                         const PartnerDistances& partners,
+                                         std::vector<int>* point_label,
+                                         std::vector<LabelEstimate>* labels) const {
+  const int num_labels = static_cast<int>(labels->size());
+  auto lost = [&](int l) {
+    return !(*labels)[l].found || (*labels)[l].source == MarkerSource::kPredicted;
+  };
+  std::vector<int> free_points;
+  for (int i = 0; i < static_cast<int>(points.size()); ++i) {
+    if ((*point_label)[i] == -1 && points[i].NumCameras() >= 3) free_points.push_back(i);
+  }
+  // Few anonymous points in any sane frame; a cloud of ghosts is left alone.
+  constexpr size_t kMaxFreePoints = 24;
+  if (free_points.size() < 3 || free_points.size() > kMaxFreePoints) return 0;
+  auto fits = [&](int a, int b, int i, int j) {
+    const PartnerDistances::Stat& stat = partners.Get(a, b);
+    const double tolerance =
+        options_.partner_tolerance_mm + options_.spread_factor * stat.spread_mm;
+    return PartnerCost(points[i].position_in_world_mm, points[j].position_in_world_mm,
+                       stat, tolerance) <= 1.0;
+  };
+  // No measured partner of the label may disagree with the point.
+  auto not_contradicted = [&](int l, int i) {
+    int agree = 0, disagree = 0;
+    CountPartnerAgreement(l, points[i].position_in_world_mm, partners, *labels, &agree,
+                          &disagree);
+    return disagree == 0;
+  };
+  auto rigid_pair = [&](int a, int b) {
+    const std::vector<int>& r = partners.Rigid(a);
+    return std::find(r.begin(), r.end(), b) != r.end();
+  };
+  int accepted = 0;
+  for (int a = 0; a < num_labels; ++a) {
+    if (!lost(a)) continue;
+    for (int b : partners.Rigid(a)) {
+      if (b <= a || !lost(b)) continue;
+      for (int c : partners.Rigid(a)) {
+        if (c <= b || !lost(c) || !rigid_pair(b, c)) continue;
+        // The one assignment of three free points to (a, b, c) that keeps
+        // all three learned distances, or none.
+        int matches = 0;
+        std::array<int, 3> found{};
+        for (int i : free_points) {
+          if ((*point_label)[i] != -1 || !not_contradicted(a, i)) continue;
+          for (int j : free_points) {
+            if (j == i || (*point_label)[j] != -1 || !fits(a, b, i, j)) continue;
+            for (int k : free_points) {
+              if (k == i || k == j || (*point_label)[k] != -1 || !fits(a, c, i, k) ||
+                  !fits(b, c, j, k)) {
+                continue;
+              }
+              if (!not_contradicted(b, j) || !not_contradicted(c, k)) continue;
+              ++matches;
+              found = {i, j, k};
+            }
+          }
+        }
+        if (matches != 1) continue;
+        const std::array<int, 3> group = {a, b, c};
+        for (int g = 0; g < 3; ++g) {
+          LabelEstimate& estimate = (*labels)[group[g]];
+          const uint32_t flags = estimate.flags & ~kFlagPredicted;
+          estimate = LabelEstimate{};
+          estimate.flags = flags;
+          estimate.SetFromPoint(points[found[g]], found[g], MarkerSource::kClosestLimb);
+          (*point_label)[found[g]] = group[g];
+        }
+        accepted += 3;
+      }
+    }
   }
   return accepted;
 }

@@ -183,9 +183,13 @@ class MarkerInventory {
   // joint sphere (MonocularOnSphere); the hits nearest their references are
   // accepted greedily, one centroid and one label each. Taken centroids get
   // kMonocularOwner in `owners`. Returns the count.
+  // With `partners` (may be null), a hit whose distance to a rigid partner
+  // measured now disagrees with the learned one (CountPartnerAgreement) is
+  // no candidate: the centroid is most likely a neighbour's.
   int Monocular(const FrameObservations& obs, const BodyState& body,
                 const LabelHistory& history, CentroidOwners* owners,
-                std::vector<LabelEstimate>* labels) const;
+                std::vector<LabelEstimate>* labels,
+                const PartnerDistances* partners = nullptr) const;
 
   // Step 4: anonymous points (point_label[i] == -1) matched to still-missing
   // labels by distance to their joints against the marker model; accepted
@@ -247,7 +251,11 @@ class MarkerInventory {
   // or more, none disagreeing), within closest_limb_lost_gate_mm of its
   // reference (Reference, else ModelPosition in `body`); only when that
   // point is the label's single candidate and no other label wants it.
-  // Source kClosestLimb. Returns the count.
+  // Then three lost labels that are rigid partners of each other take the
+  // one assignment of three anonymous points of three or more cameras that
+  // keeps their three learned distances, contradicted by no measured
+  // partner (IdentifyLostTriples: a limb's wrist bar and hand marker, all
+  // lost, found again together). Source kClosestLimb. Returns the count.
   int IdentifyByPartners(const std::vector<ReconstructedPoint>& points,
                          const BodyState& body, const LabelHistory& history,
                          const PartnerDistances& partners, std::vector<int>* point_label,
@@ -310,6 +318,11 @@ class MarkerInventory {
   static bool Reliable(const LabelEstimate& estimate);
 
  private:
+  // The triples part of IdentifyByPartners.
+  int IdentifyLostTriples(const std::vector<ReconstructedPoint>& points,
+                          const PartnerDistances& partners, std::vector<int>* point_label,
+                          std::vector<LabelEstimate>* labels) const;
+
   std::vector<Camera> cameras_;
   InventoryOptions options_;
 };

@@ -190,5 +190,37 @@ TEST(PartnerDistancesTest, InventoryFindsALostMarkerByItsPartnersOnly) {
       0);
 }
 
+TEST(PartnerDistancesTest, InventoryFindsThreeLostPartnersTogether) {
+  const PartnerDistances partners = Learned(30);
+  const MarkerInventory inventory(testing::RingRig(4), InventoryOptions{});
+  const BodyState body = OneSegmentBody(40);
+  const LabelHistory history(kLabels);  // no history: nothing to gate by
+  // Every label lost; the points of labels 0, 1 and 2 and a ghost are
+  // anonymous (listed out of order).
+  std::vector<LabelEstimate> labels(kLabels);
+  std::vector<ReconstructedPoint> points(4);
+  points[0].position_in_world_mm = MarkerAt(2, 40);
+  points[1].position_in_world_mm = MarkerAt(0, 40) + Eigen::Vector3d(300.0, 0.0, 0.0);
+  points[2].position_in_world_mm = MarkerAt(0, 40);
+  points[3].position_in_world_mm = MarkerAt(1, 40);
+  for (ReconstructedPoint& p : points) p.centroids = {{0, 0}, {1, 0}, {2, 0}};
+  std::vector<int> point_label(points.size(), -1);
+  EXPECT_EQ(inventory.IdentifyByPartners(points, body, history, partners, &point_label,
+                                         &labels),
+            3);
+  EXPECT_EQ(labels[0].point, 2);
+  EXPECT_EQ(labels[1].point, 3);
+  EXPECT_EQ(labels[2].point, 0);
+  EXPECT_EQ(point_label[1], -1);  // the ghost
+  EXPECT_FALSE(labels[3].found || labels[4].found);
+  // Two-camera points are where ghosts come from: not used.
+  for (ReconstructedPoint& p : points) p.centroids.pop_back();
+  labels.assign(kLabels, LabelEstimate{});
+  point_label.assign(points.size(), -1);
+  EXPECT_EQ(inventory.IdentifyByPartners(points, body, history, partners, &point_label,
+                                         &labels),
+            0);
+}
+
 }  // namespace
 }  // namespace skeltrack

@@ -413,9 +413,9 @@ class MonocularStep : public TrackStep {
   explicit MonocularStep(Loop& loop) : loop_(loop) {}
   std::string_view Name() const override { return "monocular"; }
   int Run(TrackContext& context) override {
-    const int n =
-        loop_.inventory.Monocular(context.current.observations, loop_.body, loop_.history,
-                                  &context.current.owners, &loop_.labels);
+    const int n = loop_.inventory.Monocular(context.current.observations, loop_.body,
+                                            loop_.history, &context.current.owners,
+                                            &loop_.labels, &loop_.partners);
     loop_.stats.inventory.monocular += n;
     return n;
   }
