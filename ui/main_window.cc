@@ -1040,10 +1040,15 @@ QDialog* MainWindow::OpenNamedDialog(const QString& name) {
                                                                  : RunKind::kCalibrate;
     auto* track = new TrackRunDialog(capture_, kind, this);
     connect(track, &TrackRunDialog::Finished, this, &MainWindow::AdoptRunResult);
-    connect(track, &TrackRunDialog::Calibrated, this, [this](const QString& model) {
-      Log(QStringLiteral("calibrated: ") + model);
-      OpenNamedDialog(QStringLiteral("calibration:") + model);
-    });
+    connect(track, &TrackRunDialog::Calibrated, this,
+            [this, track](const QString& model) {
+              Log(QStringLiteral("calibrated: ") + model);
+              // A rebuild there calibrates with the options of this run.
+              if (auto* inspection = qobject_cast<CalibrationDialog*>(
+                      OpenNamedDialog(QStringLiteral("calibration:") + model))) {
+                inspection->rebuild_options() = track->request().calibrate.calibration;
+              }
+            });
     dialog = track;
   } else if (name == QStringLiteral("plots") && result_) {
     dialog = new PlotsDialog(capture_, result_, this);

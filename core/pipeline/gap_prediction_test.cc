@@ -29,6 +29,7 @@ struct Scene {
   TrackResult truth;     // every marker in every frame
   TrackResult measured;  // the truth with noise
   CalibrationModel model;
+  std::vector<Eigen::VectorXd> dofs;  // the motion's DOF per frame
 };
 
 const Scene& KarateScene() {
@@ -39,8 +40,8 @@ const Scene& KarateScene() {
     MotionOptions karate;
     karate.frame_rate_hz = 100.0;
     karate.duration_s = 4.0;
-    const SubjectMotion motion = AnimateSubject(
-        subject, GenerateMotion(subject, MotionKind::kKarate, karate), 100.0);
+    out.dofs = GenerateMotion(subject, MotionKind::kKarate, karate);
+    const SubjectMotion motion = AnimateSubject(subject, out.dofs, 100.0);
     out.truth = TrackResultFromTrajectories(motion.markers);
     out.measured = out.truth;
     std::mt19937 rng(11);
@@ -158,6 +159,16 @@ TEST(GapPredictionTest, BeatsTheSplineOverAFastGap) {
   // limb, tracked from frame 0 without any posture given.
   EXPECT_LT(skeleton_errors.rms_mm, 5.0);
   EXPECT_LT(skeleton_errors.max_mm, 10.0);
+  // Started from a run's posture before the gap (the studio passes the run's
+  // fitted DOF) instead of tracking from frame 0: the same placement.
+  std::vector<Eigen::VectorXd> run_postures(truth.num_frames);
+  run_postures[first - 1] = scene.dofs[first - 1];
+  const GapPrediction warm = PredictGapFromSkeleton(
+      gap, label, first, last, DefaultSkeleton(), scene.model, {}, &run_postures);
+  ASSERT_EQ(warm.frames_fitted, kGapFrames);
+  for (int i = 0; i < kGapFrames; ++i) {
+    EXPECT_LT((*warm.positions_mm[i] - *prediction.positions_mm[i]).norm(), 1.0) << i;
+  }
   // ... where the spline is several times off.
   EXPECT_GT(worst_spline_mm, 3.0 * skeleton_errors.rms_mm)
       << "skeleton " << skeleton_errors.rms_mm << " mm, spline " << worst_spline_mm;
