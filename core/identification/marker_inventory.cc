@@ -499,6 +499,9 @@ int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
       // postures calibration did not show).
       const std::vector<int>& rigid = partners->Rigid(l);
       constexpr double kMinPartnerSpreadMm = 15.0;
+      // Each learned distance weighs about as much as the prior (tighter
+      // made placements worse: HDM05 bd 8 cameras 99.35 -> 99.26 %).
+      constexpr double kPartnerSigmaMm = 10.0;
       if (const std::optional<Eigen::Vector3d> carried = partners->Carried(
               l, rigid, now_in_world_mm, reliable_now, kMinPartnerSpreadMm)) {
         position = carried;
@@ -510,7 +513,7 @@ int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
         const PartnerDistances::Stat& stat = partners->Get(l, n);
         at.push_back(now_in_world_mm[n]);
         distance.push_back(stat.mean_mm);
-        sigma.push_back(options_.partner_tolerance_mm + stat.spread_mm);
+        sigma.push_back(kPartnerSigmaMm + stat.spread_mm);
       }
       constexpr double kPriorSigmaMm = 30.0;
       if (at.size() >= 2)

@@ -71,6 +71,17 @@ void PartnerDistances::Update(const std::vector<LabelEstimate>& labels,
   }
   for (int l = 0; l < num_labels_; ++l) {
     if (!reliable[l]) continue;
+    // A label off its rigid partners (a wrong point drifting away with it)
+    // keeps the snapshot of its last good sighting.
+    bool off = false;
+    for (int n : rigid_[l]) {
+      const Stat& s = Get(l, n);
+      if (!reliable[n]) continue;
+      const double d =
+          (labels[l].position_in_world_mm - labels[n].position_in_world_mm).norm();
+      if (std::abs(d - s.mean_mm) > gate_mm + 3.0 * s.spread_mm) off = true;
+    }
+    if (off) continue;
     Snapshot& snapshot = snapshots_[l];
     snapshot.valid = true;
     snapshot.self_in_world_mm = labels[l].position_in_world_mm;

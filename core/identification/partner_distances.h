@@ -49,8 +49,9 @@ class PartnerDistances {
   // updates its distance (a learned pair only with a distance within
   // `gate_mm` plus three spreads of its mean: a swap or a wrong point does
   // not teach; kRelearnFrames such frames in a row restart it), every Measured label
-  // records its partners' positions, and the rigid pairs are re-listed. `body` gives the
-  // relation (the pairs are fixed at the first valid body).
+  // that no rigid partner puts off by as much records its partners' positions, and the
+  // rigid pairs are re-listed. `body` gives the relation (the pairs are fixed at the
+  // first valid body).
   void Update(const std::vector<LabelEstimate>& labels, const BodyState& body,
               double gate_mm = std::numeric_limits<double>::infinity());
   // The rigid partners of `label` as of the last Update.
