@@ -1,8 +1,11 @@
 #include "app/commands/calibrate.h"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -30,6 +33,23 @@ namespace {
 std::atomic<bool> g_calibrate_interrupted{false};
 
 extern "C" void OnCalibrateInterrupt(int) { g_calibrate_interrupted.store(true); }
+
+// A one-line progress on a terminal: the phase and its steps, at most every
+// 200 ms and at every phase change.
+CalibrationProgressCallback TerminalProgress(std::ostream& err) {
+  using Clock = std::chrono::steady_clock;
+  auto last_phase = std::make_shared<std::string>();
+  auto last_time = std::make_shared<Clock::time_point>();
+  return [&err, last_phase, last_time](const CalibrationProgress& p) {
+    const Clock::time_point now = Clock::now();
+    if (p.phase == *last_phase && now - *last_time < std::chrono::milliseconds(200))
+      return;
+    *last_phase = p.phase;
+    *last_time = now;
+    err << fmt::format("\rcalibrate: {} {}/{}          ", p.phase, p.done, p.total)
+        << std::flush;
+  };
+}
 
 // The frames [start, start + count) of `in`, every `stride`-th.
 MarkerTrajectories SliceFrames(const MarkerTrajectories& in, int start, int count,
@@ -79,6 +99,11 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
                  std::ostream& err, const std::atomic<bool>* stop,
                  const CalibrationProgressCallback& progress) {
   auto stopped = [stop] { return stop != nullptr && stop->load(); };
+  const bool show_progress =
+      !progress &&
+      (options.progress > 0 || (options.progress < 0 && isatty(fileno(stderr)) != 0));
+  const CalibrationProgressCallback shown =
+      show_progress ? TerminalProgress(err) : progress;
   return RunGuarded("calibrate", err, [&]() {
     if (std::string e = options.Check(); !e.empty()) throw InputError("", 0, "", e);
     CalibrationOptions calibration_options = options.calibration;
@@ -201,7 +226,8 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
     // Steps 2-4.
     const CalibrationResult calibration =
         Calibrate(trajectories, marker_set, skeleton, calibration_options, source,
-                  options.markerset, progress, stop);
+                  options.markerset, shown, stop);
+    if (show_progress) err << "\n";
     if (calibration.stopped) {
       err << "skeltrack calibrate: stopped; " << options.output << " not written\n";
       return 130;
@@ -368,6 +394,10 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
                   "MODEL.review.json (the studio's calibration inspection): per-joint "
                   "verdicts applied (accepted, re-run with the reviewer's options, "
                   "rejected: the fallback centre) and recorded in MODEL.json");
+  sub->add_option("--progress", options->progress,
+                  "Progress on stderr: -1 when it is a terminal, 0 off, 1 on")
+      ->check(CLI::Range(-1, 1))
+      ->default_str("-1");
   sub->add_option("--start", options->start_frame, "First frame used (0-based)")
       ->default_str("0");
   sub->add_option("--frames", options->num_frames,

@@ -34,6 +34,8 @@ struct CalibrateCommandOptions {
   int num_frames = -1;    // frames used, -1: to the end
   int frame_stride = 1;   // use every n-th frame of the input
   int motion_stride = 1;  // fit every n-th frame for the BVH and motion residuals
+  // Progress (phase, steps) on stderr: -1 when stderr is a terminal, 0 off, 1 on.
+  int progress = -1;
   // Held-out frames of the input (0 frames: none), fitted with the model
   // after calibration to measure its whole-motion residual on motion it was
   // not calibrated on (every motion_stride-th frame).

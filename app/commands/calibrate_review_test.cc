@@ -59,6 +59,22 @@ TEST(CalibrateReviewTest, StopFlagEndsWithoutModel) {
   EXPECT_FALSE(fs::exists(options.output));
 }
 
+TEST(CalibrateReviewTest, ProgressLineOnRequest) {
+  const fs::path dir = testing_support::TestScratchDir("calibrate_review");
+  CalibrateCommandOptions options = WriteMotion(dir);
+  options.progress = 1;
+  std::ostringstream out, err;
+  ASSERT_EQ(RunCalibrate(options, out, err), 0) << err.str();
+  for (const char* phase : {"calibrate: joint centres", "calibrate: per-frame fit",
+                            "calibrate: global fit"}) {
+    EXPECT_NE(err.str().find(std::string("\r") + phase), std::string::npos) << phase;
+  }
+  options.progress = 0;
+  std::ostringstream quiet;
+  ASSERT_EQ(RunCalibrate(options, out, quiet), 0);
+  EXPECT_EQ(quiet.str().find("\rcalibrate: "), std::string::npos) << quiet.str();
+}
+
 const JointStatistics& Joint(const CalibrationModel& model, const std::string& name) {
   for (const JointStatistics& j : model.joints) {
     if (j.joint == name) return j;
