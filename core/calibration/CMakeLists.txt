@@ -4,6 +4,7 @@
 skeltrack_add_library(calibration
   SOURCES
     calibration_model.cc
+    bone_plausibility.cc
     calibration_report.cc
     calibrator.cc
     centre_of_rotation.cc
@@ -30,6 +31,7 @@ skeltrack_add_library(calibration
 
 skeltrack_add_test(calibration_test
   SOURCES
+    bone_plausibility_test.cc
     calibration_model_test.cc
     calibrator_test.cc
     centre_of_rotation_test.cc

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/calibration/bone_plausibility.h"
 #include "core/calibration/missing_joint_bones.h"
 #include "core/calibration/posture_restarts.h"
 #include "core/fitting/skeleton_fitter.h"
@@ -149,6 +150,13 @@ std::string CalibrationOptions::Check() const {
     return "rigidity_filter_min_mm must be in [0, 1000]";
   }
   if (std::string e = restarts.Check(); !e.empty()) return "restarts: " + e;
+  if (std::string e = bone_checks.Check(); !e.empty()) return "bone_checks: " + e;
+  if (!(distrusted_sigma_factor >= 1.0 && distrusted_sigma_factor <= 1000.0)) {
+    return "distrusted_sigma_factor must be in [1, 1000]";
+  }
+  if (!(rejected_bone_prior_fraction > 0.0 && rejected_bone_prior_fraction <= 10.0)) {
+    return "rejected_bone_prior_fraction must be in (0, 10]";
+  }
   for (const auto& [joint, review] : joint_reviews) {
     if (std::string e = review.options.Check(); !e.empty()) {
       return fmt::format("joint_reviews[{}]: {}", joint, e);
@@ -290,7 +298,6 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
   const Eigen::VectorXd unit_prior =
       skeleton.DefaultBoneLengths(skeleton.default_height_mm());
   Eigen::VectorXd measured = Eigen::VectorXd::Constant(skeleton.NumBones(), -1.0);
-  std::vector<double> ratios;
   for (int b = 0; b < skeleton.NumBones(); ++b) {
     const BoneDefinition& bone = skeleton.bones()[b];
     if (bone.child_joint < 0) continue;
@@ -305,10 +312,28 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
     }
     if (d.size() < 10) continue;
     measured(b) = Quantile(d, 0.5);
-    if (unit_prior(b) > 0.0) ratios.push_back(measured(b) / unit_prior(b));
   }
-  model.height_mm =
-      skeleton.default_height_mm() * (ratios.empty() ? 1.0 : Quantile(ratios, 0.5));
+  // Bones far from the prior (a fallback centre, a sphere fit over a small
+  // range) are left to it, and their weak centres weigh less in the fits.
+  const BonePlausibility plausibility = CheckBonePlausibility(
+      skeleton, centre_of, measured, unit_prior, options.bone_checks);
+  for (int b : plausibility.rejected_bones) {
+    LOG(INFO) << fmt::format(
+        "calibration: bone {} measured {:.0f} mm, far from its prior: left to the prior",
+        skeleton.bones()[b].name, measured(b));
+    for (JointStatistics& s : model.joints) {
+      const BoneDefinition& bone = skeleton.bones()[b];
+      if (s.joint != skeleton.joint(bone.parent_joint).name &&
+          (bone.child_joint < 0 || s.joint != skeleton.joint(bone.child_joint).name))
+        continue;
+      const int j = skeleton.FindJoint(s.joint);
+      if (!plausibility.distrusted_joints[j]) continue;
+      s.note += fmt::format("{}bone {} {:.0f} mm is implausible: prior used",
+                            s.note.empty() ? "" : "; ", bone.name, measured(b));
+    }
+  }
+  measured = plausibility.measured_mm;
+  model.height_mm = skeleton.default_height_mm() * plausibility.height_ratio;
   const Eigen::VectorXd prior = skeleton.DefaultBoneLengths(model.height_mm);
   result.bone_lengths_mm = prior;
   for (int b = 0; b < skeleton.NumBones(); ++b) {
@@ -366,14 +391,22 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
   }
   model.fitted_frames = static_cast<int>(result.fit_frames.size());
 
+  // Sigma multiplier of a joint centre in the fits: fallback centres
+  // (marker midpoints) and distrusted ones (an implausible bone) weigh less.
+  auto centre_sigma_factor = [&](int j) {
+    double factor = centre_of[j]->method == JointCentreMethod::kMarkerMidpoint
+                        ? options.fallback_sigma_factor
+                        : 1.0;
+    if (plausibility.distrusted_joints[j]) factor *= options.distrusted_sigma_factor;
+    return factor;
+  };
   // Joint-centre observations of one trajectory frame (as fit frame `index`);
   // fallback centres (marker midpoints) weigh less.
   auto joint_observations = [&](int f, int index, std::vector<FitObservation>* out) {
     for (int j = 0; j < skeleton.NumJoints(); ++j) {
       if (centre_of[j] == nullptr || !centre_of[j]->position_in_world[f]) continue;
-      const bool fallback = centre_of[j]->method == JointCentreMethod::kMarkerMidpoint;
       out->push_back(FitObservation{index, j, *centre_of[j]->position_in_world[f],
-                                    fallback ? options.fallback_sigma_factor : 1.0});
+                                    centre_sigma_factor(j)});
     }
   };
 
@@ -386,10 +419,8 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
     std::vector<JointObservation> out;
     for (int j = 0; j < skeleton.NumJoints(); ++j) {
       if (centre_of[j] == nullptr || !centre_of[j]->position_in_world[f]) continue;
-      const bool fallback = centre_of[j]->method == JointCentreMethod::kMarkerMidpoint;
-      out.push_back(
-          JointObservation{j, *centre_of[j]->position_in_world[f],
-                           fallback ? 1.0 / options.fallback_sigma_factor : 1.0});
+      out.push_back(JointObservation{j, *centre_of[j]->position_in_world[f],
+                                     1.0 / centre_sigma_factor(j)});
     }
     return out;
   };
@@ -586,6 +617,14 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
     }
     SkeletonFitOptions global = options.global_fit;
     global.active_joints.clear();
+    // Bones left to the prior because their measurement was implausible are
+    // held near it: the motion that misled the centres cannot settle them.
+    if (!plausibility.rejected_bones.empty()) {
+      global.bone_prior_fractions.assign(skeleton.NumBones(), global.bone_prior_fraction);
+      for (int b : plausibility.rejected_bones) {
+        global.bone_prior_fractions[b] = options.rejected_bone_prior_fraction;
+      }
+    }
     // The second pass starts converged but for the dropped frames.
     if (pass > 0) global.max_iterations = std::max(1, global.max_iterations / 3);
     const int first_iteration = pass * options.global_fit.max_iterations;

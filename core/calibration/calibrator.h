@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/calibration/bone_plausibility.h"
 #include "core/calibration/calibration_model.h"
 #include "core/calibration/joint_centres.h"
 #include "core/calibration/joint_review.h"
@@ -57,6 +58,14 @@ struct CalibrationOptions {
   // Steps 3d and 4a: limbs that a per-frame fit leaves in a wrong posture
   // are refitted from a grid of starts (posture_restarts.h).
   PostureRestartOptions restarts;
+  // Step 3b: measured bones far from the anthropometric prior are left to it
+  // (bone_plausibility.h), and the weak centres at their ends count with
+  // this times their sigma in the fits, [1, 1000].
+  BonePlausibilityOptions bone_checks;
+  double distrusted_sigma_factor = 10.0;
+  // ... and those bones' prior in the global fit, as a fraction of their
+  // length (global_fit.bone_prior_fraction for the others), (0, 10].
+  double rejected_bone_prior_fraction = 0.05;
   // A reviewer's verdicts per key joint (the studio's calibration inspection,
   // `calibrate --review`): re-run joints are estimated with their own
   // options, rejected ones take their fallback; the model records them.

@@ -114,6 +114,9 @@ std::string SkeletonFitOptions::Check() const {
   if (!(bone_prior_fraction > 0.0 && bone_prior_fraction <= 10.0)) {
     return "bone_prior_fraction must be in (0, 10]";
   }
+  for (double f : bone_prior_fractions) {
+    if (!(f > 0.0 && f <= 10.0)) return "bone_prior_fractions must be in (0, 10]";
+  }
   if (max_iterations < 1 || max_iterations > 10000)
     return "max_iterations must be in [1, 10000]";
   return "";
@@ -216,13 +219,19 @@ SkeletonFitSummary FitSkeleton(const SkeletonDefinition& skeleton,
     }
     ordering->AddElementToGroup(p, 0);
   }
+  auto fraction = [&](int b) {
+    return options.bone_prior_fractions.empty() ? options.bone_prior_fraction
+                                                : options.bone_prior_fractions[b];
+  };
+  CHECK(options.bone_prior_fractions.empty() ||
+        static_cast<int>(options.bone_prior_fractions.size()) == skeleton.NumBones());
   if (options.fit_bone_lengths && bone_prior_mm.size() == skeleton.NumBones()) {
     for (int b = 0; b < skeleton.NumBones(); ++b) {
       double* p = bone_lengths_mm->data() + b;
       if (!problem.HasParameterBlock(p) || !(bone_prior_mm(b) > 0.0)) continue;
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<BonePriorResidual, 1, 1>(new BonePriorResidual{
-              bone_prior_mm(b), 1.0 / (options.bone_prior_fraction * bone_prior_mm(b))}),
+              bone_prior_mm(b), 1.0 / (fraction(b) * bone_prior_mm(b))}),
           nullptr, p);
     }
   }

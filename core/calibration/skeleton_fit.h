@@ -40,6 +40,9 @@ struct SkeletonFitOptions {
   double huber_sigmas = 3.0;
   // Bone length prior scale as a fraction of the prior length, (0, 10].
   double bone_prior_fraction = 0.25;
+  // Per bone (NumBones()), overriding bone_prior_fraction; empty: none.
+  // Each in (0, 10].
+  std::vector<double> bone_prior_fractions;
   int max_iterations = 50;  // Ceres iterations, [1, 10000]
   bool fit_bone_lengths = false;
   bool fit_marker_offsets = false;
