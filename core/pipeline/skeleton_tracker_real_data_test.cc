@@ -84,11 +84,12 @@ TEST(SkeletonTrackerRealDataTest, HdmTrialWithTheModelBeatsTheBaseline) {
   RecordProperty("skeleton_swaps", std::to_string(skeleton_score.overall.swap));
 
   // Measured 98.7-99.7 % (0 swaps) against the baseline's 90.31 % (151
-  // swaps), depending on the model (calibration is still changing); the
-  // bar leaves room for that.
-  EXPECT_GE(skeleton_score.accuracy, 0.98);
+  // swaps), depending on the model (calibration is still changing; with the
+  // rigid partners of the inventory 98.74 %, 0 swaps, at 4860ebe's
+  // calibration); the bar leaves a little room for that.
+  EXPECT_GE(skeleton_score.accuracy, 0.985);
   EXPECT_GT(skeleton_score.accuracy, baseline_score.accuracy + 0.05);
-  EXPECT_LE(skeleton_score.overall.swap, 60);
+  EXPECT_LE(skeleton_score.overall.swap, 5);
   EXPECT_LT(skeleton_score.overall.swap, baseline_score.overall.swap);
   EXPECT_EQ(skeleton_score.overall.ghost, 0);
   EXPECT_LE(skeleton_score.overall.missing, 41);  // only before the first fit
