@@ -19,6 +19,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "core/calibration/calibration_report.h"
 #include "core/io/trajectory_io.h"
 #include "core/io/truth.h"
 #include "core/skeleton/bvh.h"
@@ -191,9 +192,27 @@ RebuildOutcome RebuildCalibration(const fs::path& model_path,
     }
     WriteFileAtomically(model_path, ModelToJson(skeleton, result.model));
     QStringList log;
+    if (model.source_frames > 0 && model.source_frames != trajectories.num_frames) {
+      log << QStringLiteral(
+                 "the model was calibrated on %1 frames; rebuilt from all %2 "
+                 "of its motion")
+                 .arg(model.source_frames)
+                 .arg(trajectories.num_frames);
+    }
     log << QStringLiteral("wrote %1 (previous model in %2)")
                .arg(QString::fromStdString(model_path.string()),
                     QString::fromStdString(backup.string()));
+    // The report beside the model, when there is one, follows the new model.
+    const fs::path report_dir = model_path.parent_path() / "report";
+    if (fs::is_regular_file(report_dir / "report.json", ec)) {
+      nlohmann::json reviews = nlohmann::json::object();
+      for (const auto& [joint, review] : options.joint_reviews)
+        reviews[joint] = ToString(review.verdict);
+      WriteCalibrationReport(report_dir, skeleton, result, motion,
+                             {{"rebuilt_with_reviews", reviews}});
+      log << QStringLiteral("rewrote the report in %1")
+                 .arg(QString::fromStdString(report_dir.string()));
+    }
     fs::path bvh = bvh_path;
     if (bvh.empty()) bvh = model_path.parent_path() / "report" / "skeleton.bvh";
     if (!motion.dofs.empty()) {

@@ -100,9 +100,11 @@ struct RebuildOutcome {
 // (their joint_reviews: the reviewer's verdicts; core Calibrate, Herda et
 // al. 3.1-3.3), fits the motion for the 3-D view, and only when all of it
 // completed writes MODEL.json atomically, keeping the previous one as
-// MODEL.json.bak, and the fitted motion as `bvh_path` (MODEL_DIR/report/
-// skeleton.bvh when empty). Safe on a worker thread: `progress` is called
-// from it, `stop` ends it (nothing written, `stopped`). Never throws.
+// MODEL.json.bak, the fitted motion as `bvh_path` (MODEL_DIR/report/
+// skeleton.bvh when empty) and, when MODEL_DIR/report/report.json exists,
+// the report again (core/calibration WriteCalibrationReport). Safe on a worker thread:
+// `progress` is called from it, `stop` ends it (nothing written, `stopped`). Never
+// throws.
 RebuildOutcome RebuildCalibration(const std::filesystem::path& model_path,
                                   const CalibrationModel& model,
                                   const MarkerTrajectories& trajectories,

@@ -523,8 +523,12 @@ class SkeletonViewTest : public QObject {
     const int thigh = DefaultSkeleton().joint(DefaultSkeleton().FindJoint("l_knee")).bone;
     QVERIFY(std::abs(after.bones[thigh].initial_mm - model.bones[thigh].initial_mm) >
             0.5);
-    // The previous model is kept, as it was.
+    // The previous model is kept, as it was; the report follows the new one.
     QCOMPARE(ReadFileToString(inspection.BackupFile()), before_text);
+    const nlohmann::json report =
+        nlohmann::json::parse(ReadFileToString(dir / "out" / "report" / "report.json"));
+    QCOMPARE(report["rebuilt_with_reviews"]["r_elbow"].get<std::string>(),
+             std::string("rejected"));
     // The inspection shows the new model, the verdicts restored from the file.
     QCOMPARE(joint_of(*inspection.model(), "l_knee").method,
              joint_of(after, "l_knee").method);
