@@ -44,3 +44,10 @@ skeltrack_add_test(calibration_test
 skeltrack_add_test(calibrator_control_test
   SOURCES calibrator_control_test.cc
   DEPS skeltrack::calibration)
+
+# Calibration of a real CMU trial, residuals on its calibration and held-out
+# frames (skipped without ../shared/data).
+skeltrack_add_test(calibrator_real_data_test
+  SOURCES calibrator_real_data_test.cc
+  DEPS skeltrack::calibration
+  LABELS slow)

@@ -1,0 +1,84 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "core/calibration/calibrator.h"
+#include "core/io/markerset.h"
+#include "core/io/trajectory_io.h"
+
+namespace skeltrack {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Every `stride`-th frame of [start, start + count).
+MarkerTrajectories Frames(const MarkerTrajectories& in, int start, int count,
+                          int stride) {
+  MarkerTrajectories out;
+  out.labels = in.labels;
+  out.descriptions = in.descriptions;
+  out.descriptions.resize(out.labels.size());
+  out.frame_rate_hz = in.frame_rate_hz / stride;
+  const int end = std::min(in.num_frames, start + count);
+  for (int f = start; f < end; f += stride) {
+    for (int m = 0; m < in.NumMarkers(); ++m) {
+      out.positions_mm.push_back(in.positions_mm[in.Index(f, m)]);
+      out.valid.push_back(in.valid[in.Index(f, m)]);
+    }
+    ++out.num_frames;
+  }
+  return out;
+}
+
+// CMU 135_02 (karate, narrow functional shoulders, a spine that bends):
+// calibrated from frames 0-2399 (every 2nd), the model is fitted frame by
+// frame to those frames and to frames 3000-4199 it never saw. Before the
+// torso bones were measured through the missing lumbar joint and limbs were
+// restarted, the per-frame fit to the centres twisted the torso to its limit
+// and the whole-motion residual was 70 mm RMS (p95 156 mm), held out 42 mm.
+TEST(CalibratorRealDataTest, CmuKarateModelFitsCalibrationAndHeldOutFrames) {
+  const fs::path trial =
+      fs::path(SKELTRACK_SHARED_DATA_DIR) / "mocaprecovery_numediart" / "135_02.c3d";
+  if (!fs::exists(trial)) GTEST_SKIP() << "shared data absent: " << trial;
+  const MarkerTrajectories all = ReadTrajectories(trial);
+  ASSERT_GE(all.num_frames, 4200);
+  const MarkerSet marker_set =
+      LoadMarkerSet(fs::path(SKELTRACK_RESOURCE_DIR) / "markersets" / "cmu41.toml");
+  const SkeletonDefinition& s = DefaultSkeleton();
+  CalibrationOptions options;
+  options.max_fit_frames = 60;
+  const CalibrationResult result =
+      Calibrate(Frames(all, 0, 2400, 2), marker_set, s, options, trial.string());
+  ASSERT_FALSE(result.fit_frames.empty());
+
+  // The torso: shoulders as far apart as the subject's centres (~260 mm,
+  // the table's would be ~410 mm), the lumbar bone from that geometry.
+  const int lumbar_bone = s.joint(s.FindJoint("lumbar")).bone;
+  const int l_shoulder_bone = s.joint(s.FindJoint("l_shoulder")).bone;
+  EXPECT_EQ(result.model.bones[lumbar_bone].source, "joint_centre_geometry");
+  EXPECT_EQ(result.model.bones[l_shoulder_bone].source, "joint_centre_geometry");
+  EXPECT_LT(result.bone_lengths_mm(l_shoulder_bone), 300.0);
+
+  const MotionFit calibration_frames =
+      FitMotion(Frames(all, 0, 2400, 2), s, result, options.per_frame_fit, 5, nullptr,
+                options.restarts);
+  const MotionFit held_out =
+      FitMotion(Frames(all, 3000, 1200, 2), s, result, options.per_frame_fit, 5, nullptr,
+                options.restarts);
+  std::printf(
+      "CMU 135_02: calibration frames RMS %.2f mm (median %.2f, p95 %.2f); held out "
+      "3000-4199 RMS %.2f mm (median %.2f, p95 %.2f)\n",
+      calibration_frames.marker_rms_mm, calibration_frames.marker_median_mm,
+      calibration_frames.marker_p95_mm, held_out.marker_rms_mm, held_out.marker_median_mm,
+      held_out.marker_p95_mm);
+  EXPECT_EQ(calibration_frames.frames.size(), 240u);
+  EXPECT_GE(held_out.frames.size(), 115u);
+  EXPECT_LT(calibration_frames.marker_rms_mm, 14.0);
+  EXPECT_LT(calibration_frames.marker_p95_mm, 28.0);
+  EXPECT_LT(held_out.marker_rms_mm, 18.0);
+  EXPECT_LT(held_out.marker_p95_mm, 40.0);
+}
+
+}  // namespace
+}  // namespace skeltrack
