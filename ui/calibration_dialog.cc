@@ -178,7 +178,8 @@ RebuildOutcome RebuildCalibration(const fs::path& model_path,
     const int stride = std::max(1, trajectories.num_frames / 500);
     if (progress) progress({"motion fit", 0, 1});
     const MotionFit motion =
-        FitMotion(trajectories, skeleton, result, options.per_frame_fit, stride, stop);
+        FitMotion(trajectories, skeleton, result, options.per_frame_fit, stride, stop,
+                  options.restarts);
     if (motion.stopped) {
       out.stopped = true;
       return out;
