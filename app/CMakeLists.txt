@@ -70,6 +70,12 @@ skeltrack_add_test(calibrate_review_test
   SOURCES
     commands/calibrate_review_test.cc
   DEPS skeltrack::commands nlohmann_json::nlohmann_json)
+if(TARGET calibrate_review_test)
+  # Ctrl-C of the real binary.
+  target_compile_definitions(calibrate_review_test PRIVATE
+    SKELTRACK_CLI_BINARY="$<TARGET_FILE:skeltrack>")
+  add_dependencies(calibrate_review_test skeltrack)
+endif()
 
 # simulate -> calibrate -> scored against truth (issue 5's bars), ~30 s.
 skeltrack_add_test(calibrate_simulated_test

@@ -2,10 +2,14 @@
 // `--review MODEL.review.json` applies a reviewer's per-joint verdicts.
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <atomic>
+#include <csignal>
 #include <filesystem>
 #include <sstream>
+#include <string>
 
 #include "app/commands/calibrate.h"
 #include "core/calibration/calibration_model.h"
@@ -56,6 +60,48 @@ TEST(CalibrateReviewTest, StopFlagEndsWithoutModel) {
                          }),
             130);
   EXPECT_EQ(global_fit_reports, 1);
+  EXPECT_FALSE(fs::exists(options.output));
+}
+
+// `skeltrack calibrate` interrupted by SIGINT (Ctrl-C) once its progress
+// line shows the joint centres being estimated: exit 130, no MODEL.json.
+TEST(CalibrateReviewTest, CtrlCStopsTheCommand) {
+  const fs::path dir = testing_support::TestScratchDir("calibrate_review");
+  const CalibrateCommandOptions options = WriteMotion(dir);
+  int pipe_fds[2];
+  ASSERT_EQ(pipe(pipe_fds), 0);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    dup2(pipe_fds[1], STDERR_FILENO);
+    close(pipe_fds[0]);
+    close(pipe_fds[1]);
+    execl(SKELTRACK_CLI_BINARY, SKELTRACK_CLI_BINARY, "calibrate", "--markers",
+          options.markers.c_str(), "--markerset", options.markerset.c_str(), "-o",
+          options.output.c_str(), "--progress", "1", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(pipe_fds[1]);
+  // Waits for the progress line (no timing: the output says where it is).
+  std::string seen;
+  char buffer[256];
+  bool interrupted = false;
+  ssize_t n = 0;
+  while ((n = read(pipe_fds[0], buffer, sizeof buffer)) > 0) {
+    seen.append(buffer, static_cast<size_t>(n));
+    if (!interrupted && seen.find("calibrate: joint centres") != std::string::npos) {
+      kill(pid, SIGINT);
+      interrupted = true;
+    }
+  }
+  close(pipe_fds[0]);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(interrupted) << seen;
+  ASSERT_TRUE(WIFEXITED(status)) << seen;
+  EXPECT_EQ(WEXITSTATUS(status), 130) << seen;
+  EXPECT_NE(seen.find("stopped; " + options.output + " not written"), std::string::npos)
+      << seen;
   EXPECT_FALSE(fs::exists(options.output));
 }
 
