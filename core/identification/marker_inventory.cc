@@ -893,14 +893,24 @@ int MarkerInventory::IdentifyByPartners(const std::vector<ReconstructedPoint>& p
     // One candidate point per label, or none.
     if (!contender && candidates.size() - first > 1) candidates.resize(first);
   }
-  // A point two labels want is nobody's.
-  for (Candidate& a : candidates) {
+  // A point two labels want is nobody's, unless one fits it far better
+  // (two wrist-bar markers lost together have similar distances to the
+  // other partners, but not equal ones).
+  constexpr double kClearlyBetter = 4.0;
+  constexpr double kCostFloor = 0.05;
+  std::vector<uint8_t> loses(candidates.size(), 0);
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const Candidate& a = candidates[i];
     for (const Candidate& b : candidates) {
-      if (b.index == a.index && b.label != a.label) {
-        a.label = -1;
+      if (b.index == a.index && b.label != a.label &&
+          b.cost <= kClearlyBetter * a.cost + kCostFloor) {
+        loses[i] = 1;
         break;
       }
     }
+  }
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    if (loses[i]) candidates[i].label = -1;
   }
   int accepted = 0;
   for (const Candidate& k : candidates) {

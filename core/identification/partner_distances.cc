@@ -34,7 +34,14 @@ void PartnerDistances::Update(const std::vector<LabelEstimate>& labels,
         const MarkerAnchor& x = body.anchors[a];
         const MarkerAnchor& y = body.anchors[b];
         const bool same_segment = x.segment >= 0 && x.segment == y.segment;
+        const bool same_joint = x.joint >= 0 && x.joint == y.joint;
         if (!same_segment && !body.Related(a, b)) continue;
+        // Markers at the two ends of a bone are rigid only while the joint
+        // between them is still, and the learned spread of such a pair is
+        // small exactly then: they need half the spread.
+        const bool across = !same_segment && !same_joint;
+        stats_[static_cast<size_t>(a) * num_labels_ + b].across_joint = across;
+        stats_[static_cast<size_t>(b) * num_labels_ + a].across_joint = across;
         pairs_.emplace_back(a, b);
         related_[a].push_back(b);
         related_[b].push_back(a);
@@ -56,7 +63,7 @@ void PartnerDistances::Update(const std::vector<LabelEstimate>& labels,
         stats_[static_cast<size_t>(b) * num_labels_ + a] = s;
         continue;
       }
-      s = Stat{};
+      s = Stat{.across_joint = s.across_joint};
     }
     s.rejected_in_row = 0;
     ++s.samples;
@@ -97,7 +104,8 @@ void PartnerDistances::Update(const std::vector<LabelEstimate>& labels,
     rigid_[l].clear();
     for (int n : related_[l]) {
       const Stat& s = Get(l, n);
-      if (s.samples >= min_samples_ && s.spread_mm <= max_spread_mm_)
+      const double max_spread_mm = s.across_joint ? 0.5 * max_spread_mm_ : max_spread_mm_;
+      if (s.samples >= min_samples_ && s.spread_mm <= max_spread_mm)
         rigid_[l].push_back(n);
     }
   }

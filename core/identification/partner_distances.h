@@ -29,6 +29,9 @@ class PartnerDistances {
     double spread_mm = 0.0;  // standard deviation, mm
     double variance_mm2 = 0.0;
     int rejected_in_row = 0;  // consecutive samples the gate turned away
+    // On the two ends of one bone (not one segment, not one joint): a rigid
+    // pair only with half the spread.
+    bool across_joint = false;
   };
   static constexpr int kWindow = 50;
   // Samples in a row off the learned distance after which it is learnt anew.
@@ -62,7 +65,8 @@ class PartnerDistances {
     return stats_[static_cast<size_t>(label_a) * num_labels_ + label_b];
   }
   // Labels related to `label` whose distance to it has at least `min_samples`
-  // samples and a spread of at most `max_spread_mm`.
+  // samples and a spread of at most `max_spread_mm` (the cut of the
+  // constructor's thresholds, without Rigid's halving across a joint).
   std::vector<int> Partners(int label, int min_samples, double max_spread_mm) const;
   // Where `label` is when it rides rigidly with those of `partners` found now
   // (`now_in_world_mm`, with `found_now`): the rigid motion (Umeyama without
