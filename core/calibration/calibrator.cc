@@ -462,9 +462,14 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
       const std::vector<JointObservation> centres = joint_observations_of(f);
       std::vector<int> centre_joints;
       for (const JointObservation& o : centres) centre_joints.push_back(o.joint);
-      FitWithPostureRestarts(
-          skeleton, [&](SkeletonState* s) { return joint_fitter.FitJoints(centres, s); },
-          centre_joints, options.restarts, &state);
+      if (options.restart_centre_fit) {
+        FitWithPostureRestarts(
+            skeleton,
+            [&](SkeletonState* s) { return joint_fitter.FitJoints(centres, s); },
+            centre_joints, options.restarts, &state);
+      } else {
+        joint_fitter.FitJoints(centres, &state);
+      }
       previous = f;
       while (k < result.fit_frames.size() && result.fit_frames[k] == f) {
         result.fit_dofs.push_back(state.dofs);
@@ -538,14 +543,16 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
       }
       SkeletonState state{result.fit_dofs[i], result.bone_lengths_mm};
       const FitSummary summary =
-          FitWithPostureRestarts(
-              skeleton,
-              [&](SkeletonState* s) {
-                return marker_fitter.FitMarkers(current, observations, s);
-              },
-              MarkerObservationJoints(skeleton, current, observations), options.restarts,
-              &state)
-              .fit;
+          options.restart_offset_rounds && round + 1 == options.offset_rounds
+              ? FitWithPostureRestarts(
+                    skeleton,
+                    [&](SkeletonState* s) {
+                      return marker_fitter.FitMarkers(current, observations, s);
+                    },
+                    MarkerObservationJoints(skeleton, current, observations),
+                    options.restarts, &state)
+                    .fit
+              : marker_fitter.FitMarkers(current, observations, &state);
       if (summary.usable) result.fit_dofs[i] = state.dofs;
     }
     update_offsets();

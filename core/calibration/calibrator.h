@@ -55,9 +55,20 @@ struct CalibrationOptions {
   double rigidity_filter_mad_factor = 6.0;
   // ... mm, [0, 1000].
   double rigidity_filter_min_mm = 15.0;
-  // Steps 3d and 4a: limbs that a per-frame fit leaves in a wrong posture
-  // are refitted from a grid of starts (posture_restarts.h).
+  // Limbs that a per-frame fit leaves in a wrong posture are refitted from a
+  // grid of starts (posture_restarts.h): in FitMotion (pass these), and
   PostureRestartOptions restarts;
+  // ... in the per-frame fit to the joint centres (3d). Off by default:
+  // the centres leave a straight arm's twist free, and a restart picks any
+  // twist, which the marker offsets then follow (the procedural subject's
+  // upper arms came out twisted by 60 deg, beyond their limits in karate).
+  bool restart_centre_fit = false;
+  // ... and in the last of the offset rounds (4a). Off by default: a
+  // restart there fits a limb twisted to offsets that are not settled yet
+  // (the procedural subject's upper arms came out 5-60 deg twisted, their
+  // marker distances 4 mm off); on, the tennis serve's whole-motion RMS is
+  // 16 instead of 21 mm.
+  bool restart_offset_rounds = false;
   // Step 3b: measured bones far from the anthropometric prior are left to it
   // (bone_plausibility.h), and the weak centres at their ends count with
   // this times their sigma in the fits, [1, 1000].
