@@ -138,4 +138,15 @@ class SkeletonFitter {
   std::vector<bool> active_;
 };
 
+// A rough posture from identified markers, to start a first fit where no
+// earlier frame does: the rest posture with the root at the mean of the
+// pelvis and hip markers (all markers when none), its z towards the trunk
+// markers (lumbar, neck, shoulders) and its y from the right-side (r_*) to
+// the left-side (l_*) markers; the root stays unrotated when a side is
+// missing. As the tracker's first frame (Herda et al. 2.4 start from a
+// labelled first frame).
+Eigen::VectorXd RootDofsFromMarkers(const SkeletonDefinition& skeleton,
+                                    const MarkerModel& model,
+                                    const std::vector<MarkerObservation>& observations);
+
 }  // namespace skeltrack

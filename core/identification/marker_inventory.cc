@@ -37,6 +37,23 @@ bool HasAnchor(const BodyState& body, int label) {
   return body.valid && label < body.NumLabels() && body.anchors[label].joint >= 0;
 }
 
+// Clears the `dropped` labels (flag kFlagFitRejected) and frees their points;
+// returns how many.
+int DropRejectedLabels(const std::vector<int>& dropped, std::vector<int>* point_label,
+                       std::vector<LabelEstimate>* labels) {
+  for (int l : dropped) {
+    LabelEstimate& estimate = (*labels)[l];
+    if (point_label != nullptr &&
+        estimate.point < static_cast<int>(point_label->size()) &&
+        (*point_label)[estimate.point] == l) {
+      (*point_label)[estimate.point] = -1;
+    }
+    estimate.Clear();
+    estimate.flags |= kFlagFitRejected;
+  }
+  return static_cast<int>(dropped.size());
+}
+
 }  // namespace
 
 std::string InventoryOptions::Check() const { return Registry().Check(*this); }
@@ -602,17 +619,7 @@ int MarkerInventory::RejectByFit(const BodyState& fitted_body,
       dropped.push_back(l);
     }
   }
-  for (int l : dropped) {
-    LabelEstimate& estimate = (*labels)[l];
-    if (point_label != nullptr &&
-        estimate.point < static_cast<int>(point_label->size()) &&
-        (*point_label)[estimate.point] == l) {
-      (*point_label)[estimate.point] = -1;
-    }
-    estimate.Clear();
-    estimate.flags |= kFlagFitRejected;
-  }
-  return static_cast<int>(dropped.size());
+  return DropRejectedLabels(dropped, point_label, labels);
 }
 
 int MarkerInventory::IdentifyByFit(const std::vector<ReconstructedPoint>& points,
@@ -829,17 +836,7 @@ int MarkerInventory::CheckByPartners(const PartnerDistances& partners,
                           &disagree);
     if (agree == 0 && disagree >= 2) dropped.push_back(l);
   }
-  for (int l : dropped) {
-    LabelEstimate& estimate = (*labels)[l];
-    if (point_label != nullptr &&
-        estimate.point < static_cast<int>(point_label->size()) &&
-        (*point_label)[estimate.point] == l) {
-      (*point_label)[estimate.point] = -1;
-    }
-    estimate.Clear();
-    estimate.flags |= kFlagFitRejected;
-  }
-  return static_cast<int>(dropped.size());
+  return DropRejectedLabels(dropped, point_label, labels);
 }
 
 int MarkerInventory::IdentifyByPartners(const std::vector<ReconstructedPoint>& points,

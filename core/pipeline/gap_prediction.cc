@@ -22,56 +22,6 @@ bool Reliable(MarkerSource source) {
          source == MarkerSource::kTracked || source == MarkerSource::kEdited;
 }
 
-bool StartsWith(const std::string& text, const char* prefix) {
-  return text.rfind(prefix, 0) == 0;
-}
-
-// A rough root (position and rotation) from the identified markers, as the
-// skeleton tracker starts its first fit: at the mean of the pelvis and hip
-// markers, z toward the trunk markers, y from the right-side to the
-// left-side markers.
-Eigen::VectorXd RoughDofs(const SkeletonDefinition& skeleton, const MarkerModel& model,
-                          const std::vector<MarkerObservation>& observations) {
-  Eigen::VectorXd dofs = RestDofs(skeleton);
-  Eigen::Vector3d all = Eigen::Vector3d::Zero(), low = all, high = all, left = all,
-                  right = all;
-  int n_all = 0, n_low = 0, n_high = 0, n_left = 0, n_right = 0;
-  for (const MarkerObservation& o : observations) {
-    const std::string& name = skeleton.joint(model.markers[o.marker].joint).name;
-    all += o.position_in_world_mm;
-    ++n_all;
-    if (name == "pelvis" || name == "l_hip" || name == "r_hip") {
-      low += o.position_in_world_mm;
-      ++n_low;
-    }
-    if (name == "neck" || name == "lumbar" || name == "l_shoulder" ||
-        name == "r_shoulder") {
-      high += o.position_in_world_mm;
-      ++n_high;
-    }
-    if (StartsWith(name, "l_")) {
-      left += o.position_in_world_mm;
-      ++n_left;
-    } else if (StartsWith(name, "r_")) {
-      right += o.position_in_world_mm;
-      ++n_right;
-    }
-  }
-  const Eigen::Vector3d root = n_low > 0 ? Eigen::Vector3d(low / n_low)
-                                         : Eigen::Vector3d(all / std::max(n_all, 1));
-  dofs.head<3>() = root;
-  if (n_high == 0 || n_left == 0 || n_right == 0) return dofs;
-  const Eigen::Vector3d z = (high / n_high - root).normalized();
-  Eigen::Vector3d y = left / n_left - right / n_right;
-  y = (y - y.dot(z) * z).normalized();
-  Eigen::Matrix3d world_from_root;
-  world_from_root.col(0) = y.cross(z);
-  world_from_root.col(1) = y;
-  world_from_root.col(2) = z;
-  dofs.segment<3>(3) = RotationVectorFromRotation(world_from_root);
-  return dofs;
-}
-
 }  // namespace
 
 std::string GapPredictionOptions::Check() const {
@@ -141,7 +91,7 @@ GapPrediction PredictGapFromSkeleton(
     if (static_cast<int>(observations.size()) < options.min_fit_markers)
       return std::nullopt;
     if (cold && !warm_start(f)) {
-      state.dofs = RoughDofs(skeleton, markers, observations);
+      state.dofs = RootDofsFromMarkers(skeleton, markers, observations);
       SkeletonFitter coarse(skeleton, options.fitter);
       coarse.UseFewObservationActiveJoints();
       coarse.FitMarkers(markers, observations, &state);

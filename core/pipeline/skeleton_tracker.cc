@@ -38,10 +38,6 @@ FitterOptions PlainFitterOptions(FitterOptions options) {
   return options;
 }
 
-bool StartsWith(const std::string& text, const char* prefix) {
-  return text.rfind(prefix, 0) == 0;
-}
-
 }  // namespace
 
 std::string SkeletonTrackerOptions::Check() const {
@@ -140,51 +136,9 @@ struct SkeletonTracker::Loop {
     return ClampToLimits(skeleton, dofs);
   }
 
-  // Initial root from the identified markers: position at the mean of the
-  // pelvis and hip markers, up towards the trunk and head markers, the
-  // subject's left from right-side to left-side markers.
+  // Initial root from the identified markers (RootDofsFromMarkers).
   Eigen::VectorXd InitialDofs(const std::vector<MarkerObservation>& observations) const {
-    Eigen::VectorXd dofs = RestDofs(skeleton);
-    Eigen::Vector3d all = Eigen::Vector3d::Zero(), low = Eigen::Vector3d::Zero(),
-                    high = Eigen::Vector3d::Zero(), left = Eigen::Vector3d::Zero(),
-                    right = Eigen::Vector3d::Zero();
-    int n_all = 0, n_low = 0, n_high = 0, n_left = 0, n_right = 0;
-    for (const MarkerObservation& o : observations) {
-      const int joint = marker_model.markers[o.marker].joint;
-      const std::string& name = skeleton.joint(joint).name;
-      all += o.position_in_world_mm;
-      ++n_all;
-      if (name == "pelvis" || name == "l_hip" || name == "r_hip") {
-        low += o.position_in_world_mm;
-        ++n_low;
-      }
-      if (name == "neck" || name == "lumbar" || name == "l_shoulder" ||
-          name == "r_shoulder") {
-        high += o.position_in_world_mm;
-        ++n_high;
-      }
-      if (StartsWith(name, "l_")) {
-        left += o.position_in_world_mm;
-        ++n_left;
-      } else if (StartsWith(name, "r_")) {
-        right += o.position_in_world_mm;
-        ++n_right;
-      }
-    }
-    const Eigen::Vector3d root = n_low > 0 ? Eigen::Vector3d(low / n_low)
-                                           : Eigen::Vector3d(all / std::max(n_all, 1));
-    dofs.head<3>() = root;
-    if (n_high == 0 || n_left == 0 || n_right == 0) return dofs;
-    const Eigen::Vector3d z = (high / n_high - root).normalized();
-    Eigen::Vector3d y = left / n_left - right / n_right;
-    y = (y - y.dot(z) * z).normalized();
-    const Eigen::Vector3d x = y.cross(z);
-    Eigen::Matrix3d world_from_root;
-    world_from_root.col(0) = x;
-    world_from_root.col(1) = y;
-    world_from_root.col(2) = z;
-    dofs.segment<3>(3) = RotationVectorFromRotation(world_from_root);
-    return dofs;
+    return RootDofsFromMarkers(skeleton, marker_model, observations);
   }
 
   // True when the last fit follows its markers well enough to judge points
