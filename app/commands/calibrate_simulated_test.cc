@@ -47,21 +47,22 @@ TEST(CalibrateSimulatedCapture, MeetsTheIssueBarsAgainstTruth) {
                  std::to_string(scores["joint_centre_motion_rms_mm"].get<double>()));
   RecordProperty("marker_distance_rms_mm",
                  std::to_string(scores["marker_distance_rms_mm"].get<double>()));
-  // Bones within 5 mm (every one of them).
-  EXPECT_LT(scores["bone_rms_mm"].get<double>(), 5.0);
-  EXPECT_LT(scores["bone_max_mm"].get<double>(), 5.0);
+  // Bones within 5 mm (every one of them): 1.26 mm RMS, max 3.01 measured.
+  EXPECT_LT(scores["bone_rms_mm"].get<double>(), 2.0);
+  EXPECT_LT(scores["bone_max_mm"].get<double>(), 4.0);
   // Joint centres within 10 mm (RMS over the 15 joints and every frame of the
-  // fitted motion); no joint worse than 20 mm (the ankles and the left wrist,
-  // whose hand marker is never seen, are the worst at 10-15 mm).
-  EXPECT_LT(scores["joint_centre_motion_rms_mm"].get<double>(), 10.0);
-  EXPECT_LT(scores["joint_centre_fit_frames_rms_mm"].get<double>(), 10.0);
+  // fitted motion; 5.6 mm measured); no joint worse than 16 mm (the ankles,
+  // sphere fits over 21-25 deg, 9.7 and 13.3 mm, and the left wrist, whose
+  // hand marker is never seen, 9.8 mm, are the worst).
+  EXPECT_LT(scores["joint_centre_motion_rms_mm"].get<double>(), 7.0);
+  EXPECT_LT(scores["joint_centre_fit_frames_rms_mm"].get<double>(), 7.0);
   for (const auto& [joint, s] : scores["joint_centre_motion_per_joint"].items()) {
-    EXPECT_LT(s["rms_mm"].get<double>(), 20.0) << joint;
+    EXPECT_LT(s["rms_mm"].get<double>(), 16.0) << joint;
   }
-  // Marker-to-joint distances: the issue's 3 mm is not reached (RMS ~3.7 mm:
-  // the ankle's lateral malleolus and the left wrist markers are 9-14 mm
-  // off); this guards what is reached.
-  EXPECT_LT(scores["marker_distance_rms_mm"].get<double>(), 4.5);
+  // Marker-to-joint distances: the issue's 3 mm is not reached (RMS 3.67 mm:
+  // the ankle's lateral malleolus follows the ankle centre's error and the
+  // left wrist markers are 9-14 mm off); this guards what is reached.
+  EXPECT_LT(scores["marker_distance_rms_mm"].get<double>(), 4.0);
   // LFIN is hidden in frame 0, so tracking never labels it: not calibrated.
   EXPECT_LE(scores["markers_not_calibrated"].get<int>(), 1);
 
