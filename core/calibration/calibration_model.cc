@@ -7,6 +7,7 @@
 
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
+#include "core/util/json.h"
 
 namespace skeltrack {
 namespace {
@@ -201,15 +202,7 @@ std::string ModelToJson(const SkeletonDefinition& skeleton,
 
 CalibrationModel ModelFromJson(const SkeletonDefinition& skeleton,
                                const std::string& text, const std::string& file) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    int line = 1;
-    for (size_t i = 0; i < e.byte && i < text.size(); ++i)
-      line += text[i] == '\n' ? 1 : 0;
-    throw InputError(file, line, "", fmt::format("invalid JSON: {}", e.what()));
-  }
+  const json doc = ParseJsonText(text, file);
   const Reader r(file);
   CalibrationModel model;
   if (r.String(doc, "", "format") != kFormat) {

@@ -7,6 +7,7 @@
 
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
+#include "core/util/json.h"
 
 namespace skeltrack {
 namespace {
@@ -140,15 +141,7 @@ json JointReviewsToJson(const JointCentreReviews& reviews,
 
 JointCentreReviews JointReviewsFromJson(const std::string& text, const std::string& file,
                                         const JointCentreOptions& base) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    int line = 1;
-    for (size_t i = 0; i < e.byte && i < text.size(); ++i)
-      line += text[i] == '\n' ? 1 : 0;
-    throw InputError(file, line, "", fmt::format("invalid JSON: {}", e.what()));
-  }
+  const json doc = ParseJsonText(text, file);
   if (!doc.is_object()) Fail(file, "", "expected an object");
   if (doc.contains("format") &&
       (!doc["format"].is_string() || doc["format"].get<std::string>() != kFormat)) {

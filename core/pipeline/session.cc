@@ -4,6 +4,7 @@
 
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
+#include "core/util/json.h"
 
 namespace skeltrack {
 namespace {
@@ -51,12 +52,7 @@ Session LoadSession(const fs::path& path) {
   const fs::path file = SessionFile(path);
   const std::string name = file.string();
   const std::string text = ReadFileToString(file);
-  nlohmann::json json;
-  try {
-    json = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(name, 0, "", std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json json = ParseJsonText(text, name);
   if (!json.is_object()) throw InputError(name, 0, "", "expected a JSON object");
   if (json.value("format", std::string()) != kFormat) {
     throw InputError(name, 0, "format", std::string("expected \"") + kFormat + "\"");
