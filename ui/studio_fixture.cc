@@ -16,6 +16,7 @@
 #include "core/io/truth.h"
 #include "core/reconstruction/synthetic_scene.h"
 #include "core/tracking/track_controller.h"
+#include "tests/support/exact_model.h"
 
 namespace skeltrack::ui {
 
@@ -82,41 +83,6 @@ void Simulate(const SimulateCommandOptions& options) {
   }
 }
 
-// The default procedural subject's exact model (what calibration estimates).
-CalibrationModel ExactModel(const ProceduralSubject& subject) {
-  const SkeletonDefinition& skeleton = *subject.skeleton;
-  CalibrationModel model;
-  model.skeleton_name = skeleton.name();
-  model.height_mm = subject.options.height_mm;
-  for (int b = 0; b < skeleton.NumBones(); ++b) {
-    model.bone_names.push_back(skeleton.bones()[b].name);
-    model.bone_lengths_mm.push_back(subject.bone_lengths_mm[b]);
-  }
-  for (const SubjectMarker& m : subject.markers) {
-    const int segment_joint = skeleton.segments()[m.segment_index].joint;
-    // The offset from the segment's origin, as the marker model keeps it.
-    Eigen::Vector3d offset = m.offset_mm;
-    if (m.joint_index != segment_joint) {
-      const JointDefinition& joint = skeleton.joint(m.joint_index);
-      offset += joint.direction_in_parent * subject.bone_lengths_mm[joint.bone];
-    }
-    MarkerAttachment a;
-    a.label = m.label;
-    a.joint = m.joint_index;
-    a.segment = m.segment_index;
-    a.distance_to_joint_mm = m.offset_mm.norm();
-    a.distance_spread_mm = 1.0;
-    a.offset_in_segment_mm = offset;
-    a.offset_spread_mm = Eigen::Vector3d::Constant(1.0);
-    a.has_distance = true;
-    a.has_offset = true;
-    a.num_samples = 100;
-    model.marker_model.markers.push_back(a);
-  }
-  model.source = "procedural subject (exact)";
-  return model;
-}
-
 }  // namespace
 
 SkeletonFixture WriteSkeletonFixture(const fs::path& dir, int num_frames) {
@@ -133,7 +99,7 @@ SkeletonFixture WriteSkeletonFixture(const fs::path& dir, int num_frames) {
   simulate.simulator.seed = 2002;
   Simulate(simulate);
   const ProceduralSubject subject = MakeDefaultSubject(simulate.subject_options);
-  SaveModel(fixture.model_path, *subject.skeleton, ExactModel(subject));
+  SaveModel(fixture.model_path, *subject.skeleton, testing_support::ExactModel(subject));
 
   TrackCommandOptions track;
   track.capture = fixture.capture_dir.string();

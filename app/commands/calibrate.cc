@@ -51,27 +51,6 @@ CalibrationProgressCallback TerminalProgress(std::ostream& err) {
   };
 }
 
-// The frames [start, start + count) of `in`, every `stride`-th.
-MarkerTrajectories SliceFrames(const MarkerTrajectories& in, int start, int count,
-                               int stride) {
-  MarkerTrajectories out;
-  out.labels = in.labels;
-  out.descriptions = in.descriptions;
-  out.descriptions.resize(out.labels.size());
-  out.frame_rate_hz = in.frame_rate_hz / stride;
-  out.first_frame = in.first_frame + start;
-  const int end = count < 0 ? in.num_frames : std::min(in.num_frames, start + count);
-  const size_t n = in.labels.size();
-  for (int f = start; f < end; f += stride) {
-    for (size_t m = 0; m < n; ++m) {
-      out.positions_mm.push_back(in.positions_mm[in.Index(f, static_cast<int>(m))]);
-      out.valid.push_back(in.valid[in.Index(f, static_cast<int>(m))]);
-    }
-    ++out.num_frames;
-  }
-  return out;
-}
-
 }  // namespace
 
 std::string CalibrateCommandOptions::Check() const {

@@ -12,25 +12,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Every `stride`-th frame of [start, start + count).
-MarkerTrajectories Frames(const MarkerTrajectories& in, int start, int count,
-                          int stride) {
-  MarkerTrajectories out;
-  out.labels = in.labels;
-  out.descriptions = in.descriptions;
-  out.descriptions.resize(out.labels.size());
-  out.frame_rate_hz = in.frame_rate_hz / stride;
-  const int end = std::min(in.num_frames, start + count);
-  for (int f = start; f < end; f += stride) {
-    for (int m = 0; m < in.NumMarkers(); ++m) {
-      out.positions_mm.push_back(in.positions_mm[in.Index(f, m)]);
-      out.valid.push_back(in.valid[in.Index(f, m)]);
-    }
-    ++out.num_frames;
-  }
-  return out;
-}
-
 // CMU 135_02 (karate, narrow functional shoulders, a spine that bends):
 // calibrated from frames 0-2399 (every 2nd), the model is fitted frame by
 // frame to those frames and to frames 3000-4199 it never saw. Before the
@@ -49,7 +30,7 @@ TEST(CalibratorRealDataTest, CmuKarateModelFitsCalibrationAndHeldOutFrames) {
   CalibrationOptions options;
   options.max_fit_frames = 60;
   const CalibrationResult result =
-      Calibrate(Frames(all, 0, 2400, 2), marker_set, s, options, trial.string());
+      Calibrate(SliceFrames(all, 0, 2400, 2), marker_set, s, options, trial.string());
   ASSERT_FALSE(result.fit_frames.empty());
 
   // The torso: shoulders as far apart as the subject's centres (~260 mm,
@@ -61,11 +42,11 @@ TEST(CalibratorRealDataTest, CmuKarateModelFitsCalibrationAndHeldOutFrames) {
   EXPECT_LT(result.bone_lengths_mm(l_shoulder_bone), 300.0);
 
   const MotionFit calibration_frames =
-      FitMotion(Frames(all, 0, 2400, 2), s, result, options.per_frame_fit, 5, nullptr,
-                options.restarts);
+      FitMotion(SliceFrames(all, 0, 2400, 2), s, result, options.per_frame_fit, 5,
+                nullptr, options.restarts);
   const MotionFit held_out =
-      FitMotion(Frames(all, 3000, 1200, 2), s, result, options.per_frame_fit, 5, nullptr,
-                options.restarts);
+      FitMotion(SliceFrames(all, 3000, 1200, 2), s, result, options.per_frame_fit, 5,
+                nullptr, options.restarts);
   std::printf(
       "CMU 135_02: calibration frames RMS %.2f mm (median %.2f, p95 %.2f); held out "
       "3000-4199 RMS %.2f mm (median %.2f, p95 %.2f)\n",

@@ -35,4 +35,9 @@ struct MarkerTrajectories {
   void Resize(int frames);
 };
 
+// Every `stride`-th frame of [start, start + count) of `in` (count < 0: to
+// the end), the frame rate divided by the stride, first_frame moved on.
+MarkerTrajectories SliceFrames(const MarkerTrajectories& in, int start, int count,
+                               int stride = 1);
+
 }  // namespace skeltrack

@@ -16,6 +16,7 @@
 #include "core/simulation/motion_generator.h"
 #include "core/simulation/procedural_subject.h"
 #include "core/util/error.h"
+#include "tests/support/exact_model.h"
 
 namespace skeltrack {
 namespace {
@@ -36,7 +37,6 @@ const Scene& KarateScene() {
   static const Scene scene = [] {
     Scene out;
     const ProceduralSubject subject = MakeDefaultSubject(SubjectOptions{});
-    const SkeletonDefinition& skeleton = *subject.skeleton;
     MotionOptions karate;
     karate.frame_rate_hz = 100.0;
     karate.duration_s = 4.0;
@@ -52,31 +52,7 @@ const Scene& KarateScene() {
             Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
       }
     }
-    CalibrationModel& model = out.model;
-    model.skeleton_name = skeleton.name();
-    model.height_mm = subject.options.height_mm;
-    for (int b = 0; b < skeleton.NumBones(); ++b) {
-      model.bone_names.push_back(skeleton.bones()[b].name);
-      model.bone_lengths_mm.push_back(subject.bone_lengths_mm[b]);
-    }
-    for (const SubjectMarker& m : subject.markers) {
-      // The offset from the segment's origin, as the marker model keeps it.
-      Eigen::Vector3d offset = m.offset_mm;
-      if (m.joint_index != skeleton.segments()[m.segment_index].joint) {
-        const JointDefinition& joint = skeleton.joint(m.joint_index);
-        offset += joint.direction_in_parent * subject.bone_lengths_mm[joint.bone];
-      }
-      MarkerAttachment a;
-      a.label = m.label;
-      a.joint = m.joint_index;
-      a.segment = m.segment_index;
-      a.distance_to_joint_mm = m.offset_mm.norm();
-      a.offset_in_segment_mm = offset;
-      a.offset_spread_mm = Eigen::Vector3d::Constant(1.0);
-      a.has_distance = true;
-      a.has_offset = true;
-      model.marker_model.markers.push_back(a);
-    }
+    out.model = testing_support::ExactModel(subject);
     return out;
   }();
   return scene;
