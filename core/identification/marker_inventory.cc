@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 
 #include "core/identification/inventory_geometry.h"
 
@@ -37,10 +38,11 @@ bool HasAnchor(const BodyState& body, int label) {
   return body.valid && label < body.NumLabels() && body.anchors[label].joint >= 0;
 }
 
-// Clears the `dropped` labels (flag kFlagFitRejected) and frees their points;
-// returns how many.
+// Clears the `dropped` labels (`flag`, kFlagFitRejected by default) and frees
+// their points; returns how many.
 int DropRejectedLabels(const std::vector<int>& dropped, std::vector<int>* point_label,
-                       std::vector<LabelEstimate>* labels) {
+                       std::vector<LabelEstimate>* labels,
+                       uint32_t flag = kFlagFitRejected) {
   for (int l : dropped) {
     LabelEstimate& estimate = (*labels)[l];
     if (point_label != nullptr &&
@@ -49,7 +51,7 @@ int DropRejectedLabels(const std::vector<int>& dropped, std::vector<int>* point_
       (*point_label)[estimate.point] = -1;
     }
     estimate.Clear();
-    estimate.flags |= kFlagFitRejected;
+    estimate.flags |= flag;
   }
   return static_cast<int>(dropped.size());
 }
@@ -85,6 +87,10 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
        &O::closest_limb_lost_gate_mm, 0.1, 5000.0},
       {"rigidity-tolerance", "Slack of the segment rigidity test", "mm",
        &O::rigidity_tolerance_mm, 0.0, 500.0},
+      {"reacquisition-check",
+       "A label 3-D tracking carried on from a placed or predicted position must pass "
+       "the segment rigidity test against the labels tracked on from measured points",
+       "", &O::reacquisition_check, 0.0, 1.0},
       {"binding", "Bind markers straying beyond their joint sphere back onto it", "",
        &O::binding, 0.0, 1.0},
       {"binding-tolerance",
@@ -176,14 +182,19 @@ std::optional<Eigen::Vector3d> MarkerInventory::ModelPosition(
   const MarkerAnchor& anchor = body.anchors[label];
   const std::optional<Eigen::Vector3d> local =
       label < history.NumLabels() ? history.LastLocal(label) : std::nullopt;
+  // An unreliable offset (its spread finite but wide) still bounds where
+  // the marker can be: a local position recorded from a wrong point that
+  // drifted away is not carried on.
+  const bool has_offset = std::isfinite(anchor.offset_spread_mm);
   if (local && anchor.has_segment_frame) {
     const Eigen::Vector3d carried =
         anchor.segment_origin_in_world_mm + anchor.world_from_segment * *local;
-    if (!anchor.offset_reliable ||
-        (carried - anchor.model_in_world_mm).norm() <=
-            options_.fit_reject_mm + options_.spread_factor * anchor.offset_spread_mm) {
+    const double bound = (anchor.offset_reliable ? 1.0 : 2.0) * options_.fit_reject_mm +
+                         options_.spread_factor * anchor.offset_spread_mm;
+    if (!has_offset || (carried - anchor.model_in_world_mm).norm() <= bound) {
       return carried;
     }
+    return anchor.model_in_world_mm;
   }
   if (anchor.offset_reliable) return anchor.model_in_world_mm;
   return std::nullopt;
@@ -305,6 +316,63 @@ int MarkerInventory::Monocular(const FrameObservations& obs, const BodyState& bo
   return accepted;
 }
 
+bool MarkerInventory::RigidWithFound(int label, const Eigen::Vector3d& point_in_world_mm,
+                                     const BodyState& body,
+                                     const std::vector<LabelEstimate>& labels,
+                                     const std::function<bool(int)>& counts) const {
+  const MarkerAnchor& anchor = body.anchors[label];
+  for (int n = 0; n < static_cast<int>(labels.size()); ++n) {
+    const LabelEstimate& other = labels[n];
+    if (n == label || !other.found || other.source == MarkerSource::kPredicted) continue;
+    if (!HasAnchor(body, n) || !body.Related(label, n) || !counts(n)) continue;
+    const MarkerAnchor& other_anchor = body.anchors[n];
+    if (!SegmentRigidityHolds(point_in_world_mm, anchor.distance_mm,
+                              other.position_in_world_mm, other_anchor.distance_mm,
+                              body.JointDistanceMm(label, n),
+                              options_.rigidity_tolerance_mm)) {
+      return false;
+    }
+    // Beyond the paper: with reliable local offsets on one segment, the two
+    // markers keep their model distance.
+    if (anchor.offset_reliable && other_anchor.offset_reliable &&
+        anchor.segment == other_anchor.segment && anchor.segment >= 0) {
+      const double model_distance =
+          (anchor.model_in_world_mm - other_anchor.model_in_world_mm).norm();
+      const double distance = (point_in_world_mm - other.position_in_world_mm).norm();
+      const double slack = options_.rigidity_tolerance_mm +
+                           options_.spread_factor *
+                               (anchor.offset_spread_mm + other_anchor.offset_spread_mm);
+      if (std::abs(distance - model_distance) > slack) return false;
+    }
+  }
+  return true;
+}
+
+int MarkerInventory::CheckReacquired(const BodyState& body, const LabelHistory& history,
+                                     std::vector<LabelEstimate>* labels,
+                                     std::vector<int>* point_label) const {
+  if (!options_.reacquisition_check || !body.valid) return 0;
+  const int num_labels = static_cast<int>(labels->size());
+  if (history.NumLabels() != num_labels) return 0;
+  // Carried from a placed, predicted or monocular position in f-1.
+  auto reacquired = [&](int l) {
+    const LabelEstimate& e = (*labels)[l];
+    return e.found && e.point >= 0 && history.Depth(l) >= 1 && !history.Measured(l, 1);
+  };
+  // A label tracked on from a measured point of f-1, measured again now.
+  auto continuing = [&](int n) {
+    return history.Depth(n) >= 1 && history.Measured(n, 1) && !reacquired(n) &&
+           PartnerDistances::Measured((*labels)[n]);
+  };
+  std::vector<int> dropped;
+  for (int l = 0; l < num_labels; ++l) {
+    if (!reacquired(l) || !HasAnchor(body, l)) continue;
+    if (!RigidWithFound(l, (*labels)[l].position_in_world_mm, body, *labels, continuing))
+      dropped.push_back(l);
+  }
+  return DropRejectedLabels(dropped, point_label, labels, kFlagRigidityFailure);
+}
+
 int MarkerInventory::ClosestLimb(const std::vector<ReconstructedPoint>& points,
                                  const BodyState& body, const LabelHistory& history,
                                  const CentroidLabels* linked_labels,
@@ -374,33 +442,8 @@ int MarkerInventory::ClosestLimb(const std::vector<ReconstructedPoint>& points,
   for (const Candidate& k : candidates) {
     LabelEstimate& estimate = (*labels)[k.label];
     if (estimate.found || (*point_label)[k.index] != -1) continue;
-    const MarkerAnchor& anchor = body.anchors[k.label];
-    bool rigid = true;
-    for (int n = 0; n < num_labels && rigid; ++n) {
-      const LabelEstimate& other = (*labels)[n];
-      if (n == k.label || !other.found || other.source == MarkerSource::kPredicted)
-        continue;
-      if (!HasAnchor(body, n) || !body.Related(k.label, n)) continue;
-      const MarkerAnchor& other_anchor = body.anchors[n];
-      if (!SegmentRigidityHolds(k.point_in_world_mm, anchor.distance_mm,
-                                other.position_in_world_mm, other_anchor.distance_mm,
-                                body.JointDistanceMm(k.label, n),
-                                options_.rigidity_tolerance_mm)) {
-        rigid = false;
-      }
-      // Beyond the paper: with reliable local offsets on one segment, the
-      // two markers keep their model distance.
-      if (rigid && anchor.offset_reliable && other_anchor.offset_reliable &&
-          anchor.segment == other_anchor.segment && anchor.segment >= 0) {
-        const double model_distance =
-            (anchor.model_in_world_mm - other_anchor.model_in_world_mm).norm();
-        const double distance = (k.point_in_world_mm - other.position_in_world_mm).norm();
-        const double slack = options_.rigidity_tolerance_mm +
-                             options_.spread_factor * (anchor.offset_spread_mm +
-                                                       other_anchor.offset_spread_mm);
-        if (std::abs(distance - model_distance) > slack) rigid = false;
-      }
-    }
+    const bool rigid = RigidWithFound(k.label, k.point_in_world_mm, body, *labels,
+                                      [](int) { return true; });
     if (!rigid) {
       estimate.flags |= kFlagRigidityFailure;
       if (stats != nullptr) ++stats->rigidity_failures;
@@ -593,6 +636,11 @@ int MarkerInventory::RejectByFit(const BodyState& fitted_body,
     }
     if (anchor.offset_reliable) {
       const double limit = (local ? 2.0 : 1.0) * options_.fit_reject_mm + spread;
+      off = off ||
+            (estimate.position_in_world_mm - anchor.model_in_world_mm).norm() > limit;
+    } else if (local && std::isfinite(anchor.offset_spread_mm)) {
+      // An unreliable offset still bounds a slow drift with its wide spread.
+      const double limit = 2.0 * options_.fit_reject_mm + spread;
       off = off ||
             (estimate.position_in_world_mm - anchor.model_in_world_mm).norm() > limit;
     } else if (!local) {

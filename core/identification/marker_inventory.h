@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,6 +59,11 @@ struct InventoryOptions {
   double closest_limb_lost_gate_mm = 150.0;
   // Slack of the segment rigidity test (bone length +- both distances). mm.
   double rigidity_tolerance_mm = 10.0;
+  // Beyond the paper: a label that 3-D tracking carried on from a position
+  // that was not measured in f-1 (placed by the model, predicted, monocular)
+  // has only that uncertain position behind it, as a closest-limb candidate
+  // has; it must pass the same rigidity test (CheckReacquired). Switchable.
+  bool reacquisition_check = true;
 
   // Step 5, position correction (binding to the joint sphere); switchable.
   // Off by default: with a model calibrated on real data the sphere's radius
@@ -202,6 +208,20 @@ class MarkerInventory {
                   std::vector<int>* point_label, std::vector<LabelEstimate>* labels,
                   InventoryStepStats* stats) const;
 
+  // Beyond the paper: each found label with a point whose estimate of f-1
+  // was not measured (LabelHistory::Measured: placed, predicted or
+  // monocular; 3-D tracking carried it on from that uncertain position, and
+  // a lost wrist marker so catches its neighbour's point) must pass the
+  // segment rigidity test of step 4 (RigidWithFound) against the labels
+  // tracked on from a measured point of f-1 and measured now; else it is
+  // dropped (flag kFlagRigidityFailure, its point anonymous in
+  // `point_label`) and left to the identification steps, which weigh every
+  // lost label's claim. Returns the count; no-op when reacquisition_check
+  // is off.
+  int CheckReacquired(const BodyState& body, const LabelHistory& history,
+                      std::vector<LabelEstimate>* labels,
+                      std::vector<int>* point_label) const;
+
   // Step 5: binds found labels that are not reliably reconstructed (fewer
   // than three cameras, or monocular / closest-limb) and stray beyond their
   // joint sphere back onto it (source kBound, flag kFlagBound). No-op when
@@ -271,7 +291,8 @@ class MarkerInventory {
   // (reliable local offset), else off its joint sphere by that much. A jump
   // from where it rides is a mislabel (a swap, a ghost, a neighbour's point);
   // a steady bias is not. A label drifting slowly away is dropped once it is
-  // twice fit_reject_mm plus the spreads from its model position. A label
+  // twice fit_reject_mm plus the spreads from its model position (also for
+  // an unreliable offset, with its wide spread). A label
   // that kept its distances to its rigid partners since f-1
   // (fit_consistency_mm) is kept all the same and counted in `vetoed` (may
   // be null): then the fit is what went wrong. Returns the count dropped;
@@ -307,9 +328,12 @@ class MarkerInventory {
 
   // Where the skeleton in `body` puts a label: its segment carrying the
   // label's last seen local position (LabelHistory::LastLocal) when that
-  // agrees with the reliable local offset of the model within fit_reject_mm
-  // plus spread_factor offset spreads (or the offset is unreliable), else the
-  // model position (reliable offset), else nullopt.
+  // agrees with the model's local offset within fit_reject_mm plus
+  // spread_factor offset spreads (twice fit_reject_mm for an unreliable
+  // offset; any position without an offset), else the offset's model
+  // position (a local position recorded from a wrong point that drifted
+  // away is not carried on), else, without a local position, the model
+  // position of a reliable offset, else nullopt.
   std::optional<Eigen::Vector3d> ModelPosition(int label, const BodyState& body,
                                                const LabelHistory& history) const;
 
@@ -318,6 +342,15 @@ class MarkerInventory {
   static bool Reliable(const LabelEstimate& estimate);
 
  private:
+  // The segment rigidity test of step 4 for `label` at `point_in_world_mm`
+  // against every found, not predicted label related to it for which
+  // `counts` holds: bone length +- both marker-to-joint distances
+  // (SegmentRigidityHolds, rigidity_tolerance_mm), and on one segment with
+  // reliable local offsets their model distance (plus spread_factor spreads).
+  bool RigidWithFound(int label, const Eigen::Vector3d& point_in_world_mm,
+                      const BodyState& body, const std::vector<LabelEstimate>& labels,
+                      const std::function<bool(int)>& counts) const;
+
   // The triples part of IdentifyByPartners.
   int IdentifyLostTriples(const std::vector<ReconstructedPoint>& points,
                           const PartnerDistances& partners, std::vector<int>* point_label,

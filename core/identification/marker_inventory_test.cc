@@ -358,6 +358,53 @@ TEST(MarkerInventoryTest, FitIdentifiesAnonymousPointsNearModelPositions) {
   EXPECT_FALSE(two[1].found);
 }
 
+TEST_F(ClosestLimbTest, ALabelCarriedOnFromAPlacedPositionMustKeepTheLimbRigid) {
+  const MarkerInventory inventory({}, InventoryOptions{});
+  // f-1: the shoulder marker measured, the elbow marker placed by the model.
+  std::vector<LabelEstimate> before(2);
+  before[0] =
+      Observed(shoulder_ + Eigen::Vector3d(50, 0, 0), MarkerSource::kTrinocular, 3);
+  before[1].found = true;
+  before[1].position_in_world_mm = Eigen::Vector3d(20, 0, 1080);
+  before[1].source = MarkerSource::kPredicted;
+  history_.Push(before, {shoulder_, elbow_});
+  // 3-D tracking carried the elbow label on from there onto a neighbour's
+  // point 420 mm from the shoulder marker (more than 300 + 50 + 40 + 10).
+  std::vector<ReconstructedPoint> points = {Point(Eigen::Vector3d(0, 0, 1480)),
+                                            Point(Eigen::Vector3d(0, 0, 1060))};
+  std::vector<LabelEstimate> labels(2);
+  labels[0].SetFromPoint(points[0], 0, MarkerSource::kTracked);
+  labels[0].position_in_world_mm = Eigen::Vector3d(0, 0, 1480);
+  labels[1].SetFromPoint(points[1], 1, MarkerSource::kTracked);
+  std::vector<int> point_label = {0, 1};
+  EXPECT_EQ(inventory.CheckReacquired(body_, history_, &labels, &point_label), 1);
+  EXPECT_TRUE(labels[0].found);  // measured in f-1: not a re-acquisition
+  EXPECT_FALSE(labels[1].found);
+  EXPECT_TRUE(labels[1].flags & kFlagRigidityFailure);
+  EXPECT_EQ(point_label, (std::vector<int>{0, -1}));
+
+  // A point the rigidity allows stays; so does everything with the check off.
+  labels[1] = LabelEstimate{};
+  points[1] = Point(Eigen::Vector3d(38, 0, 1090));
+  labels[1].SetFromPoint(points[1], 1, MarkerSource::kTracked);
+  point_label = {0, 1};
+  EXPECT_EQ(inventory.CheckReacquired(body_, history_, &labels, &point_label), 0);
+  EXPECT_TRUE(labels[1].found);
+  points[1] = Point(Eigen::Vector3d(0, 0, 1060));
+  labels[1].SetFromPoint(points[1], 1, MarkerSource::kTracked);
+  InventoryOptions off;
+  off.reacquisition_check = false;
+  EXPECT_EQ(
+      MarkerInventory({}, off).CheckReacquired(body_, history_, &labels, &point_label),
+      0);
+  EXPECT_TRUE(labels[1].found);
+  // The shoulder label judges only when it was tracked on from a measured
+  // point: placed in f-1 too, it does not.
+  before[0].source = MarkerSource::kPredicted;
+  history_.Push(before, {shoulder_, elbow_});
+  EXPECT_EQ(inventory.CheckReacquired(body_, history_, &labels, &point_label), 0);
+}
+
 TEST(MarkerInventoryTest, ModelPositionRidesTheSegmentUnlessItLeftTheModel) {
   const Eigen::Vector3d origin(0, 0, 1000);
   const BodyState body = RigidSegment(origin, kOffsets);
@@ -380,6 +427,46 @@ TEST(MarkerInventoryTest, ModelPositionRidesTheSegmentUnlessItLeftTheModel) {
               0.0, 1e-9);
   EXPECT_NEAR(
       (*inventory.ModelPosition(1, moved, history) - moved.anchors[1].model_in_world_mm)
+          .norm(),
+      0.0, 1e-9);
+}
+
+TEST(MarkerInventoryTest, AnUnreliableOffsetStillBoundsADriftingLabel) {
+  const Eigen::Vector3d origin(0, 0, 1000);
+  BodyState body = RigidSegment(origin, kOffsets);
+  // Label 0's offset is unreliable (spread 10 mm > the 8 mm of the tracker),
+  // but known: a label far off it sits on a wrong point.
+  body.anchors[0].offset_reliable = false;
+  body.anchors[0].offset_spread_mm = 10.0;
+  const MarkerInventory inventory({}, InventoryOptions{});
+  std::vector<Eigen::Vector3d> seen;
+  for (const Eigen::Vector3d& o : kOffsets) seen.push_back(origin + o);
+  // Recorded 30 mm off its offset: where the segment carries it.
+  LabelHistory history(4);
+  seen[0] += Eigen::Vector3d(0, 30, 0);
+  history.Push(OnPoints(seen), body);
+  EXPECT_NEAR((*inventory.ModelPosition(0, body, history) - seen[0]).norm(), 0.0, 1e-9);
+  std::vector<LabelEstimate> labels = OnPoints(seen);
+  std::vector<int> point_label = {0, 1, 2, 3};
+  EXPECT_EQ(inventory.RejectByFit(body, history, &labels, &point_label), 0);
+  // A wrong point drifted 160 mm away in small steps, each within the
+  // frame-to-frame check, while the segment's other markers were unseen:
+  // beyond 2 x 45 + 3 x 10 mm of the offset, the label is dropped and the
+  // model no longer carries the drifted local position.
+  LabelHistory drifted(4);
+  for (int step = 1; step <= 16; ++step) {
+    seen[0] = origin + kOffsets[0] + Eigen::Vector3d(0, 10.0 * step, 0);
+    labels = OnPoints(seen);
+    for (int l = 1; l < 4; ++l) labels[l] = LabelEstimate{};
+    point_label = {0, -1, -1, -1};
+    const int dropped = inventory.RejectByFit(body, drifted, &labels, &point_label);
+    EXPECT_EQ(dropped, 10.0 * step > 120.0 ? 1 : 0) << "step " << step;
+    labels = OnPoints(seen);
+    for (int l = 1; l < 4; ++l) labels[l] = LabelEstimate{};
+    drifted.Push(labels, body);
+  }
+  EXPECT_NEAR(
+      (*inventory.ModelPosition(0, body, drifted) - body.anchors[0].model_in_world_mm)
           .norm(),
       0.0, 1e-9);
 }

@@ -302,7 +302,8 @@ class VisibilityStep : public TrackStep {
 };
 
 // Takes the labels tracking gave into the inventory and drops those off the
-// body (ghosts). Count: dropped.
+// body (ghosts) and those carried on from an unmeasured position onto a point
+// their limb's rigidity rules out. Count: dropped.
 class OffBodyStep : public TrackStep {
  public:
   explicit OffBodyStep(Loop& loop) : loop_(loop) {}
@@ -322,11 +323,16 @@ class OffBodyStep : public TrackStep {
         L.PostureTrusted() || !L.options.inventory.fit_check
             ? L.inventory.RejectOffBody(L.body, &L.labels, &current.label_of_point)
             : 0;
+    // Labels carried on from an unmeasured position must keep the rigidity
+    // of their limb, as a closest-limb candidate must.
+    const int unfounded = L.inventory.CheckReacquired(L.body, L.history, &L.labels,
+                                                      &current.label_of_point);
     for (int l = 0; l < L.num_labels; ++l) {
       if (!L.labels[l].found) current.point_of_label[l] = -1;
     }
     L.stats.inventory.envelope_rejected += rejected;
-    return rejected;
+    L.stats.inventory.rigidity_failures += unfounded;
+    return rejected + unfounded;
   }
 
  private:
