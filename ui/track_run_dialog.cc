@@ -289,6 +289,8 @@ TrackRunDialog::TrackRunDialog(std::shared_ptr<const CaptureSnapshot> capture,
                   VisibilityOptions::Registry(), &request_.skeleton.visibility);
     AddOptionRows(form, QStringLiteral("Marker inventory"), InventoryOptions::Registry(),
                   &request_.skeleton.inventory);
+    AddOptionRows(form, QStringLiteral("Discovery of unlabelled markers"),
+                  DiscoveryOptions::Registry(), &request_.skeleton.discovery);
     AddOptionRows(form, QStringLiteral("Skeleton fit"), FitterOptions::Registry(),
                   &request_.skeleton.fitter);
   } else if (kind == RunKind::kCalibrate) {

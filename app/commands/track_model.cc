@@ -121,6 +121,8 @@ void AddSkeletonTrackOptions(CLI::App* sub, SkeletonTrackerOptions* options) {
                      "Visibility and occlusion tests");
   AddRegistryOptions(sub, InventoryOptions::Registry(), &options->inventory,
                      "Marker inventory");
+  AddRegistryOptions(sub, DiscoveryOptions::Registry(), &options->discovery,
+                     "Discovery of unlabelled markers");
   AddRegistryOptions(sub, FitterOptions::Registry(), &options->fitter, "Skeleton fit");
 }
 

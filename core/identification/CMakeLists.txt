@@ -7,6 +7,7 @@ skeltrack_add_library(identification
     body_state_builder.cc
     inventory_geometry.cc
     label_state.cc
+    marker_discovery.cc
     marker_inventory.cc
     partner_distances.cc
     visibility.cc
@@ -23,6 +24,7 @@ skeltrack_add_test(identification_test
   SOURCES
     body_state_builder_test.cc
     inventory_geometry_test.cc
+    marker_discovery_test.cc
     marker_inventory_test.cc
     partner_distances_test.cc
     visibility_test.cc

@@ -45,7 +45,7 @@ int DropRejectedLabels(const std::vector<int>& dropped, std::vector<int>* point_
                        uint32_t flag = kFlagFitRejected) {
   for (int l : dropped) {
     LabelEstimate& estimate = (*labels)[l];
-    if (point_label != nullptr &&
+    if (point_label != nullptr && estimate.point >= 0 &&
         estimate.point < static_cast<int>(point_label->size()) &&
         (*point_label)[estimate.point] == l) {
       (*point_label)[estimate.point] = -1;

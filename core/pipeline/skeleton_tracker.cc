@@ -43,7 +43,7 @@ FitterOptions PlainFitterOptions(FitterOptions options) {
 std::string SkeletonTrackerOptions::Check() const {
   for (const std::string& problem :
        {Registry().Check(*this), controller.Check(), visibility.Check(),
-        inventory.Check(), fitter.Check(), body_solids.Check()}) {
+        inventory.Check(), discovery.Check(), fitter.Check(), body_solids.Check()}) {
     if (!problem.empty()) return problem;
   }
   return "";
@@ -81,6 +81,7 @@ struct SkeletonTracker::Loop {
        const CalibrationModel& model, const SkeletonTrackerOptions& options)
       : capture(capture),
         skeleton(skeleton),
+        calibrated_marker_model(model.marker_model),
         marker_model(model.marker_model),
         bone_lengths_mm(model.BoneLengths(skeleton)),
         options(options),
@@ -91,12 +92,21 @@ struct SkeletonTracker::Loop {
         inventory(capture.cameras, options.inventory),
         history(model.marker_model.NumMarkers()),
         partners(model.marker_model.NumMarkers(), options.inventory.partner_min_samples,
-                 options.inventory.partner_max_spread_mm) {
+                 options.inventory.partner_max_spread_mm),
+        discovery({}, options.discovery) {
     for (int l = 0; l < num_labels; ++l) model_of_label.push_back(l);
   }
 
   // Resets the per-run state.
   void Start(int num_frames) {
+    // Spheres discovered in a run are that run's.
+    marker_model = calibrated_marker_model;
+    std::vector<int> to_discover(num_labels, -1);
+    for (int l = 0; l < num_labels; ++l) {
+      const MarkerAttachment& m = marker_model.markers[model_of_label[l]];
+      if (!m.has_distance) to_discover[l] = m.joint;
+    }
+    discovery = MarkerDiscovery(std::move(to_discover), options.discovery);
     history = LabelHistory(num_labels);
     partners = PartnerDistances(num_labels, options.inventory.partner_min_samples,
                                 options.inventory.partner_max_spread_mm);
@@ -171,7 +181,8 @@ struct SkeletonTracker::Loop {
 
   const Capture& capture;
   const SkeletonDefinition& skeleton;
-  const MarkerModel& marker_model;
+  const MarkerModel& calibrated_marker_model;
+  MarkerModel marker_model;  // the calibrated one plus the spheres discovered
   Eigen::VectorXd bone_lengths_mm;
   SkeletonTrackerOptions options;
   int num_labels = 0;
@@ -204,6 +215,7 @@ struct SkeletonTracker::Loop {
   BodyState fitted_body;
   LabelHistory history;
   PartnerDistances partners;  // learned in this run
+  MarkerDiscovery discovery;  // markers no seed labelled and calibration never saw
 
   SkeletonTrackStats stats;
   std::vector<MarkerSource> sources;  // [frame * num_labels + label]
@@ -559,6 +571,40 @@ class FitStep : public TrackStep {
   Loop& loop_;
 };
 
+// Beyond the paper: a marker no seed labelled and calibration never measured
+// is found as the anonymous point that keeps its distance to the marker's
+// joint (MarkerDiscovery); that distance becomes its sphere for the rest of
+// the run. Count: markers discovered.
+class DiscoverStep : public TrackStep {
+ public:
+  explicit DiscoverStep(Loop& loop) : loop_(loop) {}
+  std::string_view Name() const override { return "discovered"; }
+  int Run(TrackContext& context) override {
+    Loop& L = loop_;
+    if (!L.discovery.Active()) return 0;
+    FrameState& current = context.current;
+    const BodyState& body = L.fitted_this_frame ? L.fitted_body : L.body;
+    const std::vector<MarkerDiscovery::Found> found =
+        L.discovery.Update(current.points, current.label_of_point, L.labels, body);
+    for (const MarkerDiscovery::Found& f : found) {
+      MarkerAttachment& m = L.marker_model.markers[L.model_of_label[f.label]];
+      m.has_distance = true;
+      m.distance_to_joint_mm = f.distance_mm;
+      m.distance_spread_mm = f.spread_mm;
+      LabelEstimate& estimate = L.labels[f.label];
+      estimate = LabelEstimate{};
+      estimate.SetFromPoint(current.points[f.point], f.point, MarkerSource::kClosestLimb);
+      current.label_of_point[f.point] = f.label;
+      LOG(INFO) << "frame " << L.frame << ": discovered label " << f.label << " ("
+                << m.label << ") " << f.distance_mm << " mm from its joint";
+    }
+    return static_cast<int>(found.size());
+  }
+
+ private:
+  Loop& loop_;
+};
+
 // Herda 2.4 step 6 (placement by the fitted skeleton), then the labels are
 // written back into the frame. Count: markers placed by the model.
 class PlaceStep : public TrackStep {
@@ -692,6 +738,7 @@ TrackResult SkeletonTracker::Run(const std::vector<SeedMarker>& seed,
   steps.push_back(std::make_unique<BindStep>(L));
   steps.push_back(std::make_unique<PredictStep>(L));
   steps.push_back(std::make_unique<FitStep>(L));
+  steps.push_back(std::make_unique<DiscoverStep>(L));
   steps.push_back(std::make_unique<PlaceStep>(L));
   controller.SetSteps(std::move(steps));
 
@@ -701,6 +748,7 @@ TrackResult SkeletonTracker::Run(const std::vector<SeedMarker>& seed,
   AppendSettings(SkeletonTrackerOptions::Registry(), options_, &report_.settings);
   AppendSettings(VisibilityOptions::Registry(), options_.visibility, &report_.settings);
   AppendSettings(InventoryOptions::Registry(), options_.inventory, &report_.settings);
+  AppendSettings(DiscoveryOptions::Registry(), options_.discovery, &report_.settings);
   AppendSettings(FitterOptions::Registry(), options_.fitter, &report_.settings);
 
   // The inventory's sources and flags (the controller writes points only).

@@ -10,6 +10,7 @@
 
 #include "core/calibration/calibration_model.h"
 #include "core/fitting/skeleton_fitter.h"
+#include "core/identification/marker_discovery.h"
 #include "core/identification/marker_inventory.h"
 #include "core/identification/visibility.h"
 #include "core/io/capture.h"
@@ -30,6 +31,7 @@ struct SkeletonTrackerOptions {
   TrackControllerOptions controller;
   VisibilityOptions visibility;
   InventoryOptions inventory;
+  DiscoveryOptions discovery;
   // The per-frame fit projects steps on the joint limits and skips the step
   // that only confirms convergence (the fast path).
   FitterOptions fitter{.project_joint_limits = true,

@@ -99,6 +99,49 @@ TEST_F(SkeletonTrackerTest, BeatsTheBaselineOnASimulatedCapture) {
   EXPECT_TRUE(report["skeleton"].contains("stereo_matches"));
 }
 
+TEST_F(SkeletonTrackerTest, DiscoversAMarkerNoSeedLabelledAndCalibrationNeverSaw) {
+  // LFIN is hidden in frame 0 (not in the seed); here calibration never
+  // measured it either: the model knows only its joint.
+  CalibrationModel model = scene_->model;
+  const int lfin = model.marker_model.Find("LFIN");
+  ASSERT_GE(lfin, 0);
+  for (const SeedMarker& s : scene_->seed) ASSERT_NE(s.label, "LFIN");
+  MarkerAttachment& attachment = model.marker_model.markers[lfin];
+  const double calibrated_mm = attachment.distance_to_joint_mm;
+  attachment.has_distance = false;
+  attachment.has_offset = false;
+  attachment.distance_to_joint_mm = 0.0;
+
+  auto lfin_score = [&](const TrackResult& result) {
+    const Evaluation score = Score(result);
+    EXPECT_EQ(score.overall.ghost, 0);
+    EXPECT_EQ(score.overall.swap, 0);
+    for (const LabelEvaluation& label : score.labels) {
+      if (label.label == "LFIN") return label;
+    }
+    ADD_FAILURE() << "no LFIN in the result";
+    return LabelEvaluation{};
+  };
+  SkeletonTracker tracker(scene_->capture, DefaultSkeleton(), model,
+                          SkeletonTrackerOptions{});
+  const LabelEvaluation found = lfin_score(tracker.Run(scene_->seed));
+  EXPECT_EQ(tracker.report().Total("discovered"), 1);
+  // Found once it kept its distance for 20 frames (frame 127 of 400:
+  // 68.3 % measured), then kept, never on a wrong point.
+  EXPECT_EQ(found.counts.wrong + found.counts.swap + found.counts.ghost, 0);
+  EXPECT_GE(found.accuracy, 0.65);
+  EXPECT_LE(found.counts.missing, 140);
+  // Without discovery it stays missing.
+  SkeletonTrackerOptions off;
+  off.discovery.enabled = false;
+  SkeletonTracker without(scene_->capture, DefaultSkeleton(), model, off);
+  const LabelEvaluation lost = lfin_score(without.Run(scene_->seed));
+  EXPECT_EQ(without.report().Total("discovered"), 0);
+  EXPECT_EQ(lost.counts.correct, 0);
+  RecordProperty("lfin_accuracy", std::to_string(found.accuracy));
+  RecordProperty("lfin_calibrated_distance_mm", std::to_string(calibrated_mm));
+}
+
 TEST_F(SkeletonTrackerTest, StopFlagEndsTheRunEarly) {
   SkeletonTracker tracker(scene_->capture, DefaultSkeleton(), scene_->model,
                           SkeletonTrackerOptions{});
