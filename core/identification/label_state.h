@@ -35,7 +35,7 @@ struct LabelEstimate {
   MarkerSource source = MarkerSource::kMissing;
   int point = -1;  // index into the frame's reconstructed points, -1 when none
   double residual_px = std::numeric_limits<double>::quiet_NaN();
-  std::vector<CentroidRef> centroids;  // the centroids that made it
+  CentroidList centroids;  // the centroids that made it
   uint32_t flags = kFlagNone;
 
   // Marks the label found from a reconstructed point.

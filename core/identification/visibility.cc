@@ -107,6 +107,7 @@ VisibilityStats VisibilityTester::FilterPoints(
   const double max_residual_px = reconstructor.options().max_residual_px;
   std::vector<ReconstructedPoint> kept;
   kept.reserve(points->size());
+  CentroidList passing;
   for (size_t old = 0; old < points->size(); ++old) {
     ReconstructedPoint& point = (*points)[old];
     if (old_to_new != nullptr) (*old_to_new)[old] = static_cast<int>(kept.size());
@@ -122,7 +123,7 @@ VisibilityStats VisibilityTester::FilterPoints(
     bool rejected = false;
     // Each round drops at least one view, so this ends within NumCameras rounds.
     while (true) {
-      std::vector<CentroidRef> passing;
+      passing.clear();
       for (const CentroidRef& ref : point.centroids) {
         ++stats.views_tested;
         if (!FacesCamera(point.position_in_world_mm, marker.normal_in_world,

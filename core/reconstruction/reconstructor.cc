@@ -15,13 +15,13 @@ namespace {
 // linear"); two are enough for marker-scale noise.
 constexpr int kReweightRounds = 2;
 
-void SortByCamera(std::vector<CentroidRef>* refs) {
+void SortByCamera(CentroidList* refs) {
   std::sort(refs->begin(), refs->end(), [](const CentroidRef& x, const CentroidRef& y) {
     return x.camera < y.camera;
   });
 }
 
-bool HasCamera(const std::vector<CentroidRef>& refs, int camera) {
+bool HasCamera(const CentroidList& refs, int camera) {
   for (const CentroidRef& r : refs) {
     if (r.camera == camera) return true;
   }
@@ -68,12 +68,12 @@ Reconstructor::Reconstructor(std::vector<Camera> cameras,
 }
 
 std::optional<ReconstructedPoint> Reconstructor::Triangulate(
-    const FrameObservations& obs, const std::vector<CentroidRef>& refs) const {
+    const FrameObservations& obs, const CentroidList& refs) const {
   return TriangulateWithWorst(obs, refs, nullptr, nullptr);
 }
 
 std::optional<ReconstructedPoint> Reconstructor::TriangulateWithWorst(
-    const FrameObservations& obs, const std::vector<CentroidRef>& refs, double* worst_px,
+    const FrameObservations& obs, const CentroidList& refs, double* worst_px,
     size_t* worst_index) const {
   if (refs.size() < 2) return std::nullopt;
   // Each camera's two rows of the DLT system (HZ 12.2) give a fixed 3x3
@@ -178,7 +178,7 @@ std::optional<ReconstructedPoint> Reconstructor::TriangulateWithWorst(
 }
 
 std::optional<ReconstructedPoint> Reconstructor::TriangulatePruned(
-    const FrameObservations& obs, std::vector<CentroidRef> refs) const {
+    const FrameObservations& obs, CentroidList refs) const {
   // Drop the worst camera while the mean residual is too high or one camera
   // is farther off than a re-projection would have collected (the worst
   // camera comes with the triangulation's own residuals).
@@ -223,7 +223,7 @@ std::optional<ReconstructedPoint> Reconstructor::SwapToNearest(
 bool Reconstructor::CollectFurther(const FrameObservations& obs,
                                    const CentroidOwners& owners,
                                    const ReconstructedPoint& point,
-                                   std::vector<CentroidRef>* extended) const {
+                                   CentroidList* extended) const {
   const double tolerance_px = options_.reprojection_tolerance_px;
   bool any = false;
   for (int c = 0; c < NumCameras(); ++c) {
@@ -237,7 +237,7 @@ bool Reconstructor::CollectFurther(const FrameObservations& obs,
     if (j < 0) continue;
     if (!any) {
       // Copied only when a camera is added (most points gain none).
-      extended->reserve(point.centroids.size() + static_cast<size_t>(NumCameras()));
+      extended->reserve(static_cast<size_t>(NumCameras()));
       extended->assign(point.centroids.begin(), point.centroids.end());
       any = true;
     }
@@ -248,13 +248,12 @@ bool Reconstructor::CollectFurther(const FrameObservations& obs,
 }
 
 std::optional<ReconstructedPoint> Reconstructor::BuildPoint(
-    const FrameObservations& obs, std::vector<CentroidRef> refs,
-    const CentroidOwners& owners) const {
+    const FrameObservations& obs, CentroidList refs, const CentroidOwners& owners) const {
   std::optional<ReconstructedPoint> point = TriangulatePruned(obs, std::move(refs));
   if (!point) return std::nullopt;
   if (point->centroids.size() >= 3) point = SwapToNearest(obs, owners, std::move(*point));
   if (!point) return std::nullopt;
-  std::vector<CentroidRef> extended;
+  CentroidList extended;
   if (!CollectFurther(obs, owners, *point, &extended)) return point;
   std::optional<ReconstructedPoint> refined = TriangulatePruned(obs, std::move(extended));
   if (refined && refined->centroids.size() >= point->centroids.size()) return refined;
@@ -264,7 +263,7 @@ std::optional<ReconstructedPoint> Reconstructor::BuildPoint(
 std::optional<ReconstructedPoint> Reconstructor::ReconstructNear(
     const FrameObservations& obs, const Eigen::Vector3d& predicted_in_world_mm,
     double radius_mm, const CentroidOwners& owners) const {
-  std::vector<CentroidRef> refs;
+  CentroidList refs;
   for (int c = 0; c < NumCameras(); ++c) {
     if (obs.pixels[c].empty()) continue;
     const double depth_mm = cameras_[c].WorldToCamera(predicted_in_world_mm).z();
@@ -366,7 +365,7 @@ StereoStats Reconstructor::MatchStereo(const FrameObservations& obs, bool binocu
   while (!queue.empty()) {
     ReconstructedPoint point = queue.top();
     queue.pop();
-    std::vector<CentroidRef> free_refs;
+    CentroidList free_refs;
     for (const CentroidRef& ref : point.centroids) {
       if ((*owners)[ref.camera][ref.index] < 0) free_refs.push_back(ref);
     }
@@ -443,7 +442,7 @@ std::vector<int> Reconstructor::MergeDuplicates(const FrameObservations& obs,
     ReconstructedPoint result = (*points)[lead];
     if (group.size() > 1) {
       // Union, one centroid per camera: the one nearest the lead's projection.
-      std::vector<CentroidRef> refs = result.centroids;
+      CentroidList refs = result.centroids;
       for (int m : group) {
         if (m == lead) continue;
         for (const CentroidRef& ref : (*points)[m].centroids) {

@@ -61,8 +61,8 @@ class Reconstructor {
   // in normalised coordinates, reweighted by depth so that it minimises
   // image-plane error (HZ 12.2); residual = mean distorted-pixel reprojection
   // error. nullopt when the point is not in front of every camera.
-  std::optional<ReconstructedPoint> Triangulate(
-      const FrameObservations& obs, const std::vector<CentroidRef>& refs) const;
+  std::optional<ReconstructedPoint> Triangulate(const FrameObservations& obs,
+                                                const CentroidList& refs) const;
 
   // Triangulates `refs`, drops the worst camera while the residual exceeds the
   // limit (never below two), swaps a camera's centroid for a free one nearer
@@ -70,7 +70,7 @@ class Reconstructor {
   // takes the nearest free centroid within the tolerance (Herda 2.2: "the
   // point is re-projected to collect its further 2-D centroids").
   std::optional<ReconstructedPoint> BuildPoint(const FrameObservations& obs,
-                                               std::vector<CentroidRef> refs,
+                                               CentroidList refs,
                                                const CentroidOwners& owners) const;
 
   // Reconstruction from a 3-D prediction (used by tracking and its f+2
@@ -114,8 +114,7 @@ class Reconstructor {
   // found, `extended` gets the point's centroids plus them (sorted by camera)
   // and true is returned; otherwise `extended` is left alone.
   bool CollectFurther(const FrameObservations& obs, const CentroidOwners& owners,
-                      const ReconstructedPoint& point,
-                      std::vector<CentroidRef>* extended) const;
+                      const ReconstructedPoint& point, CentroidList* extended) const;
   // In each camera of the point, takes the free centroid nearest its
   // re-projection when nearer than the one it has (undoes a 2-D link swap
   // where two marker images cross), then re-triangulates.
@@ -124,14 +123,15 @@ class Reconstructor {
                                                   ReconstructedPoint point) const;
   // Triangulate, plus the largest single-camera residual (px) and its index in
   // the sorted centroids (either pointer may be null).
-  std::optional<ReconstructedPoint> TriangulateWithWorst(
-      const FrameObservations& obs, const std::vector<CentroidRef>& refs,
-      double* worst_px, size_t* worst_index) const;
+  std::optional<ReconstructedPoint> TriangulateWithWorst(const FrameObservations& obs,
+                                                         const CentroidList& refs,
+                                                         double* worst_px,
+                                                         size_t* worst_index) const;
   // Triangulates `refs` and drops the worst camera until the mean residual is
   // within max_residual_px and every camera within reprojection_tolerance_px,
   // or two remain; nullopt when the residual is still above the limit.
-  std::optional<ReconstructedPoint> TriangulatePruned(
-      const FrameObservations& obs, std::vector<CentroidRef> refs) const;
+  std::optional<ReconstructedPoint> TriangulatePruned(const FrameObservations& obs,
+                                                      CentroidList refs) const;
 
   std::vector<Camera> cameras_;
   ReconstructionOptions options_;

@@ -122,6 +122,9 @@ void TrackController::WriteFrame(const FrameState& state, TrackResult* result) c
       out.source = MarkerSource::kTracked;
     }
     out.flagged = state.flagged[label] || point.NumCameras() < 3;
+    // One allocation each instead of the growth steps of push_back.
+    out.cameras.reserve(point.centroids.size());
+    out.centroids.reserve(point.centroids.size());
     for (const CentroidRef& ref : point.centroids) {
       out.cameras.push_back(ref.camera);
       out.centroids.emplace_back(ref.camera, ref.index);

@@ -57,14 +57,14 @@ int LinkedReconstructionStep::Run(TrackContext& context) {
   for (int label = 0; label < context.num_labels; ++label) {
     const int p = previous.point_of_label[label];
     if (p < 0 || !context.tracker_3d.Active(label)) continue;
-    std::vector<CentroidRef> refs;
+    CentroidList refs;
     for (const CentroidRef& ref : previous.points[p].centroids) {
       const int k = forward[ref.camera][ref.index];
       if (k >= 0 && current.owners[ref.camera][k] < 0) refs.push_back({ref.camera, k});
     }
     if (refs.size() < 2) continue;
-    std::optional<ReconstructedPoint> point =
-        context.reconstructor.BuildPoint(current.observations, refs, current.owners);
+    std::optional<ReconstructedPoint> point = context.reconstructor.BuildPoint(
+        current.observations, std::move(refs), current.owners);
     if (!point) continue;
     point->origin = PointOrigin::kTracked;
     current.AddPoint(std::move(*point), label);

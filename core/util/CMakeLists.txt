@@ -13,4 +13,5 @@ skeltrack_add_test(util_test
     csv_test.cc
     json_test.cc
     resources_test.cc
+    small_vector_test.cc
   DEPS skeltrack::util)
