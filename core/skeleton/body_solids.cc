@@ -112,16 +112,24 @@ BodySolids BuildBodySolids(const SkeletonDefinition& skeleton, const Pose& pose,
     }
     solid.radius_mm =
         std::max(options.radius_scale * solid.radius_mm, options.min_radius_mm);
+    solid.bound_center_in_world_mm = 0.5 * (solid.a_in_world_mm + solid.b_in_world_mm);
+    solid.bound_radius_mm =
+        0.5 * (solid.b_in_world_mm - solid.a_in_world_mm).norm() + solid.radius_mm;
     out.solids.push_back(solid);
   }
   return out;
 }
 
-OcclusionResult FindOcclusion(const SkeletonDefinition& skeleton,
-                              const BodySolids& solids,
-                              const Eigen::Vector3d& marker_in_world_mm,
-                              const Eigen::Vector3d& camera_center_in_world_mm,
-                              int marker_segment, int marker_joint) {
+namespace {
+
+// The solids the line of sight from a marker to a camera centre crosses
+// (FindOcclusion's rules); the first one along the line, or with
+// `first_found`, the first one tested (enough to know it is occluded).
+OcclusionResult TraceOcclusion(const SkeletonDefinition& skeleton,
+                               const BodySolids& solids,
+                               const Eigen::Vector3d& marker_in_world_mm,
+                               const Eigen::Vector3d& camera_center_in_world_mm,
+                               int marker_segment, int marker_joint, bool first_found) {
   OcclusionResult result;
   const Eigen::Vector3d to_camera = camera_center_in_world_mm - marker_in_world_mm;
   const double length = to_camera.norm();
@@ -129,6 +137,8 @@ OcclusionResult FindOcclusion(const SkeletonDefinition& skeleton,
   // Start the line of sight just off the marker's own skin patch.
   const double t0 = solids.options.marker_clearance_mm / length;
   const Eigen::Vector3d start = marker_in_world_mm + t0 * to_camera;
+  const Eigen::Vector3d sight = camera_center_in_world_mm - start;
+  const double inverse_sight_sq = 1.0 / sight.squaredNorm();
   const int joint_segment =
       marker_joint >= 0 ? skeleton.DefaultSegmentOfJoint(marker_joint) : -1;
   for (const BodySolid& solid : solids.solids) {
@@ -137,17 +147,13 @@ OcclusionResult FindOcclusion(const SkeletonDefinition& skeleton,
         Adjacent(skeleton, marker_segment, solid.segment)) {
       continue;
     }
-    if (solid.type != SolidType::kSphere) {
-      // The capsule lies in the ball of radius half its axis + its radius
-      // around the axis midpoint: a line of sight missing that ball misses
-      // it (a cheap exact rejection before the capsule test).
-      const Eigen::Vector3d middle = 0.5 * (solid.a_in_world_mm + solid.b_in_world_mm);
-      const double bound_mm =
-          0.5 * (solid.b_in_world_mm - solid.a_in_world_mm).norm() + solid.radius_mm;
-      const Eigen::Vector3d sight = camera_center_in_world_mm - start;
-      const double t =
-          std::clamp((middle - start).dot(sight) / sight.squaredNorm(), 0.0, 1.0);
-      if ((start + t * sight - middle).norm() > bound_mm * (1.0 + 1e-9) + 1e-9) continue;
+    if (solid.type != SolidType::kSphere && std::isfinite(solid.bound_radius_mm)) {
+      // A line of sight missing the solid's bounding ball misses the solid
+      // (a cheap exact rejection before the capsule test).
+      const Eigen::Vector3d to_middle = solid.bound_center_in_world_mm - start;
+      const double t = std::clamp(to_middle.dot(sight) * inverse_sight_sq, 0.0, 1.0);
+      const double bound_mm = solid.bound_radius_mm * (1.0 + 1e-9) + 1e-9;
+      if ((t * sight - to_middle).squaredNorm() > bound_mm * bound_mm) continue;
     }
     SegmentHit hit;
     if (solid.type == SolidType::kSphere) {
@@ -165,16 +171,28 @@ OcclusionResult FindOcclusion(const SkeletonDefinition& skeleton,
       result.segment = solid.segment;
       result.t = t;
     }
+    if (first_found) break;
   }
   return result;
+}
+
+}  // namespace
+
+OcclusionResult FindOcclusion(const SkeletonDefinition& skeleton,
+                              const BodySolids& solids,
+                              const Eigen::Vector3d& marker_in_world_mm,
+                              const Eigen::Vector3d& camera_center_in_world_mm,
+                              int marker_segment, int marker_joint) {
+  return TraceOcclusion(skeleton, solids, marker_in_world_mm, camera_center_in_world_mm,
+                        marker_segment, marker_joint, /*first_found=*/false);
 }
 
 bool Occludes(const SkeletonDefinition& skeleton, const BodySolids& solids,
               const Eigen::Vector3d& marker_in_world_mm,
               const Eigen::Vector3d& camera_center_in_world_mm, int marker_segment,
               int marker_joint) {
-  return FindOcclusion(skeleton, solids, marker_in_world_mm, camera_center_in_world_mm,
-                       marker_segment, marker_joint)
+  return TraceOcclusion(skeleton, solids, marker_in_world_mm, camera_center_in_world_mm,
+                        marker_segment, marker_joint, /*first_found=*/true)
       .occluded;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,11 @@ struct BodySolid {
   Eigen::Vector3d b_in_world_mm = Eigen::Vector3d::Zero();
   double radius_mm = 0.0;
   bool radius_from_markers = false;  // false: anthropometric default
+  // A ball holding the solid (for a cylinder: around the axis midpoint, radius
+  // half the axis + radius_mm), the occlusion test's cheap exact rejection;
+  // BuildBodySolids sets it. An infinite radius never rejects.
+  Eigen::Vector3d bound_center_in_world_mm = Eigen::Vector3d::Zero();
+  double bound_radius_mm = std::numeric_limits<double>::infinity();
 };
 
 // The solids of one posture, one per segment that declares a solid.
@@ -77,7 +83,7 @@ OcclusionResult FindOcclusion(const SkeletonDefinition& skeleton,
                               const Eigen::Vector3d& camera_center_in_world_mm,
                               int marker_segment, int marker_joint = -1);
 
-// True when FindOcclusion finds a blocking solid.
+// True when FindOcclusion finds a blocking solid (stops at the first one).
 bool Occludes(const SkeletonDefinition& skeleton, const BodySolids& solids,
               const Eigen::Vector3d& marker_in_world_mm,
               const Eigen::Vector3d& camera_center_in_world_mm, int marker_segment,
