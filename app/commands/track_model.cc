@@ -70,6 +70,13 @@ int RunTrackWithModel(const TrackCommandOptions& options, std::ostream& out,
         label, tracker_options.controller.seed_tolerance_mm);
   }
 
+  for (const SkeletonTrackStats::Discovered& d : stats.discovered) {
+    err << fmt::format(
+        "skeltrack track: {} (in no seed, never measured by calibration) found in frame "
+        "{}, {:.1f} mm from its joint; flagged for review\n",
+        labels[d.label], d.frame, d.distance_mm);
+  }
+
   const std::filesystem::path dir(options.output);
   std::filesystem::create_directories(dir);
   WriteMarkersCsv(dir / "markers.csv", result);

@@ -14,6 +14,7 @@ std::string FlagsToString(uint32_t flags) {
       {kFlagBound, "bound"},
       {kFlagEnvelope, "off_body"},
       {kFlagFitRejected, "fit_rejected"},
+      {kFlagDiscovered, "discovered"},
   };
   std::string text;
   for (const auto& [bit, name] : kNames) {

@@ -24,6 +24,7 @@ enum LabelFlag : uint32_t {
   kFlagBound = 1u << 3,            // pulled back onto its joint sphere
   kFlagEnvelope = 1u << 4,         // the point tracking gave was off the body: dropped
   kFlagFitRejected = 1u << 5,      // the fitted skeleton disagreed with the tracked point
+  kFlagDiscovered = 1u << 6,  // found by MarkerDiscovery: no seed, no calibrated sphere
 };
 // "binocular_only;rigidity_failure;..." for report.json and markers.csv.
 std::string FlagsToString(uint32_t flags);

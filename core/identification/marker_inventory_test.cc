@@ -607,6 +607,7 @@ TEST(MarkerInventoryTest, HistoryPredictsFromUpToThreeFrames) {
 
 TEST(MarkerInventoryTest, FlagsToStringNamesEachBit) {
   EXPECT_EQ(FlagsToString(kFlagNone), "");
+  EXPECT_EQ(FlagsToString(kFlagFitRejected | kFlagDiscovered), "fit_rejected;discovered");
   EXPECT_EQ(FlagsToString(kFlagBinocularOnly | kFlagBound), "binocular_only;bound");
 }
 

@@ -594,9 +594,12 @@ class DiscoverStep : public TrackStep {
       LabelEstimate& estimate = L.labels[f.label];
       estimate = LabelEstimate{};
       estimate.SetFromPoint(current.points[f.point], f.point, MarkerSource::kClosestLimb);
+      // A label the engine found by itself is for the technician to confirm.
+      estimate.flags |= kFlagDiscovered;
       current.label_of_point[f.point] = f.label;
-      LOG(INFO) << "frame " << L.frame << ": discovered label " << f.label << " ("
-                << m.label << ") " << f.distance_mm << " mm from its joint";
+      L.stats.discovered.push_back({f.label, L.frame, f.distance_mm, f.spread_mm});
+      LOG(INFO) << "frame " << L.frame << ": discovered " << m.label << ", "
+                << f.distance_mm << " mm from its joint";
     }
     return static_cast<int>(found.size());
   }
@@ -820,6 +823,14 @@ void WriteSkeletonTrackReportJson(const std::filesystem::path& path,
       {"fit_rejected", s.fit_rejected},
       {"fit_identified", s.fit_identified},
   };
+  nlohmann::json discovered = nlohmann::json::array();
+  for (const SkeletonTrackStats::Discovered& d : stats.discovered) {
+    discovered.push_back({{"label", labels[d.label]},
+                          {"frame", d.frame},
+                          {"distance_to_joint_mm", d.distance_mm},
+                          {"distance_spread_mm", d.spread_mm}});
+  }
+  skeleton["discovered"] = std::move(discovered);
   skeleton["fit_seconds"] = stats.fit_seconds;
   skeleton["dof_names"] = stats.dof_names;
   nlohmann::json dofs = nlohmann::json::array();

@@ -85,6 +85,15 @@ struct SkeletonTrackStats {
   int num_labels = 0;
   std::vector<uint32_t> flags;  // [frame * num_labels + label], LabelFlag bits
   double fit_seconds = 0.0;     // wall time in the skeleton fit
+  // Markers no seed labelled and calibration never measured, found by
+  // MarkerDiscovery: the frame, and the sphere they kept.
+  struct Discovered {
+    int label = -1;
+    int frame = -1;
+    double distance_mm = 0.0;
+    double spread_mm = 0.0;
+  };
+  std::vector<Discovered> discovered;
 };
 
 // The skeleton-based tracking loop: the baseline steps of core/tracking

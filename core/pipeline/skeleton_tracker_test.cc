@@ -126,6 +126,15 @@ TEST_F(SkeletonTrackerTest, DiscoversAMarkerNoSeedLabelledAndCalibrationNeverSaw
                           SkeletonTrackerOptions{});
   const LabelEvaluation found = lfin_score(tracker.Run(scene_->seed));
   EXPECT_EQ(tracker.report().Total("discovered"), 1);
+  // Recorded and flagged for review; its sphere is the calibrated one's.
+  const SkeletonTrackStats& stats = tracker.stats();
+  ASSERT_EQ(stats.discovered.size(), 1u);
+  EXPECT_EQ(stats.discovered[0].label, lfin);
+  EXPECT_NEAR(stats.discovered[0].distance_mm, calibrated_mm, 3.0);
+  const int frame = stats.discovered[0].frame;
+  ASSERT_GE(frame, DiscoveryOptions{}.min_frames - 1);
+  EXPECT_TRUE(stats.flags[static_cast<size_t>(frame) * stats.num_labels + lfin] &
+              kFlagDiscovered);
   // Found once it kept its distance for 20 frames (frame 127 of 400:
   // 68.3 % measured), then kept, never on a wrong point.
   EXPECT_EQ(found.counts.wrong + found.counts.swap + found.counts.ghost, 0);
