@@ -223,8 +223,19 @@ IdentifyStats Tracker3d::Identify(int frame,
     if (!Active(m) || (*point_of_label)[m] >= 0) continue;
     segments[m] = Predict(m, frame);
     segments[m].radius *= radius_factor;
+    // A point farther from the segment's midpoint than half its length plus
+    // the radius is outside the neighbourhood (a cheap exact rejection; the
+    // margin keeps it exact under rounding).
+    const PredictionSegment3d& segment = segments[m];
+    const Eigen::Vector3d middle = 0.5 * (segment.start + segment.end);
+    const double reach_mm =
+        (0.5 * (segment.end - segment.start).norm() + segment.radius) * (1.0 + 1e-9) +
+        1e-9;
     for (int p = 0; p < num_points; ++p) {
       if ((*label_of_point)[p] >= 0) continue;
+      if ((points[p].position_in_world_mm - middle).squaredNorm() > reach_mm * reach_mm) {
+        continue;
+      }
       const double d = segments[m].Distance(points[p].position_in_world_mm);
       if (d <= segments[m].radius) {
         pairings.push_back({m, p, d, d});
