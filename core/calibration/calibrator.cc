@@ -608,6 +608,7 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
 
   // 4b. Global fit: bone lengths, marker offsets and every frame's DOF, in two
   // passes, the outlier frames of the first left out of the second.
+  double first_pass_radius = 0.0;
   for (int pass = 0; pass < 2; ++pass) {
     if (pass > 0) drop_outlier_frames();
     std::vector<FitObservation> marker_obs;
@@ -632,8 +633,12 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
         global.bone_prior_fractions[b] = options.rejected_bone_prior_fraction;
       }
     }
-    // The second pass starts converged but for the dropped frames.
-    if (pass > 0) global.max_iterations = std::max(1, global.max_iterations / 3);
+    // The second pass starts converged but for the dropped frames, with the
+    // first pass's trust region.
+    if (pass > 0) {
+      global.max_iterations = std::max(1, global.max_iterations / 3);
+      if (first_pass_radius > 0.0) global.initial_trust_region_radius = first_pass_radius;
+    }
     const int first_iteration = pass * options.global_fit.max_iterations;
     const int total_iterations = options.global_fit.max_iterations +
                                  std::max(1, options.global_fit.max_iterations / 3);
@@ -645,6 +650,7 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
           return !stop_here();
         });
     LOG(INFO) << "calibration global fit: " << summary.message;
+    first_pass_radius = summary.final_trust_region_radius;
     if (summary.aborted || stop_here()) {
       result.stopped = true;
       return result;

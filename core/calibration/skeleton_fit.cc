@@ -119,6 +119,9 @@ std::string SkeletonFitOptions::Check() const {
   }
   if (max_iterations < 1 || max_iterations > 10000)
     return "max_iterations must be in [1, 10000]";
+  if (!(initial_trust_region_radius > 0.0 && initial_trust_region_radius <= 1e16)) {
+    return "initial_trust_region_radius must be in (0, 1e16]";
+  }
   return "";
 }
 
@@ -242,6 +245,7 @@ SkeletonFitSummary FitSkeleton(const SkeletonDefinition& skeleton,
   }
   ceres::Solver::Options solver;
   solver.max_num_iterations = options.max_iterations;
+  solver.initial_trust_region_radius = options.initial_trust_region_radius;
   // Bones and offsets form the reduced system; frames are eliminated.
   std::vector<double*> shared_blocks;
   problem.GetParameterBlocks(&shared_blocks);
@@ -266,6 +270,8 @@ SkeletonFitSummary FitSkeleton(const SkeletonDefinition& skeleton,
   out.iterations = static_cast<int>(summary.iterations.size());
   out.initial_cost = summary.initial_cost;
   out.final_cost = summary.final_cost;
+  if (!summary.iterations.empty())
+    out.final_trust_region_radius = summary.iterations.back().trust_region_radius;
   out.message = summary.BriefReport();
   return out;
 }

@@ -44,6 +44,11 @@ struct SkeletonFitOptions {
   // Each in (0, 10].
   std::vector<double> bone_prior_fractions;
   int max_iterations = 50;  // Ceres iterations, [1, 10000]
+  // Ceres' initial trust-region radius (Solver::Options), (0, 1e16]: a
+  // solve restarted near its optimum (the calibration's second global pass)
+  // starts from the first's final radius instead of wasting its iterations
+  // on rejected steps, each a projected line search along the joint limits.
+  double initial_trust_region_radius = 1e4;
   bool fit_bone_lengths = false;
   bool fit_marker_offsets = false;
   // Joints whose DOF are free (others stay at their value); empty: all. The
@@ -59,7 +64,8 @@ struct SkeletonFitSummary {
   int iterations = 0;
   double initial_cost = 0.0;
   double final_cost = 0.0;
-  bool aborted = false;  // the iteration callback stopped the solve
+  bool aborted = false;                    // the iteration callback stopped the solve
+  double final_trust_region_radius = 0.0;  // of the last iteration (0: none)
   std::string message;
 };
 
