@@ -413,6 +413,12 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
                   "sphere (0: off)")
       ->default_str(
           fmt::format("{}", options->calibration.joint_centres.cor.outlier_mad_factor));
+  sub->add_option(
+         "--sphere-cell", options->calibration.joint_centres.cor.sample_cell_mm,
+         "Merge each marker's sphere-fit samples per cell of this size (mm), so a "
+         "pose held most of the motion weighs as one sample (0: off)")
+      ->default_str(
+          fmt::format("{}", options->calibration.joint_centres.cor.sample_cell_mm));
   AddRegistryOptions(sub, FitterOptions::Registry(), &options->calibration.per_frame_fit,
                      "Per-frame fit");
   AddRegistryOptions(sub, TrackControllerOptions::Registry(), &options->tracking,

@@ -47,22 +47,25 @@ TEST(CalibrateSimulatedCapture, MeetsTheIssueBarsAgainstTruth) {
                  std::to_string(scores["joint_centre_motion_rms_mm"].get<double>()));
   RecordProperty("marker_distance_rms_mm",
                  std::to_string(scores["marker_distance_rms_mm"].get<double>()));
-  // Bones within 5 mm (every one of them): 1.26 mm RMS, max 3.01 measured.
-  EXPECT_LT(scores["bone_rms_mm"].get<double>(), 2.0);
-  EXPECT_LT(scores["bone_max_mm"].get<double>(), 4.0);
+  // Bones within 5 mm (every one of them): 0.37 mm RMS, max 1.06 measured
+  // (1.26 / 3.01 before the sphere fits merged their samples per cell).
+  EXPECT_LT(scores["bone_rms_mm"].get<double>(), 0.8);
+  EXPECT_LT(scores["bone_max_mm"].get<double>(), 2.0);
   // Joint centres within 10 mm (RMS over the 15 joints and every frame of the
-  // fitted motion; 5.6 mm measured); no joint worse than 16 mm (the ankles,
-  // sphere fits over 21-25 deg, 9.7 and 13.3 mm, and the left wrist, whose
-  // hand marker is never seen, 9.8 mm, are the worst).
-  EXPECT_LT(scores["joint_centre_motion_rms_mm"].get<double>(), 7.0);
-  EXPECT_LT(scores["joint_centre_fit_frames_rms_mm"].get<double>(), 7.0);
+  // fitted motion; 1.69 mm measured, 5.6 before); no joint worse than 6 mm
+  // (the left wrist, whose hand marker is never seen, 3.95 mm, and the ankles,
+  // 2.6-2.8 mm, are the worst; before, the ankles' sphere fits, dominated by
+  // the foot held still through 31 s of 35, were 9.7 and 13.3 mm).
+  EXPECT_LT(scores["joint_centre_motion_rms_mm"].get<double>(), 3.0);
+  EXPECT_LT(scores["joint_centre_fit_frames_rms_mm"].get<double>(), 3.0);
   for (const auto& [joint, s] : scores["joint_centre_motion_per_joint"].items()) {
-    EXPECT_LT(s["rms_mm"].get<double>(), 16.0) << joint;
+    EXPECT_LT(s["rms_mm"].get<double>(), 6.0) << joint;
   }
-  // Marker-to-joint distances: the issue's 3 mm is not reached (RMS 3.67 mm:
-  // the ankle's lateral malleolus follows the ankle centre's error and the
-  // left wrist markers are 9-14 mm off); this guards what is reached.
-  EXPECT_LT(scores["marker_distance_rms_mm"].get<double>(), 4.0);
+  // Marker-to-joint distances within 3 mm: 1.13 mm RMS, max 3.86 (LWRA/LWRB
+  // +-3.9, the left wrist; LANK/RANK -2.5) measured; 3.64 (max 12.6: the
+  // lateral malleoli 9-13 mm) before.
+  EXPECT_LT(scores["marker_distance_rms_mm"].get<double>(), 2.0);
+  EXPECT_LT(scores["marker_distance_max_mm"].get<double>(), 6.0);
   // LFIN is hidden in frame 0, so tracking never labels it: not calibrated.
   EXPECT_LE(scores["markers_not_calibrated"].get<int>(), 1);
 

@@ -4,8 +4,11 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <map>
 
 #include "core/calibration/rigid_transform.h"
 
@@ -32,6 +35,31 @@ double Percentile(std::vector<double> values, double q) {
                static_cast<size_t>(q * static_cast<double>(values.size() - 1) + 0.5));
   std::nth_element(values.begin(), values.begin() + static_cast<long>(k), values.end());
   return values[k];
+}
+
+// The mean of `points` per cubic cell of `cell_mm` (cells in first-seen
+// order); `points` unchanged when cell_mm is 0.
+std::vector<Eigen::Vector3d> MergePerCell(const std::vector<Eigen::Vector3d>& points,
+                                          double cell_mm) {
+  if (cell_mm <= 0.0) return points;
+  std::map<std::array<int64_t, 3>, size_t> cell_index;
+  std::vector<Eigen::Vector3d> sums;
+  std::vector<int> counts;
+  for (const Eigen::Vector3d& p : points) {
+    const std::array<int64_t, 3> key = {
+        static_cast<int64_t>(std::floor(p.x() / cell_mm)),
+        static_cast<int64_t>(std::floor(p.y() / cell_mm)),
+        static_cast<int64_t>(std::floor(p.z() / cell_mm))};
+    const auto [it, inserted] = cell_index.emplace(key, sums.size());
+    if (inserted) {
+      sums.push_back(Eigen::Vector3d::Zero());
+      counts.push_back(0);
+    }
+    sums[it->second] += p;
+    ++counts[it->second];
+  }
+  for (size_t i = 0; i < sums.size(); ++i) sums[i] /= static_cast<double>(counts[i]);
+  return sums;
 }
 
 // The distance of `marker` to a centre fixed in its parent set's frame, in
@@ -137,6 +165,9 @@ std::string CentreOfRotationOptions::Check() const {
   }
   if (!(outlier_min_mm >= 0.0 && outlier_min_mm <= 1000.0)) {
     return "outlier_min_mm must be in [0, 1000]";
+  }
+  if (!(sample_cell_mm >= 0.0 && sample_cell_mm <= 100.0)) {
+    return "sample_cell_mm must be in [0, 100]";
   }
   return "";
 }
@@ -319,6 +350,9 @@ std::optional<CentreOfRotation> EstimateCentreOfRotation(
       prior_y.push_back(p.y());
       prior_z.push_back(p.z());
     }
+  }
+  for (std::vector<Eigen::Vector3d>& set : point_sets) {
+    set = MergePerCell(set, options.sample_cell_mm);
   }
   std::optional<Eigen::Vector3d> prior_in_parent;
   if (!prior_x.empty()) {

@@ -50,6 +50,15 @@ struct CentreOfRotationOptions {
   double outlier_mad_factor = 4.0;
   // ... but never those within this distance, mm, [0, 1000].
   double outlier_min_mm = 2.0;
+  // Each child marker's samples in the parent frame are merged per cubic
+  // cell of this size (one sample at their mean) before the fit, so that a
+  // pose held through most of the motion weighs as one sample, not as
+  // thousands: such a cluster's spread is the parent frame's noise, which is
+  // anisotropic, and the fit turns the marker's direction from the centre
+  // toward the cluster's thin axis (the procedural subject's ankles, moved
+  // 2 s of 35: 11-16 mm off along the dorsiflexion axis, 1.7-2 mm with
+  // 1 mm cells); 0 keeps every sample, mm, [0, 100].
+  double sample_cell_mm = 1.0;
   // Returns "" when valid, else a readable message.
   std::string Check() const;
 };
@@ -91,7 +100,8 @@ struct CentreOfRotation {
 };
 
 // Expresses the child markers in the parent's frame frame by frame
-// (`world_from_parent`, from TrackRigidBody) and fits their common sphere centre (Herda
+// (`world_from_parent`, from TrackRigidBody), merges each marker's samples per
+// cell (options.sample_cell_mm) and fits their common sphere centre (Herda
 // et al. 3.2). `prior_in_world[f]` (may be empty or hold nullopt) is a per-frame guess of
 // the centre; its median in the parent frame resolves ill-posed directions.
 // nullopt when fewer than options.min_frames frames are usable.

@@ -170,5 +170,72 @@ TEST(CentreOfRotationTest, BallJointBetweenTwoRigidSets) {
   EXPECT_LT(worst, 8.0);
 }
 
+// An ankle-like joint: the child held still through most of the motion (3000
+// frames) and circled in one short phase (200 frames, +-25 and +-20 deg),
+// the parent tracked from 3 noisy markers, one far from the joint. The held
+// pose's cluster has the parent frame's anisotropic noise; unmerged, its
+// thousands of samples tilt the centre (the procedural subject's ankles:
+// 11-16 mm); merged per 1 mm cell they weigh as a few samples.
+TEST(CentreOfRotationTest, HeldPoseDoesNotOutweighTheMovementPhase) {
+  std::mt19937 rng(21);
+  std::normal_distribution<double> noise(0.0, 0.7);
+  const std::vector<Eigen::Vector3d> parent_in_body = {
+      {0, 0, 430}, {50, 20, 230}, {-5, 40, 0}};  // knee centre, shin, malleolus
+  const std::vector<Eigen::Vector3d> child_in_child = {
+      {-60, 0, -35}, {150, 5, -40}, {110, 42, -55}};  // heel, toe, 5th metatarsal
+  const int still_frames = 3000;
+  MarkerTrajectories t;
+  for (int i = 0; i < 6; ++i) t.labels.push_back("M" + std::to_string(i));
+  t.descriptions.resize(6);
+  t.num_frames = still_frames + 200;
+  t.positions_mm.resize(t.num_frames * 6);
+  t.valid.assign(t.num_frames * 6, 1);
+  std::vector<Eigen::Vector3d> truth_joint;
+  for (int f = 0; f < t.num_frames; ++f) {
+    const double s = f / 100.0;
+    Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
+    world_from_body.linear() = Rotation(0.3 * std::sin(0.4 * s), 0.8 * std::sin(0.25 * s),
+                                        0.5 * std::sin(0.1 * s));
+    world_from_body.translation() =
+        Eigen::Vector3d(100.0 * std::sin(0.2 * s), 0.0, 100.0);
+    Eigen::Matrix3d body_from_child = Eigen::Matrix3d::Identity();
+    if (f >= still_frames) {
+      const double p = 2.0 * M_PI * (f - still_frames) / 125.0;
+      body_from_child = Rotation(0.35 * std::cos(p), 0.44 * std::sin(p), 0.0);
+    }
+    for (int i = 0; i < 3; ++i) {
+      t.positions_mm[t.Index(f, i)] = world_from_body * parent_in_body[i] +
+                                      Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+      t.positions_mm[t.Index(f, 3 + i)] =
+          world_from_body * (body_from_child * child_in_child[i]) +
+          Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    }
+    truth_joint.push_back(world_from_body.translation());
+  }
+  const auto reference = BuildRigidBodyReference(t, {0, 1, 2});
+  ASSERT_TRUE(reference.has_value());
+  const auto world_from_parent = TrackRigidBody(t, *reference);
+  auto centre_error = [&](double cell_mm) {
+    CentreOfRotationOptions options;
+    options.sample_cell_mm = cell_mm;
+    const auto cor = EstimateCentreOfRotation(t, world_from_parent, {3, 4, 5}, options);
+    if (!cor) return 1e9;
+    double sum_sq = 0.0;
+    for (int f = 0; f < t.num_frames; ++f) {
+      sum_sq +=
+          (*world_from_parent[f] * cor->centre_in_parent - truth_joint[f]).squaredNorm();
+    }
+    return std::sqrt(sum_sq / t.num_frames);
+  };
+  // 9.6 mm unmerged, 3.2 mm with the default 1 mm cells, 2.0 mm with 2 mm.
+  const double unmerged_mm = centre_error(0.0);
+  const double merged_mm = centre_error(CentreOfRotationOptions{}.sample_cell_mm);
+  RecordProperty("unmerged_mm", std::to_string(unmerged_mm));
+  RecordProperty("merged_mm", std::to_string(merged_mm));
+  EXPECT_GT(unmerged_mm, 8.0);
+  EXPECT_LT(merged_mm, 4.0);
+  EXPECT_LT(centre_error(2.0), 2.5);
+}
+
 }  // namespace
 }  // namespace skeltrack
