@@ -38,6 +38,7 @@ skeltrack_add_test(calibration_test
     joint_centres_test.cc
     missing_joint_bones_test.cc
     posture_restarts_test.cc
+    skeleton_fit_test.cc
   DEPS skeltrack::calibration)
 
 # Calibrate's stop flag and progress, and the reviewer's per-joint verdicts.
