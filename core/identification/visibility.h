@@ -20,9 +20,12 @@ struct VisibilityOptions {
   bool enabled = true;
   // Visibility: a camera sees a marker when the angle between the marker's
   // skin normal and its line of sight to the camera is below this (90 = the
-  // paper's "acute"; a little more absorbs the error of a normal estimated
-  // from the previous posture). deg, (0, 180].
-  double max_view_angle_deg = 100.0;
+  // paper's "acute"; more absorbs the error of a normal estimated from the
+  // previous posture and the marker model: a marker near its segment's axis,
+  // as toe markers are on the foot's, has an uncertain normal; at 100 deg the
+  // README session's RTOE, seen by three cameras, was rejected and
+  // reconstructed from one camera, 56 frames wrong). deg, (0, 180].
+  double max_view_angle_deg = 115.0;
   // Occlusion: the line from the marker to the camera centre must not cross
   // a body solid; its first part, this long, is skipped (the marker sits on
   // the skin of its own and the neighbouring solids). mm, >= 0.
