@@ -2,6 +2,8 @@
 
 #include <glog/logging.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -87,6 +89,13 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
        &O::closest_limb_lost_gate_mm, 0.1, 5000.0},
       {"rigidity-tolerance", "Slack of the segment rigidity test", "mm",
        &O::rigidity_tolerance_mm, 0.0, 500.0},
+      {"segment-swap-check",
+       "Exchange two labels of one segment when the exchange fits the segment's "
+       "calibrated offsets rigidly and the present labels do not",
+       "", &O::segment_swap_check, 0.0, 1.0},
+      {"segment-swap-rms",
+       "A segment's labels fit its offsets when the rigid fit's RMS is at most this",
+       "mm", &O::segment_swap_min_rms_mm, 0.1, 500.0},
       {"reacquisition-check",
        "A label 3-D tracking carried on from a placed or predicted position must pass "
        "the segment rigidity test against the labels tracked on from measured points",
@@ -590,6 +599,81 @@ int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
     ++placed;
   }
   return placed;
+}
+
+int MarkerInventory::ResolveSegmentSwaps(const BodyState& fitted_body,
+                                         std::vector<LabelEstimate>* labels,
+                                         std::vector<int>* point_label) const {
+  if (!options_.segment_swap_check || !fitted_body.valid) return 0;
+  const int num_labels = static_cast<int>(labels->size());
+  // Per segment, its labels with a reliable offset found on a measured point.
+  std::vector<std::vector<int>> on_segment;
+  for (int l = 0; l < num_labels && l < fitted_body.NumLabels(); ++l) {
+    const MarkerAnchor& anchor = fitted_body.anchors[l];
+    if (anchor.joint < 0 || anchor.segment < 0 || !anchor.offset_reliable ||
+        !anchor.has_segment_frame || !PartnerDistances::Measured((*labels)[l]))
+      continue;
+    if (anchor.segment >= static_cast<int>(on_segment.size()))
+      on_segment.resize(anchor.segment + 1);
+    on_segment[anchor.segment].push_back(l);
+  }
+  // RMS of the rigid motion (Umeyama, no scale) of the segment's origin and
+  // model positions onto the origin and the labels' points, with labels a and
+  // b exchanged when a >= 0.
+  auto residual = [&](const std::vector<int>& members, int a, int b) {
+    const int n = static_cast<int>(members.size()) + 1;
+    Eigen::Matrix3Xd model(3, n), seen(3, n);
+    const MarkerAnchor& first = fitted_body.anchors[members[0]];
+    model.col(0) = seen.col(0) = first.segment_origin_in_world_mm;
+    for (int i = 0; i < n - 1; ++i) {
+      int l = members[i];
+      model.col(i + 1) = fitted_body.anchors[l].model_in_world_mm;
+      if (l == a) {
+        l = b;
+      } else if (l == b) {
+        l = a;
+      }
+      seen.col(i + 1) = (*labels)[l].position_in_world_mm;
+    }
+    const Eigen::Matrix4d seen_from_model = Eigen::umeyama(model, seen, false);
+    const Eigen::Matrix3Xd moved =
+        (seen_from_model.topLeftCorner<3, 3>() * model).colwise() +
+        seen_from_model.topRightCorner<3, 1>();
+    return std::sqrt((moved - seen).colwise().squaredNorm().mean());
+  };
+  int swapped = 0;
+  for (const std::vector<int>& members : on_segment) {
+    // Three markers and the origin: four points, so a mirrored layout (two
+    // markers exchanged) is no rigid motion of the model.
+    if (members.size() < 3) continue;
+    const double now = residual(members, -1, -1);
+    if (now <= options_.segment_swap_min_rms_mm) continue;
+    double best = now;
+    int best_a = -1, best_b = -1;
+    for (size_t i = 0; i < members.size(); ++i) {
+      for (size_t j = i + 1; j < members.size(); ++j) {
+        const double r = residual(members, members[i], members[j]);
+        if (r < best) {
+          best = r;
+          best_a = members[i];
+          best_b = members[j];
+        }
+      }
+    }
+    constexpr double kSwapGain = 3.0;
+    if (best_a < 0 || best * kSwapGain > now || best > options_.segment_swap_min_rms_mm)
+      continue;
+    LabelEstimate& x = (*labels)[best_a];
+    LabelEstimate& y = (*labels)[best_b];
+    std::swap(x, y);
+    std::swap(x.flags, y.flags);  // each label keeps its own flags
+    if (point_label != nullptr) {
+      (*point_label)[x.point] = best_a;
+      (*point_label)[y.point] = best_b;
+    }
+    ++swapped;
+  }
+  return swapped;
 }
 
 int MarkerInventory::RejectByFit(const BodyState& fitted_body,

@@ -64,6 +64,15 @@ struct InventoryOptions {
   // has only that uncertain position behind it, as a closest-limb candidate
   // has; it must pass the same rigidity test (CheckReacquired). Switchable.
   bool reacquisition_check = true;
+  // Beyond the paper: two labels of one segment exchanged (the toe and fifth
+  // metatarsal markers, equally far from the heel) are found by the chirality
+  // of the segment: its origin and three or more reliable offsets fit the
+  // points rigidly only in the right assignment (ResolveSegmentSwaps).
+  bool segment_swap_check = true;
+  // ... an assignment fits when the rigid fit's RMS is at most this; an
+  // exchange is made when the present one does not, the exchanged one does
+  // and is three times better. mm, > 0.
+  double segment_swap_min_rms_mm = 12.0;
 
   // Step 5, position correction (binding to the joint sphere); switchable.
   // Off by default: with a model calibrated on real data the sphere's radius
@@ -221,6 +230,16 @@ class MarkerInventory {
   int CheckReacquired(const BodyState& body, const LabelHistory& history,
                       std::vector<LabelEstimate>* labels,
                       std::vector<int>* point_label) const;
+
+  // Beyond the paper: for each segment of `fitted_body` with three or more
+  // labels of reliable offset on measured points, the rigid motion of its
+  // origin and model positions onto the origin and the points (Umeyama); when
+  // its RMS exceeds segment_swap_min_rms_mm and exchanging two of the labels
+  // brings it under that and three times lower, they are exchanged (each
+  // keeps its flags; `point_label` follows). Returns the exchanges made.
+  int ResolveSegmentSwaps(const BodyState& fitted_body,
+                          std::vector<LabelEstimate>* labels,
+                          std::vector<int>* point_label) const;
 
   // Step 5: binds found labels that are not reliably reconstructed (fewer
   // than three cameras, or monocular / closest-limb) and stray beyond their

@@ -311,6 +311,40 @@ TEST(MarkerInventoryTest, FitCheckDropsASwapButKeepsMarkersThatMovedTogether) {
             0);
 }
 
+TEST(MarkerInventoryTest, TheSegmentsChiralityExchangesTwoMirroredLabels) {
+  // Labels 0 and 1 are mirror images across the segment's xz plane, as far
+  // from its origin and from label 2 as each other: no distance tells them
+  // apart, the rigid fit of the four points does.
+  const Eigen::Vector3d origin(0, 0, 1000);
+  const std::vector<Eigen::Vector3d> offsets = {{100, 60, 0}, {100, -60, 0}, {0, 0, 150}};
+  const BodyState body = RigidSegment(origin, offsets);
+  const MarkerInventory inventory({}, InventoryOptions{});
+  std::vector<Eigen::Vector3d> at = {origin + offsets[0], origin + offsets[1],
+                                     origin + offsets[2]};
+  std::vector<LabelEstimate> labels = OnPoints(at);
+  std::vector<int> point_label = {0, 1, 2};
+  EXPECT_EQ(inventory.ResolveSegmentSwaps(body, &labels, &point_label), 0);
+  // Tracking exchanged them (each on the other's point).
+  labels = OnPoints({at[1], at[0], at[2]});
+  labels[0].flags = kFlagBinocularOnly;
+  point_label = {0, 1, 2};
+  EXPECT_EQ(inventory.ResolveSegmentSwaps(body, &labels, &point_label), 1);
+  EXPECT_NEAR((labels[0].position_in_world_mm - at[0]).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((labels[1].position_in_world_mm - at[1]).norm(), 0.0, 1e-9);
+  EXPECT_EQ(labels[0].point, 1);
+  EXPECT_EQ(point_label, (std::vector<int>{1, 0, 2}));
+  EXPECT_EQ(labels[0].flags, kFlagBinocularOnly);  // each label keeps its flags
+  EXPECT_EQ(labels[1].flags, kFlagNone);
+  // With two of the three measured it cannot tell; nor with the check off.
+  labels = OnPoints({at[1], at[0], at[2]});
+  labels[2].source = MarkerSource::kMonocular;
+  EXPECT_EQ(inventory.ResolveSegmentSwaps(body, &labels, &point_label), 0);
+  labels = OnPoints({at[1], at[0], at[2]});
+  InventoryOptions off;
+  off.segment_swap_check = false;
+  EXPECT_EQ(MarkerInventory({}, off).ResolveSegmentSwaps(body, &labels, &point_label), 0);
+}
+
 TEST(MarkerInventoryTest, FitIdentifiesAnonymousPointsNearModelPositions) {
   const Eigen::Vector3d origin(0, 0, 1000);
   const BodyState fitted = RigidSegment(origin, kOffsets);

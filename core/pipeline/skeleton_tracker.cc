@@ -508,6 +508,8 @@ class FitStep : public TrackStep {
       const BodyState checked = FittedBody();
       FrameState& current = context.current;
       int vetoed = 0;
+      const int exchanged =
+          L.inventory.ResolveSegmentSwaps(checked, &L.labels, &current.label_of_point);
       const int rejected = L.inventory.RejectByFit(
           checked, L.history, &L.labels, &current.label_of_point, &vetoed, &L.partners);
       const int taken = L.inventory.IdentifyByFit(current.points, checked, L.history,
@@ -521,7 +523,7 @@ class FitStep : public TrackStep {
           L.deferred.push_back(l);
         }
       }
-      if (rejected + taken + vetoed > 0) {
+      if (exchanged + rejected + taken + vetoed > 0) {
         observations = Observations();
         if (static_cast<int>(observations.size()) >= L.options.min_fit_markers) {
           // Labels that moved together but off the fit: the robust loss
