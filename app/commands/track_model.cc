@@ -73,8 +73,8 @@ int RunTrackWithModel(const TrackCommandOptions& options, std::ostream& out,
   for (const SkeletonTrackStats::Discovered& d : stats.discovered) {
     err << fmt::format(
         "skeltrack track: {} (in no seed, never measured by calibration) found in frame "
-        "{}, {:.1f} mm from its joint; flagged for review\n",
-        labels[d.label], d.frame, d.distance_mm);
+        "{} ({:.1f} mm from its joint), labelled from frame {}; flagged for review\n",
+        labels[d.label], d.frame, d.distance_mm, d.first_frame);
   }
 
   const std::filesystem::path dir(options.output);

@@ -50,8 +50,9 @@ bool MarkerDiscovery::Active() const {
 }
 
 std::vector<MarkerDiscovery::Found> MarkerDiscovery::Update(
-    const std::vector<ReconstructedPoint>& points, const std::vector<int>& label_of_point,
-    const std::vector<LabelEstimate>& labels, const BodyState& body) {
+    int frame, const std::vector<ReconstructedPoint>& points,
+    const std::vector<int>& label_of_point, const std::vector<LabelEstimate>& labels,
+    const BodyState& body) {
   std::vector<Found> found;
   if (!Active()) return found;
   CHECK_EQ(labels.size(), joint_of_label_.size());
@@ -119,7 +120,11 @@ std::vector<MarkerDiscovery::Found> MarkerDiscovery::Update(
       const double delta = d - run.mean_mm;
       run.mean_mm += delta / run.frames;
       run.m2_mm2 += delta * (d - run.mean_mm);
-      next.push_back(run);
+      run.sightings.push_back(
+          {frame, p, points[best].centroids, points[best].residual_px});
+      if (static_cast<int>(run.sightings.size()) > kMaxEarlier + 1)
+        run.sightings.erase(run.sightings.begin());
+      next.push_back(std::move(run));
     }
     for (int i : near) {
       if (used[i]) continue;
@@ -129,7 +134,9 @@ std::vector<MarkerDiscovery::Found> MarkerDiscovery::Update(
       run.frames = 1;
       run.mean_mm = (points[i].position_in_world_mm - joint_in_world).norm();
       run.point = i;
-      next.push_back(run);
+      run.sightings.push_back({frame, points[i].position_in_world_mm, points[i].centroids,
+                               points[i].residual_px});
+      next.push_back(std::move(run));
     }
     runs = std::move(next);
     // The markers the model knows on this joint must all be found on their
@@ -150,7 +157,8 @@ std::vector<MarkerDiscovery::Found> MarkerDiscovery::Update(
       const double spread = std::sqrt(run.m2_mm2 / (run.frames - 1));
       if (spread > options_.max_distance_spread_mm) continue;
       ++candidates;
-      best = {l, run.point, run.mean_mm, spread};
+      best = {l, run.point, run.mean_mm, spread,
+              std::vector<Sighting>(run.sightings.begin(), run.sightings.end() - 1)};
     }
     if (candidates == 1 && mates_found) qualified.push_back(best);
   }

@@ -49,13 +49,24 @@ struct DiscoveryOptions {
 // data, per run.
 class MarkerDiscovery {
  public:
-  // A label found: the point it takes and the sphere it kept.
+  // A frame of a candidate's run: its point there.
+  struct Sighting {
+    int frame = -1;
+    Eigen::Vector3d position_in_world_mm = Eigen::Vector3d::Zero();
+    CentroidList centroids;
+    double residual_px = 0.0;
+  };
+  // A label found: the point it takes, the sphere it kept, and the frames of
+  // its run before this one (oldest first, at most kMaxEarlier): the same
+  // marker, for the caller to label after the fact.
   struct Found {
     int label = -1;
     int point = -1;
     double distance_mm = 0.0;
     double spread_mm = 0.0;
+    std::vector<Sighting> earlier;
   };
+  static constexpr int kMaxEarlier = 200;
 
   // `joint_of_label[l]`: the joint label l is attached to by the marker set
   // for a label to discover, -1 for every other.
@@ -63,11 +74,11 @@ class MarkerDiscovery {
 
   // True while some label is still to be discovered.
   bool Active() const;
-  // One frame: the points, which label holds each (-1 anonymous), the labels
-  // (found or placed) and the body fitted to them (joints). Returns the
-  // labels discovered in this frame (at most one per point); they are no
-  // longer looked for.
-  std::vector<Found> Update(const std::vector<ReconstructedPoint>& points,
+  // One frame (`frame`, increasing): the points, which label holds each (-1
+  // anonymous), the labels (found or placed) and the body fitted to them
+  // (joints). Returns the labels discovered in this frame (at most one per
+  // point); they are no longer looked for.
+  std::vector<Found> Update(int frame, const std::vector<ReconstructedPoint>& points,
                             const std::vector<int>& label_of_point,
                             const std::vector<LabelEstimate>& labels,
                             const BodyState& body);
@@ -80,9 +91,10 @@ class MarkerDiscovery {
     Eigen::Vector3d joint_start_in_world_mm = Eigen::Vector3d::Zero();
     double joint_travel_mm = 0.0;  // farthest the joint got from its start
     int frames = 0;
-    double mean_mm = 0.0;  // distance to the joint
-    double m2_mm2 = 0.0;   // Welford's sum of squared deviations
-    int point = -1;        // this frame's point
+    double mean_mm = 0.0;             // distance to the joint
+    double m2_mm2 = 0.0;              // Welford's sum of squared deviations
+    int point = -1;                   // this frame's point
+    std::vector<Sighting> sightings;  // the last kMaxEarlier + 1 frames
   };
 
   std::vector<int> joint_of_label_;

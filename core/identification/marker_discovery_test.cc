@@ -66,19 +66,27 @@ TEST(MarkerDiscoveryTest, FindsTheAnonymousPointThatKeepsItsDistanceToTheJoint) 
   for (int f = 0; f < options.min_frames - 1; ++f) {
     const Frame frame = MakeFrame(f);
     EXPECT_TRUE(
-        discovery.Update(frame.points, frame.label_of_point, frame.labels, Body(f))
+        discovery.Update(f, frame.points, frame.label_of_point, frame.labels, Body(f))
             .empty())
         << "frame " << f;
   }
   const int f = options.min_frames - 1;
   const Frame frame = MakeFrame(f);
   const std::vector<MarkerDiscovery::Found> found =
-      discovery.Update(frame.points, frame.label_of_point, frame.labels, Body(f));
+      discovery.Update(f, frame.points, frame.label_of_point, frame.labels, Body(f));
   ASSERT_EQ(found.size(), 1u);
   EXPECT_EQ(found[0].label, 1);
   EXPECT_EQ(found[0].point, 3);
   EXPECT_NEAR(found[0].distance_mm, 80.0, 1e-9);
   EXPECT_LT(found[0].spread_mm, 1e-6);
+  // Its run before: frames 0 .. min_frames - 2, on the hand marker's points.
+  ASSERT_EQ(static_cast<int>(found[0].earlier.size()), options.min_frames - 1);
+  for (int k = 0; k < options.min_frames - 1; ++k) {
+    EXPECT_EQ(found[0].earlier[k].frame, k);
+    EXPECT_NEAR((found[0].earlier[k].position_in_world_mm - Scene::Hand(k)).norm(), 0.0,
+                1e-9);
+    EXPECT_EQ(found[0].earlier[k].centroids.size(), 3u);
+  }
   EXPECT_FALSE(discovery.Active());
 }
 
@@ -90,7 +98,7 @@ TEST(MarkerDiscoveryTest, WaitsWhileAMarkerOfTheJointIsLost) {
   int found_at = -1;
   for (int f = 0; f < 2 * options.min_frames && found_at < 0; ++f) {
     const Frame frame = MakeFrame(f, f < 10);
-    if (!discovery.Update(frame.points, frame.label_of_point, frame.labels, Body(f))
+    if (!discovery.Update(f, frame.points, frame.label_of_point, frame.labels, Body(f))
              .empty())
       found_at = f;
   }
@@ -103,8 +111,8 @@ TEST(MarkerDiscoveryTest, WaitsWhileAMarkerOfTheJointIsLost) {
     frame.labels[0].found = true;  // placed by the model, no point
     frame.labels[0].source = MarkerSource::kPredicted;
     frame.labels[0].position_in_world_mm = Scene::Bar(f) + Eigen::Vector3d(0, 0, 100);
-    EXPECT_TRUE(
-        again.Update(frame.points, frame.label_of_point, frame.labels, Body(f)).empty());
+    EXPECT_TRUE(again.Update(f, frame.points, frame.label_of_point, frame.labels, Body(f))
+                    .empty());
   }
 }
 
@@ -114,16 +122,16 @@ TEST(MarkerDiscoveryTest, AStillJointOrACloseLabelGivesNothing) {
   MarkerDiscovery still({-1, 0}, options);
   for (int f = 0; f < 3 * options.min_frames; ++f) {
     Frame frame = MakeFrame(0);
-    EXPECT_TRUE(
-        still.Update(frame.points, frame.label_of_point, frame.labels, Body(0)).empty());
+    EXPECT_TRUE(still.Update(f, frame.points, frame.label_of_point, frame.labels, Body(0))
+                    .empty());
   }
   // The hand point within 20 mm of another label's position every frame.
   MarkerDiscovery close({-1, 0}, options);
   for (int f = 0; f < 3 * options.min_frames; ++f) {
     Frame frame = MakeFrame(f);
     frame.labels[0].position_in_world_mm = Scene::Hand(f) + Eigen::Vector3d(0, 10, 0);
-    EXPECT_TRUE(
-        close.Update(frame.points, frame.label_of_point, frame.labels, Body(f)).empty());
+    EXPECT_TRUE(close.Update(f, frame.points, frame.label_of_point, frame.labels, Body(f))
+                    .empty());
   }
   // Two-camera points are no candidates.
   MarkerDiscovery two({-1, 0}, options);
@@ -131,7 +139,7 @@ TEST(MarkerDiscoveryTest, AStillJointOrACloseLabelGivesNothing) {
     Frame frame = MakeFrame(f);
     frame.points[3] = Point(Scene::Hand(f), 2);
     EXPECT_TRUE(
-        two.Update(frame.points, frame.label_of_point, frame.labels, Body(f)).empty());
+        two.Update(f, frame.points, frame.label_of_point, frame.labels, Body(f)).empty());
   }
 }
 
@@ -142,7 +150,7 @@ TEST(MarkerDiscoveryTest, ALabelFoundOtherwiseOrOptionsOffIsNotLookedFor) {
   frame.labels[1].found = true;
   frame.labels[1].position_in_world_mm = Scene::Hand(0);
   frame.labels[1].source = MarkerSource::kTracked;
-  discovery.Update(frame.points, frame.label_of_point, frame.labels, Body(0));
+  discovery.Update(0, frame.points, frame.label_of_point, frame.labels, Body(0));
   EXPECT_FALSE(discovery.Active());
   options.enabled = false;
   EXPECT_FALSE(MarkerDiscovery({-1, 0}, options).Active());

@@ -107,6 +107,7 @@ struct SkeletonTracker::Loop {
       if (!m.has_distance) to_discover[l] = m.joint;
     }
     discovery = MarkerDiscovery(std::move(to_discover), options.discovery);
+    discovered_earlier.clear();
     history = LabelHistory(num_labels);
     partners = PartnerDistances(num_labels, options.inventory.partner_min_samples,
                                 options.inventory.partner_max_spread_mm);
@@ -216,6 +217,8 @@ struct SkeletonTracker::Loop {
   LabelHistory history;
   PartnerDistances partners;  // learned in this run
   MarkerDiscovery discovery;  // markers no seed labelled and calibration never saw
+  // The runs of discovered markers before their discovery: (label, sighting).
+  std::vector<std::pair<int, MarkerDiscovery::Sighting>> discovered_earlier;
 
   SkeletonTrackStats stats;
   std::vector<MarkerSource> sources;  // [frame * num_labels + label]
@@ -586,8 +589,8 @@ class DiscoverStep : public TrackStep {
     if (!L.discovery.Active()) return 0;
     FrameState& current = context.current;
     const BodyState& body = L.fitted_this_frame ? L.fitted_body : L.body;
-    const std::vector<MarkerDiscovery::Found> found =
-        L.discovery.Update(current.points, current.label_of_point, L.labels, body);
+    const std::vector<MarkerDiscovery::Found> found = L.discovery.Update(
+        L.frame, current.points, current.label_of_point, L.labels, body);
     for (const MarkerDiscovery::Found& f : found) {
       MarkerAttachment& m = L.marker_model.markers[L.model_of_label[f.label]];
       m.has_distance = true;
@@ -599,7 +602,11 @@ class DiscoverStep : public TrackStep {
       // A label the engine found by itself is for the technician to confirm.
       estimate.flags |= kFlagDiscovered;
       current.label_of_point[f.point] = f.label;
-      L.stats.discovered.push_back({f.label, L.frame, f.distance_mm, f.spread_mm});
+      L.stats.discovered.push_back({f.label, L.frame,
+                                    f.earlier.empty() ? L.frame : f.earlier.front().frame,
+                                    f.distance_mm, f.spread_mm});
+      for (const MarkerDiscovery::Sighting& s : f.earlier)
+        L.discovered_earlier.push_back({f.label, s});
       LOG(INFO) << "frame " << L.frame << ": discovered " << m.label << ", "
                 << f.distance_mm << " mm from its joint";
     }
@@ -774,6 +781,25 @@ TrackResult SkeletonTracker::Run(const std::vector<SeedMarker>& seed,
       if (L.stats.flags[at] != kFlagNone) out.flagged = true;
     }
   }
+  // A discovered marker's run before its discovery was the same marker,
+  // unlabelled then: labelled after the fact where nothing else was.
+  for (const auto& [l, sighting] : L.discovered_earlier) {
+    if (sighting.frame < 0 || sighting.frame >= result.num_frames) continue;
+    LabelledPoint& out = result.At(sighting.frame, l);
+    if (out.source != MarkerSource::kMissing) continue;
+    out.position_mm = sighting.position_in_world_mm;
+    out.source = MarkerSource::kClosestLimb;
+    out.residual_px = sighting.residual_px;
+    out.cameras.clear();
+    out.centroids.clear();
+    for (const CentroidRef& ref : sighting.centroids) {
+      out.cameras.push_back(ref.camera);
+      out.centroids.emplace_back(ref.camera, ref.index);
+    }
+    out.flagged = true;
+    L.stats.flags[static_cast<size_t>(sighting.frame) * L.num_labels + l] |=
+        kFlagDiscovered;
+  }
   // Frames never reached keep no posture.
   L.stats.dofs.resize(result.num_frames);
   L.stats.fitted.resize(result.num_frames);
@@ -829,6 +855,7 @@ void WriteSkeletonTrackReportJson(const std::filesystem::path& path,
   for (const SkeletonTrackStats::Discovered& d : stats.discovered) {
     discovered.push_back({{"label", labels[d.label]},
                           {"frame", d.frame},
+                          {"labelled_from_frame", d.first_frame},
                           {"distance_to_joint_mm", d.distance_mm},
                           {"distance_spread_mm", d.spread_mm}});
   }

@@ -86,10 +86,12 @@ struct SkeletonTrackStats {
   std::vector<uint32_t> flags;  // [frame * num_labels + label], LabelFlag bits
   double fit_seconds = 0.0;     // wall time in the skeleton fit
   // Markers no seed labelled and calibration never measured, found by
-  // MarkerDiscovery: the frame, and the sphere they kept.
+  // MarkerDiscovery: the frame, and the sphere they kept; the frames of the
+  // run before it (from first_frame) are labelled after the fact.
   struct Discovered {
     int label = -1;
     int frame = -1;
+    int first_frame = -1;
     double distance_mm = 0.0;
     double spread_mm = 0.0;
   };

@@ -135,11 +135,16 @@ TEST_F(SkeletonTrackerTest, DiscoversAMarkerNoSeedLabelledAndCalibrationNeverSaw
   ASSERT_GE(frame, DiscoveryOptions{}.min_frames - 1);
   EXPECT_TRUE(stats.flags[static_cast<size_t>(frame) * stats.num_labels + lfin] &
               kFlagDiscovered);
-  // Found once it kept its distance for 20 frames (frame 127 of 400:
-  // 68.3 % measured), then kept, never on a wrong point.
+  // Its run before the discovery is labelled after the fact (flagged too).
+  const int first = stats.discovered[0].first_frame;
+  EXPECT_LE(first, frame - (DiscoveryOptions{}.min_frames - 1));
+  EXPECT_TRUE(stats.flags[static_cast<size_t>(first) * stats.num_labels + lfin] &
+              kFlagDiscovered);
+  // Found once it kept its distance for 20 frames (frame 127 of 400), its
+  // run labelled from frame 72 on, then kept, never on a wrong point.
   EXPECT_EQ(found.counts.wrong + found.counts.swap + found.counts.ghost, 0);
-  EXPECT_GE(found.accuracy, 0.65);
-  EXPECT_LE(found.counts.missing, 140);
+  EXPECT_GE(found.accuracy, 0.80);
+  EXPECT_LE(found.counts.missing, 80);
   // Without discovery it stays missing.
   SkeletonTrackerOptions off;
   off.discovery.enabled = false;
