@@ -58,6 +58,20 @@ int DropRejectedLabels(const std::vector<int>& dropped, std::vector<int>* point_
   return static_cast<int>(dropped.size());
 }
 
+// Labels a and b exchange their estimates (each keeps its own flags);
+// `point_label` (may be null) follows.
+void ExchangeLabels(int a, int b, std::vector<LabelEstimate>* labels,
+                    std::vector<int>* point_label) {
+  LabelEstimate& x = (*labels)[a];
+  LabelEstimate& y = (*labels)[b];
+  std::swap(x, y);
+  std::swap(x.flags, y.flags);
+  if (point_label != nullptr) {
+    if (x.point >= 0) (*point_label)[x.point] = a;
+    if (y.point >= 0) (*point_label)[y.point] = b;
+  }
+}
+
 }  // namespace
 
 std::string InventoryOptions::Check() const { return Registry().Check(*this); }
@@ -663,14 +677,7 @@ int MarkerInventory::ResolveSegmentSwaps(const BodyState& fitted_body,
     constexpr double kSwapGain = 3.0;
     if (best_a < 0 || best * kSwapGain > now || best > options_.segment_swap_min_rms_mm)
       continue;
-    LabelEstimate& x = (*labels)[best_a];
-    LabelEstimate& y = (*labels)[best_b];
-    std::swap(x, y);
-    std::swap(x.flags, y.flags);  // each label keeps its own flags
-    if (point_label != nullptr) {
-      (*point_label)[x.point] = best_a;
-      (*point_label)[y.point] = best_b;
-    }
+    ExchangeLabels(best_a, best_b, labels, point_label);
     ++swapped;
   }
   return swapped;
@@ -920,12 +927,7 @@ int MarkerInventory::CheckByPartners(const PartnerDistances& partners,
           exchanged > swapped_terms) {
         continue;
       }
-      std::swap(x, y);
-      std::swap(x.flags, y.flags);  // each label keeps its own flags
-      if (point_label != nullptr) {
-        (*point_label)[x.point] = a;
-        (*point_label)[y.point] = b;
-      }
+      ExchangeLabels(a, b, labels, point_label);
       doubtful[a] = doubtful[b] = 0;
       if (swapped != nullptr) ++*swapped;
       break;
