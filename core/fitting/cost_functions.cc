@@ -184,6 +184,35 @@ ceres::CostFunction* MarkerSphereCost::Create(const SkeletonDefinition& skeleton
   return MakeDynamic(functor, 1);
 }
 
+template <typename T>
+bool MarkerRayCost::operator()(T const* const* parameters, T* residuals) const {
+  Eigen::Matrix<T, 3, 1> position;
+  Eigen::Matrix<T, 3, 3> rotation;
+  EvaluateChain<T>(*skeleton, layout, parameters, true, &position, &rotation);
+  const Eigen::Matrix<T, 3, 1> d = position + rotation * offset_in_segment_mm.cast<T>() -
+                                   ray_origin_in_world_mm.cast<T>();
+  const Eigen::Matrix<T, 3, 1> direction = ray_direction_in_world.cast<T>();
+  const Eigen::Matrix<T, 3, 1> across = d - direction * direction.dot(d);
+  for (int c = 0; c < 3; ++c) residuals[c] = T(scale) * across[c];
+  return true;
+}
+
+ceres::CostFunction* MarkerRayCost::Create(const SkeletonDefinition& skeleton,
+                                           const ChainLayout& layout,
+                                           const Eigen::Vector3d& offset_in_segment_mm,
+                                           const Eigen::Vector3d& ray_origin_in_world_mm,
+                                           const Eigen::Vector3d& ray_direction_in_world,
+                                           double scale) {
+  auto* functor = new MarkerRayCost;
+  functor->skeleton = &skeleton;
+  functor->layout = layout;
+  functor->offset_in_segment_mm = offset_in_segment_mm;
+  functor->ray_origin_in_world_mm = ray_origin_in_world_mm;
+  functor->ray_direction_in_world = ray_direction_in_world.normalized();
+  functor->scale = scale;
+  return MakeDynamic(functor, 3);
+}
+
 }  // namespace skeltrack
 
 namespace skeltrack {
@@ -227,10 +256,24 @@ AnalyticChainCost* AnalyticChainCost::CreateMarkerSphere(
   return cost;
 }
 
+AnalyticChainCost* AnalyticChainCost::CreateMarkerRay(
+    const SkeletonDefinition& skeleton, const ChainLayout& layout,
+    const Eigen::Vector3d& offset_in_segment_mm,
+    const Eigen::Vector3d& ray_origin_in_world_mm,
+    const Eigen::Vector3d& ray_direction_in_world, double scale) {
+  auto* cost = new AnalyticChainCost(skeleton, layout, Kind::kMarkerRay);
+  const Eigen::Vector3d d = ray_direction_in_world.normalized();
+  cost->offset_in_segment_mm_ = offset_in_segment_mm;
+  cost->observed_in_world_mm_ = ray_origin_in_world_mm;
+  cost->across_ray_ = Eigen::Matrix3d::Identity() - d * d.transpose();
+  cost->scale_ = scale;
+  return cost;
+}
+
 bool AnalyticChainCost::Evaluate(double const* const* parameters, double* residuals,
                                  double** jacobians) const {
   const size_t n = layout_.joints.size();
-  const bool rotates_last = kind_ == Kind::kMarkerOffset;
+  const bool rotates_last = kind_ == Kind::kMarkerOffset || kind_ == Kind::kMarkerRay;
   // Forward pass: joint positions, and for each DOF its world axis.
   constexpr int kMaxChainDofs = 3 * kMaxJoints;
   std::array<Eigen::Vector3d, kMaxJoints> joint_in_world;
@@ -262,7 +305,7 @@ bool AnalyticChainCost::Evaluate(double const* const* parameters, double* residu
     }
   }
   Eigen::Vector3d point = position;
-  if (kind_ == Kind::kMarkerOffset) point += rotation * offset_in_segment_mm_;
+  if (rotates_last) point += rotation * offset_in_segment_mm_;
 
   // Residual and d residual / d point (1x3 or 3x3, times scale).
   Eigen::Matrix3d d_residual = scale_ * Eigen::Matrix3d::Identity();
@@ -272,6 +315,10 @@ bool AnalyticChainCost::Evaluate(double const* const* parameters, double* residu
     residuals[0] = scale_ * (distance - distance_to_joint_mm_);
     d_residual.setZero();
     d_residual.row(0) = -scale_ * d.transpose() / distance;
+  } else if (kind_ == Kind::kMarkerRay) {
+    d_residual = scale_ * across_ray_;
+    const Eigen::Vector3d r = d_residual * (point - observed_in_world_mm_);
+    for (int c = 0; c < 3; ++c) residuals[c] = r[c];
   } else {
     for (int c = 0; c < 3; ++c)
       residuals[c] = scale_ * (point[c] - observed_in_world_mm_[c]);

@@ -95,7 +95,29 @@ struct MarkerSphereCost {
   double scale = 1.0;
 };
 
-// The three residuals above with analytic Jacobians (the fitter's default;
+// Residual scale * (I - d d^T) (marker - origin), 3-D (rank 2), mm: a marker
+// one camera sees, whose depth along the ray (origin, unit direction d) the
+// camera does not measure; the marker placed by its local offset, as in
+// MarkerOffsetCost, is pulled onto the ray only across it.
+struct MarkerRayCost {
+  static ceres::CostFunction* Create(const SkeletonDefinition& skeleton,
+                                     const ChainLayout& layout,
+                                     const Eigen::Vector3d& offset_in_segment_mm,
+                                     const Eigen::Vector3d& ray_origin_in_world_mm,
+                                     const Eigen::Vector3d& ray_direction_in_world,
+                                     double scale);
+  template <typename T>
+  bool operator()(T const* const* parameters, T* residuals) const;
+
+  const SkeletonDefinition* skeleton = nullptr;
+  ChainLayout layout;
+  Eigen::Vector3d offset_in_segment_mm;
+  Eigen::Vector3d ray_origin_in_world_mm;
+  Eigen::Vector3d ray_direction_in_world;
+  double scale = 1.0;
+};
+
+// The four residuals above with analytic Jacobians (the fitter's default;
 // the autodiff functors are the reference the tests compare them with). The
 // derivative of a chain point p by a joint DOF is sign * axis_in_world x
 // (p - joint), by a bone length the bone's direction in world, by the root
@@ -105,7 +127,7 @@ struct MarkerSphereCost {
 // orthonormal for a unit quaternion).
 class AnalyticChainCost : public ceres::CostFunction {
  public:
-  enum class Kind { kJointCentre, kMarkerOffset, kMarkerSphere };
+  enum class Kind { kJointCentre, kMarkerOffset, kMarkerSphere, kMarkerRay };
 
   static AnalyticChainCost* CreateJointCentre(const SkeletonDefinition& skeleton,
                                               const ChainLayout& layout,
@@ -119,6 +141,12 @@ class AnalyticChainCost : public ceres::CostFunction {
       const SkeletonDefinition& skeleton, const ChainLayout& layout,
       double distance_to_joint_mm, const Eigen::Vector3d& observed_in_world_mm,
       double scale);
+  static AnalyticChainCost* CreateMarkerRay(const SkeletonDefinition& skeleton,
+                                            const ChainLayout& layout,
+                                            const Eigen::Vector3d& offset_in_segment_mm,
+                                            const Eigen::Vector3d& ray_origin_in_world_mm,
+                                            const Eigen::Vector3d& ray_direction_in_world,
+                                            double scale);
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
@@ -133,6 +161,7 @@ class AnalyticChainCost : public ceres::CostFunction {
   Eigen::Vector3d offset_in_segment_mm_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d observed_in_world_mm_ = Eigen::Vector3d::Zero();
   double distance_to_joint_mm_ = 0.0;
+  Eigen::Matrix3d across_ray_ = Eigen::Matrix3d::Identity();  // kMarkerRay: I - d d^T
   double scale_ = 1.0;
 };
 

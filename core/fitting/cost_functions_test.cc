@@ -4,6 +4,8 @@
 #include <ceres/rotation.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <memory>
 
 #include "core/fitting/synthetic_markers.h"
@@ -166,8 +168,41 @@ TEST_F(CostFunctionsTest, MarkerSphereCostResidualAndGradients) {
   ExpectGradientsMatch(*cost, layout, blocks);
 }
 
+// A marker on the ray has no residual whatever its depth; off the ray the
+// residual is its distance across the ray, none of it along.
+TEST_F(CostFunctionsTest, MarkerRayCostMeasuresOnlyAcrossTheRay) {
+  Storage storage(s_, dofs_, lengths_);
+  const MarkerModel model = SyntheticMarkerModel(s_, lengths_, 30, 9);
+  const Eigen::Vector3d camera(3000.0, -2500.0, 2200.0);
+  for (const MarkerAttachment& m : model.markers) {
+    const int frame_joint = s_.segments()[m.segment].joint;
+    const ChainLayout layout = MakeChainLayout(s_, frame_joint, true, true, lengths_);
+    const Eigen::Vector3d marker = PredictMarker(s_, pose_, m);
+    const Eigen::Vector3d along = (marker - camera).normalized();
+    const Eigen::Vector3d across = along.cross(Eigen::Vector3d::UnitZ()).normalized();
+    const std::vector<double*> blocks =
+        ChainBlocks(s_, layout, storage.translation, storage.quaternion,
+                    storage.joint_dofs.data(), storage.bone_lengths.data());
+    // The ray through the marker: zero residual.
+    std::unique_ptr<ceres::CostFunction> through(
+        MarkerRayCost::Create(s_, layout, m.offset_in_segment_mm, camera, along, 1.0));
+    double residuals[3];
+    ASSERT_TRUE(through->Evaluate(blocks.data(), residuals, nullptr));
+    EXPECT_LT(Eigen::Map<Eigen::Vector3d>(residuals).norm(), 1e-9) << m.label;
+    // A ray 7 mm beside it (origin moved across, and along by 500 mm).
+    const Eigen::Vector3d origin = camera + 7.0 * across - 500.0 * along;
+    std::unique_ptr<ceres::CostFunction> beside(AnalyticChainCost::CreateMarkerRay(
+        s_, layout, m.offset_in_segment_mm, origin, 2.0 * along, 2.0));
+    ASSERT_TRUE(beside->Evaluate(blocks.data(), residuals, nullptr));
+    const Eigen::Vector3d r = Eigen::Map<Eigen::Vector3d>(residuals);
+    EXPECT_NEAR(r.norm(), 14.0, 1e-6) << m.label;
+    EXPECT_NEAR(r.dot(along), 0.0, 1e-6) << m.label;
+    ExpectGradientsMatch(*beside, layout, blocks);
+  }
+}
+
 // The analytic Jacobians equal autodiff's (in the tangent space) and finite
-// differences, for every joint of the skeleton and all three residual kinds.
+// differences, for every joint of the skeleton and all four residual kinds.
 TEST_F(CostFunctionsTest, AnalyticJacobiansMatchAutodiffAndFiniteDifferences) {
   Storage storage(s_, dofs_, lengths_);
   const Eigen::Vector3d offset(30.0, -50.0, -120.0);
@@ -196,6 +231,13 @@ TEST_F(CostFunctionsTest, AnalyticJacobiansMatchAutodiffAndFiniteDifferences) {
                s_, rotating, offset, observed, 0.3)),
            std::unique_ptr<ceres::CostFunction>(
                MarkerOffsetCost::Create(s_, rotating, offset, observed, 0.3)),
+           &rotating});
+      const Eigen::Vector3d direction = Eigen::Vector3d(0.3, -0.8, 0.5).normalized();
+      pairs.push_back(
+          {std::unique_ptr<ceres::CostFunction>(AnalyticChainCost::CreateMarkerRay(
+               s_, rotating, offset, observed, direction, 0.9)),
+           std::unique_ptr<ceres::CostFunction>(
+               MarkerRayCost::Create(s_, rotating, offset, observed, direction, 0.9)),
            &rotating});
       pairs.push_back(
           {std::unique_ptr<ceres::CostFunction>(

@@ -67,7 +67,7 @@ ceres::LossFunction* MakeLoss(const FitterOptions& options) {
 
 // What an observation measures: a joint centre, a marker by its local
 // offset, or a marker on its sphere of marker-to-joint distance.
-enum class ObservationKind { kJointCentre, kMarkerOffset, kMarkerSphere };
+enum class ObservationKind { kJointCentre, kMarkerOffset, kMarkerSphere, kMarkerRay };
 
 // One observation: what the dense LM evaluates directly, and the residual
 // block Ceres gets (the cost, owned here and lent to a ceres::Problem, with
@@ -78,7 +78,14 @@ struct Observation {
   Eigen::Vector3d offset_in_joint_mm = Eigen::Vector3d::Zero();  // kMarkerOffset
   Eigen::Vector3d observed_in_world_mm = Eigen::Vector3d::Zero();
   double distance_to_joint_mm = 0.0;  // kMarkerSphere
-  double scale = 1.0;                 // weight / sigma
+  // kMarkerRay: observed_in_world_mm is the ray's origin, this its direction.
+  Eigen::Vector3d ray_direction_in_world = Eigen::Vector3d::Zero();
+  double scale = 1.0;  // weight / sigma
+
+  // Whether the observed point turns with the joint's frame (a local offset).
+  bool Rotates() const {
+    return kind == ObservationKind::kMarkerOffset || kind == ObservationKind::kMarkerRay;
+  }
   std::unique_ptr<ceres::CostFunction> cost;
   ChainLayout layout;
 };
@@ -89,8 +96,7 @@ void BuildCosts(const SkeletonDefinition& skeleton, const FitterOptions& options
                 std::vector<Observation>* observations) {
   for (Observation& o : *observations) {
     if (o.cost != nullptr) continue;
-    const bool rotates = o.kind == ObservationKind::kMarkerOffset;
-    o.layout = MakeChainLayout(skeleton, o.joint, rotates, options.fit_bone_lengths,
+    o.layout = MakeChainLayout(skeleton, o.joint, o.Rotates(), options.fit_bone_lengths,
                                bone_lengths_mm);
     const bool analytic = options.analytic_jacobians;
     switch (o.kind) {
@@ -115,6 +121,15 @@ void BuildCosts(const SkeletonDefinition& skeleton, const FitterOptions& options
                               : MarkerSphereCost::Create(
                                     skeleton, o.layout, o.distance_to_joint_mm,
                                     o.observed_in_world_mm, o.scale));
+        break;
+      case ObservationKind::kMarkerRay:
+        o.cost.reset(analytic
+                         ? AnalyticChainCost::CreateMarkerRay(
+                               skeleton, o.layout, o.offset_in_joint_mm,
+                               o.observed_in_world_mm, o.ray_direction_in_world, o.scale)
+                         : MarkerRayCost::Create(skeleton, o.layout, o.offset_in_joint_mm,
+                                                 o.observed_in_world_mm,
+                                                 o.ray_direction_in_world, o.scale));
         break;
     }
   }
@@ -602,7 +617,8 @@ class DenseLevenbergMarquardt {
     for (const Observation& o : observations_) {
       // The observed point and d residual / d point: scale * I (3 rows), or
       // the sphere's gradient row.
-      const bool offset = o.kind == ObservationKind::kMarkerOffset;
+      const bool offset = o.Rotates();
+      const bool ray = o.kind == ObservationKind::kMarkerRay;
       Eigen::Vector3d point = joint_in_world_[o.joint];
       if (offset) point += world_from_joint_[o.joint] * o.offset_in_joint_mm;
       double residuals[3];
@@ -614,6 +630,11 @@ class DenseLevenbergMarquardt {
         residuals[0] = o.scale * (distance - o.distance_to_joint_mm);
         sphere_gradient = -o.scale * d / distance;
         rows = 1;
+      } else if (ray) {
+        const Eigen::Vector3d d = point - o.observed_in_world_mm;
+        const Eigen::Vector3d across =
+            o.scale * (d - o.ray_direction_in_world * o.ray_direction_in_world.dot(d));
+        for (int c = 0; c < 3; ++c) residuals[c] = across[c];
       } else {
         for (int c = 0; c < 3; ++c) {
           residuals[c] = o.scale * (point[c] - o.observed_in_world_mm[c]);
@@ -631,7 +652,11 @@ class DenseLevenbergMarquardt {
         const int c = compact_[tangent_index];
         if (c < 0) return;
         columns_[num_columns] = c;
-        if (rows == 3) {
+        if (ray) {  // d_residual = scale (I - d d^T)
+          jacobian_.col(num_columns) =
+              o.scale * (d_point - o.ray_direction_in_world *
+                                       o.ray_direction_in_world.dot(d_point));
+        } else if (rows == 3) {
           jacobian_.col(num_columns) = o.scale * d_point;  // d_residual = scale I
         } else {
           jacobian_(0, num_columns) = sphere_gradient.dot(d_point);
@@ -849,9 +874,12 @@ FitSummary SkeletonFitter::FitMarkers(const MarkerModel& model,
     c.observed_in_world_mm = o.position_in_world_mm;
     c.scale = o.weight * inv_sigma;
     if (options_.use_marker_offsets && m.has_offset) {
-      c.kind = ObservationKind::kMarkerOffset;
+      c.kind = o.IsRay() ? ObservationKind::kMarkerRay : ObservationKind::kMarkerOffset;
       c.joint = skeleton_.segments()[m.segment].joint;
       c.offset_in_joint_mm = m.offset_in_segment_mm;
+      c.ray_direction_in_world = o.ray_direction_in_world.normalized();
+    } else if (o.IsRay()) {
+      continue;  // the depth along the ray is unknown; a sphere needs a point
     } else if (m.has_distance) {
       c.kind = ObservationKind::kMarkerSphere;
       c.joint = m.joint;
@@ -881,7 +909,10 @@ FitSummary SkeletonFitter::FitMarkers(const MarkerModel& model,
     const MarkerAttachment& m = model.markers[o.marker];
     double r = 0.0;
     if (options_.use_marker_offsets && m.has_offset) {
-      r = (PredictMarker(skeleton_, pose, m) - o.position_in_world_mm).norm();
+      const Eigen::Vector3d d =
+          PredictMarker(skeleton_, pose, m) - o.position_in_world_mm;
+      const Eigen::Vector3d u = o.ray_direction_in_world.normalized();
+      r = o.IsRay() ? (d - u * u.dot(d)).norm() : d.norm();
     } else {
       r = std::abs(DistanceToJointMm(pose, m, o.position_in_world_mm) -
                    m.distance_to_joint_mm);
@@ -901,6 +932,7 @@ Eigen::VectorXd RootDofsFromMarkers(const SkeletonDefinition& skeleton,
                   right = all;
   int n_all = 0, n_low = 0, n_high = 0, n_left = 0, n_right = 0;
   for (const MarkerObservation& o : observations) {
+    if (o.IsRay()) continue;  // its position is a camera's centre
     const std::string& name = skeleton.joint(model.markers[o.marker].joint).name;
     all += o.position_in_world_mm;
     ++n_all;

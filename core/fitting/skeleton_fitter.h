@@ -76,6 +76,13 @@ struct MarkerObservation {
   int marker = -1;
   Eigen::Vector3d position_in_world_mm = Eigen::Vector3d::Zero();
   double weight = 1.0;  // multiplies the residual
+  // Non-zero for a marker one camera sees: position_in_world_mm is then a
+  // point of the camera's ray (its centre) and this the ray's direction; the
+  // residual is the marker's distance from the ray (MarkerRayCost). Only a
+  // marker with a local offset (and use_marker_offsets) is fitted so; a
+  // sphere says nothing across a ray.
+  Eigen::Vector3d ray_direction_in_world = Eigen::Vector3d::Zero();
+  bool IsRay() const { return ray_direction_in_world.squaredNorm() > 0.0; }
 };
 
 // Skeleton state: the NumDofs() DOF vector (see kNumRootDofs) and NumBones()

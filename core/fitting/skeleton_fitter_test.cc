@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <numbers>
 #include <random>
 
@@ -267,6 +269,47 @@ TEST_F(SkeletonFitterTest, AnalyticAndAutodiffFitsAgree) {
   SkeletonFitter(s_, autodiff).FitMarkers(model_, MarkerObservations(), &b);
   EXPECT_LT((a.dofs - b.dofs).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_LT(MaxJointError(b), 1e-2);
+}
+
+// Markers one camera sees are fitted to their rays: with every third marker
+// known only by a ray (from one of two cameras), the posture is recovered as
+// well as from points, by the dense LM and by Ceres' autodiff alike; the ray
+// residual reported is the distance across the ray.
+TEST_F(SkeletonFitterTest, FitsMarkersSeenByOneCameraToTheirRays) {
+  const std::vector<Eigen::Vector3d> cameras = {Eigen::Vector3d(4000.0, -3000.0, 2500.0),
+                                                Eigen::Vector3d(-3500.0, 3200.0, 1800.0)};
+  std::vector<MarkerObservation> obs = MarkerObservations();
+  int rays = 0;
+  for (size_t i = 0; i < obs.size(); i += 3) {
+    const Eigen::Vector3d& camera = cameras[(i / 3) % 2];
+    obs[i].ray_direction_in_world = (obs[i].position_in_world_mm - camera).normalized();
+    obs[i].position_in_world_mm = camera;
+    ++rays;
+  }
+  ASSERT_GE(rays, 13);
+  FitterOptions autodiff;
+  autodiff.analytic_jacobians = false;
+  for (const FitterOptions& options : {FitterOptions{}, autodiff}) {
+    SkeletonState state = WarmStart(0.15, 12);
+    const FitSummary summary =
+        SkeletonFitter(s_, options).FitMarkers(model_, obs, &state);
+    ASSERT_TRUE(summary.usable) << summary.message;
+    EXPECT_EQ(summary.num_observations, 41);
+    EXPECT_LT(summary.rms_residual_mm, 1e-3);
+    EXPECT_LT(MaxJointError(state), 1e-2);
+  }
+  // A ray 6 mm beside its marker, too lightly weighted to move the fit: the
+  // reported residual is the 6 mm across.
+  SkeletonState state{truth_, lengths_};
+  std::vector<MarkerObservation> one = MarkerObservations();
+  const Eigen::Vector3d along = (one[4].position_in_world_mm - cameras[0]).normalized();
+  const Eigen::Vector3d across = along.cross(Eigen::Vector3d::UnitZ()).normalized();
+  one[4].ray_direction_in_world = along;
+  one[4].position_in_world_mm = cameras[0] + 6.0 * across;
+  one[4].weight = 1e-6;
+  const FitSummary summary =
+      SkeletonFitter(s_, FitterOptions{}).FitMarkers(model_, one, &state);
+  EXPECT_NEAR(summary.residuals_mm[4], 6.0, 1e-3);
 }
 
 // A motion frame of the tests below: the truth blended towards a second
