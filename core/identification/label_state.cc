@@ -33,6 +33,7 @@ void LabelEstimate::SetFromPoint(const ReconstructedPoint& p, int point_index,
   point = point_index;
   residual_px = p.residual_px;
   centroids = p.centroids;
+  depth_from_model = false;
   if (p.NumCameras() == 2) flags |= kFlagBinocularOnly;
 }
 
@@ -42,6 +43,7 @@ void LabelEstimate::Clear() {
   point = -1;
   residual_px = std::numeric_limits<double>::quiet_NaN();
   centroids.clear();
+  depth_from_model = false;
 }
 
 LabelHistory::LabelHistory(int num_labels) : entries_(num_labels) {}
@@ -67,6 +69,7 @@ void LabelHistory::Push(const std::vector<LabelEstimate>& labels,
                     estimate.source == MarkerSource::kBinocular ||
                     estimate.source == MarkerSource::kTracked ||
                     estimate.source == MarkerSource::kClosestLimb;
+    e.ever_measured = e.ever_measured || e.measured[0];
     e.position[0] = estimate.position_in_world_mm;
     e.joint[0] = joint_in_world_mm[l];
     e.depth = std::min(kDepth, e.depth + 1);
@@ -85,8 +88,10 @@ void LabelHistory::Push(const std::vector<LabelEstimate>& labels, const BodyStat
         body.valid && l < body.anchors.size() && body.anchors[l].joint >= 0;
     joints[l] =
         anchored ? body.anchors[l].joint_in_world_mm : labels[l].position_in_world_mm;
-    if (!anchored || !labels[l].found || labels[l].source == MarkerSource::kPredicted)
+    if (!anchored || !labels[l].found || labels[l].source == MarkerSource::kPredicted ||
+        labels[l].depth_from_model) {
       continue;
+    }
     const MarkerAnchor& anchor = body.anchors[l];
     if (!anchor.has_segment_frame) continue;
     entries_[l].has_local = true;

@@ -38,6 +38,11 @@ struct LabelEstimate {
   double residual_px = std::numeric_limits<double>::quiet_NaN();
   CentroidList centroids;  // the centroids that made it
   uint32_t flags = kFlagNone;
+  // Placed on cameras' rays near where the skeleton placed it
+  // (MarkerInventory::PlaceOnRays: with one ray, measured across it, its
+  // depth the skeleton's): it does not teach the label's local position
+  // (LabelHistory), which would otherwise drift along the ray.
+  bool depth_from_model = false;
 
   // Marks the label found from a reconstructed point.
   void SetFromPoint(const ReconstructedPoint& p, int point_index, MarkerSource from);
@@ -77,6 +82,8 @@ class LabelHistory {
   // True when the last `frames` positions (<= Depth) were all measured by
   // stereo (trinocular, binocular, tracked or closest limb), not placed.
   bool Measured(int label, int frames) const;
+  // True once the label was measured by stereo in any frame pushed so far.
+  bool EverMeasured(int label) const { return entries_[label].ever_measured; }
   // The label's position in its segment's frame the last time a camera saw
   // it (Push with a BodyState), or nullopt.
   std::optional<Eigen::Vector3d> LastLocal(int label) const;
@@ -91,6 +98,7 @@ class LabelHistory {
     std::array<Eigen::Vector3d, kDepth> position{};  // [0] = f-1
     std::array<Eigen::Vector3d, kDepth> joint{};
     std::array<bool, kDepth> measured{};
+    bool ever_measured = false;
     bool has_local = false;
     Eigen::Vector3d local_in_segment_mm = Eigen::Vector3d::Zero();
     int depth = 0;

@@ -131,6 +131,19 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
        "then "
        "missing",
        "frames", &O::unbound_prediction_frames, 0.0, 1e6},
+      {"ray-placement",
+       "A placed marker one or two cameras see near where it is placed is moved onto "
+       "their rays",
+       "", &O::ray_placement, 0.0, 1.0},
+      {"ray-gate",
+       "A free centroid whose ray passes this close to a placed marker is its image",
+       "mm", &O::ray_gate_mm, 0.1, 1000.0},
+      {"ray-ambiguity",
+       "... unless another centroid or found marker is within this of being as near",
+       "mm", &O::ray_ambiguity_mm, 0.0, 1000.0},
+      {"ray-consistency",
+       "Two cameras' rays agree when both pass this close to their point", "mm",
+       &O::ray_consistency_mm, 0.1, 1000.0},
       {"envelope-tolerance",
        "A point farther than this off its label's joint sphere never carries the label",
        "mm", &O::envelope_tolerance_mm, 0.1, 1000.0},
@@ -180,6 +193,7 @@ InventoryStepStats& InventoryStepStats::operator+=(const InventoryStepStats& o) 
   bound += o.bound;
   predicted += o.predicted;
   model_placed += o.model_placed;
+  ray_placed += o.ray_placed;
   still_missing += o.still_missing;
   fit_rejected += o.fit_rejected;
   fit_identified += o.fit_identified;
@@ -337,6 +351,164 @@ int MarkerInventory::Monocular(const FrameObservations& obs, const BodyState& bo
     ++accepted;
   }
   return accepted;
+}
+
+int MarkerInventory::PlaceOnRays(const FrameObservations& obs, const BodyState& body,
+                                 const LabelHistory& history,
+                                 const CentroidLabels* linked_labels,
+                                 const std::vector<int>& placed, CentroidOwners* owners,
+                                 std::vector<LabelEstimate>* labels) const {
+  if (!options_.ray_placement || !body.valid) return 0;
+  const int num_labels = static_cast<int>(labels->size());
+  const int num_cameras = std::min(obs.NumCameras(), static_cast<int>(cameras_.size()));
+  auto distance_across = [](const Ray3& ray, const Eigen::Vector3d& p) {
+    const Eigen::Vector3d d = p - ray.origin_in_world;
+    return (d - ray.direction_in_world * ray.direction_in_world.dot(d)).norm();
+  };
+  // The labels whose images must not be taken: every other label with a
+  // position (a placed neighbour's centroid is as likely as a found one's).
+  std::vector<int> found;
+  for (int n = 0; n < num_labels; ++n) {
+    if ((*labels)[n].found) found.push_back(n);
+  }
+  std::vector<Candidate> candidates;
+  for (const int l : placed) {
+    const LabelEstimate& estimate = (*labels)[l];
+    if (!estimate.found || estimate.point >= 0 || !HasAnchor(body, l) ||
+        !body.anchors[l].offset_reliable || l >= history.NumLabels() ||
+        !history.EverMeasured(l) ||
+        (estimate.source != MarkerSource::kPredicted &&
+         estimate.source != MarkerSource::kMonocular)) {
+      continue;
+    }
+    const Eigen::Vector3d& position = estimate.position_in_world_mm;
+    for (int c = 0; c < num_cameras; ++c) {
+      const Camera& camera = cameras_[c];
+      const std::optional<Eigen::Vector2d> pixel = camera.Project(position);
+      if (!pixel || !camera.InImage(*pixel)) continue;
+      // The gate in pixels at this depth: the image of a step across the
+      // line of sight.
+      const Eigen::Vector3d sight = (position - camera.CenterInWorld()).normalized();
+      Eigen::Vector3d across = sight.cross(Eigen::Vector3d::UnitZ());
+      if (across.norm() < 1e-6) across = sight.cross(Eigen::Vector3d::UnitX());
+      const std::optional<Eigen::Vector2d> edge =
+          camera.Project(position + options_.ray_gate_mm * across.normalized());
+      if (!edge) continue;
+      const double radius_px = (*edge - *pixel).norm();
+      double best = std::numeric_limits<double>::infinity();
+      double second = best;
+      int best_index = -1;
+      obs.pixel_index[c].ForEachWithin(*pixel, radius_px, [&](int index, double) {
+        if ((*owners)[c][index] != -1) return;
+        // 2-D tracking links the centroid to another label's of f-1.
+        const int linked = linked_labels != nullptr &&
+                                   c < static_cast<int>(linked_labels->size()) &&
+                                   index < static_cast<int>((*linked_labels)[c].size())
+                               ? (*linked_labels)[c][index]
+                               : -1;
+        if (linked >= 0 && linked != l) return;
+        const double d =
+            distance_across(camera.BackProject(obs.pixels[c][index]), position);
+        if (d < best) {
+          second = best;
+          best = d;
+          best_index = index;
+        } else if (d < second) {
+          second = d;
+        }
+      });
+      if (best_index < 0 || best > options_.ray_gate_mm ||
+          second < best + options_.ray_ambiguity_mm) {
+        continue;
+      }
+      const Ray3 ray = camera.BackProject(obs.pixels[c][best_index]);
+      bool theirs = false;
+      for (const int n : found) {
+        if (n != l && distance_across(ray, (*labels)[n].position_in_world_mm) <
+                          best + options_.ray_ambiguity_mm) {
+          theirs = true;
+          break;
+        }
+      }
+      if (!theirs) candidates.push_back({best, l, c, best_index, position});
+    }
+  }
+  SortCandidates(&candidates);
+  // Per label, the rays it took (camera, centroid).
+  std::vector<std::vector<CentroidRef>> taken(num_labels);
+  for (const Candidate& k : candidates) {
+    if ((*owners)[k.camera][k.index] != -1) continue;
+    (*owners)[k.camera][k.index] = kMonocularOwner;
+    taken[k.label].push_back(CentroidRef{k.camera, k.index});
+  }
+  int moved = 0;
+  for (int l = 0; l < num_labels; ++l) {
+    std::vector<CentroidRef>& refs = taken[l];
+    if (refs.empty()) continue;
+    LabelEstimate& estimate = (*labels)[l];
+    const Eigen::Vector3d prior = estimate.position_in_world_mm;
+    // The point nearest the rays, with a faint pull to the prior that fixes
+    // the depth along a single ray.
+    auto nearest = [&](const std::vector<CentroidRef>& use) {
+      constexpr double kPrior = 1e-6;
+      Eigen::Matrix3d a = kPrior * Eigen::Matrix3d::Identity();
+      Eigen::Vector3d b = kPrior * prior;
+      for (const CentroidRef& ref : use) {
+        const Ray3 ray =
+            cameras_[ref.camera].BackProject(obs.pixels[ref.camera][ref.index]);
+        const Eigen::Matrix3d across =
+            Eigen::Matrix3d::Identity() -
+            ray.direction_in_world * ray.direction_in_world.transpose();
+        a += across;
+        b += across * ray.origin_in_world;
+      }
+      return Eigen::Vector3d(a.ldlt().solve(b));
+    };
+    Eigen::Vector3d point = nearest(refs);
+    if (refs.size() > 1) {
+      // The rays meet near each other and, in depth too, near the placement
+      // (a ghost's ray that happens to cross the marker's does not move it
+      // far along the other).
+      bool agree = (point - prior).norm() <= 0.5 * options_.ray_gate_mm;
+      for (const CentroidRef& ref : refs) {
+        const Ray3 ray =
+            cameras_[ref.camera].BackProject(obs.pixels[ref.camera][ref.index]);
+        agree = agree && distance_across(ray, point) <= options_.ray_consistency_mm;
+      }
+      if (!agree) {
+        // Keep the ray nearest the prior (the candidates came sorted).
+        for (size_t i = 1; i < refs.size(); ++i)
+          (*owners)[refs[i].camera][refs[i].index] = -1;
+        refs.resize(1);
+        point = nearest(refs);
+      }
+    }
+    if (estimate.source == MarkerSource::kMonocular) {
+      for (const CentroidRef& ref : estimate.centroids) {
+        if ((*owners)[ref.camera][ref.index] == kMonocularOwner)
+          (*owners)[ref.camera][ref.index] = -1;
+      }
+    }
+    estimate.position_in_world_mm = point;
+    estimate.source = MarkerSource::kMonocular;
+    // Not a 3-D point tracked from the label's: it does not teach the label's
+    // local position (a wrong image would be carried on as its depth).
+    estimate.depth_from_model = true;
+    estimate.centroids.clear();
+    double worst_px = 0.0;
+    for (const CentroidRef& ref : refs) {
+      estimate.centroids.push_back(ref);
+      const std::optional<Eigen::Vector2d> reprojected =
+          cameras_[ref.camera].Project(point);
+      worst_px =
+          std::max(worst_px,
+                   reprojected ? (*reprojected - obs.pixels[ref.camera][ref.index]).norm()
+                               : std::numeric_limits<double>::quiet_NaN());
+    }
+    estimate.residual_px = worst_px;
+    ++moved;
+  }
+  return moved;
 }
 
 bool MarkerInventory::RigidWithFound(int label, const Eigen::Vector3d& point_in_world_mm,

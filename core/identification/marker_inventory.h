@@ -98,6 +98,22 @@ struct InventoryOptions {
   // away (metres off within a second). frames, >= 0.
   int unbound_prediction_frames = 5;
 
+  // Beyond the paper: a marker placed without a 3-D point (predicted, placed
+  // by the fitted skeleton, or monocular on its sphere) that one or two
+  // cameras see near where it is placed is moved onto their rays
+  // (PlaceOnRays): the depth comes from the skeleton, the rest from the
+  // images. Switchable.
+  bool ray_placement = true;
+  // A free centroid whose ray passes within this of the placed position is
+  // the marker's image. mm, > 0.
+  double ray_gate_mm = 20.0;
+  // ... unless another free centroid of that camera, or another found
+  // marker, lies within this of being as near the ray. mm, >= 0.
+  double ray_ambiguity_mm = 8.0;
+  // Rays of two cameras agree when both pass within this of the point they
+  // give; else only the nearer is used. mm, > 0.
+  double ray_consistency_mm = 6.0;
+
   // Ghost guard: a point farther than its label's joint sphere by more than
   // this (plus spread_factor spreads) never carries the label. mm, > 0.
   double envelope_tolerance_mm = 35.0;
@@ -163,6 +179,7 @@ struct InventoryStepStats {
   int bound = 0;               // step 5 corrections
   int predicted = 0;           // step 6 kinematic predictions
   int model_placed = 0;        // step 6 placements by the fitted skeleton
+  int ray_placed = 0;          // placed markers moved onto their cameras' rays
   int still_missing = 0;       // labels left missing at the end
   int fit_rejected = 0;        // labels the fitted skeleton disagreed with
   int fit_identified = 0;      // points identified by the fitted skeleton
@@ -271,6 +288,32 @@ class MarkerInventory {
   int PlaceFromModel(const BodyState& fitted_body, const LabelHistory& history,
                      const std::vector<int>& deferred, std::vector<LabelEstimate>* labels,
                      const PartnerDistances* partners = nullptr) const;
+
+  // Beyond the paper: each label in `placed` found without a 3-D point
+  // (source kPredicted or kMonocular) with an anchor: in every camera the
+  // free centroids (owner -1) whose rays pass within ray_gate_mm of its
+  // position; a camera whose second such centroid is within
+  // ray_ambiguity_mm of being as near is ambiguous and skipped, as is a
+  // centroid whose ray passes as near (within ray_ambiguity_mm) another
+  // label with a position (its unused image), or that 2-D tracking links to
+  // another label's centroid of f-1 (`linked_labels`, may be null). Only
+  // labels measured by stereo in this capture before
+  // (LabelHistory::EverMeasured) qualify: a marker never measured has no
+  // identity to carry onto a lone image (an unseeded finger marker took a
+  // ghost's). Assigned
+  // greedily, nearest first, one centroid and one camera per label; the
+  // label then lies at the point of its rays nearest its position (one ray:
+  // moved across the ray only, its depth the skeleton's, not the joint
+  // sphere's, which is further off in a motion calibration did not see; two
+  // rays that agree within ray_consistency_mm and meet within half the gate
+  // of the position: their intersection), source kMonocular,
+  // depth_from_model, its
+  // centroids kMonocularOwner in `owners`. Returns the labels moved; no-op
+  // when ray_placement is off.
+  int PlaceOnRays(const FrameObservations& obs, const BodyState& body,
+                  const LabelHistory& history, const CentroidLabels* linked_labels,
+                  const std::vector<int>& placed, CentroidOwners* owners,
+                  std::vector<LabelEstimate>* labels) const;
 
   // Beyond the paper: two found labels that are rigid partners of each
   // other and whose points fit their other rigid partners' learned

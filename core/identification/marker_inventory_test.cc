@@ -92,6 +92,113 @@ TEST(MarkerInventoryTest, MonocularPicksTheRayPointOnTheJointSphere) {
   EXPECT_EQ(inventory.Monocular(obs, no_body, history, &fresh, &none), 0);
 }
 
+// Markers placed without a point (predicted) that cameras see: one camera
+// moves the placement across its ray only, two cameras fix it; an ambiguous
+// image, a ray beyond the gate and a found marker's unused image are left.
+TEST(MarkerInventoryTest, PlacedMarkersMoveOntoTheRaysOfTheCamerasThatSeeThem) {
+  const std::vector<Camera> cameras = testing::RingRig(4);
+  const Eigen::Vector3d joint(0.0, 0.0, 1000.0);
+  const std::vector<Eigen::Vector3d> truth = {
+      {-300.0, 0.0, 1000.0}, {300.0, 0.0, 1000.0}, {0.0, 300.0, 1000.0},
+      {0.0, -300.0, 1000.0}, {0.0, 0.0, 1300.0},   {30.0, 30.0, 1600.0},
+      {0.0, 0.0, 700.0}};
+  // Label 4 found on a point; label 5 unseen, placed 10 mm beside label 4's
+  // line of sight in cam_1, whose image of label 4 no point used; label 6
+  // seen by cam_2 but never measured before.
+  auto frame = testing::Centroids(
+      cameras, {truth[0], truth[1], truth[2], truth[3], truth[4], truth[6]},
+      {{0}, {1, 2}, {3}, {0}, {1}, {2}});
+  frame[3].push_back(frame[3][0] + Eigen::Vector2d(2.0, 0.0));  // a ghost beside label 2
+  const FrameObservations obs = MakeFrameObservations(cameras, frame, 0);
+  auto sight = [&](int camera, const Eigen::Vector3d& p) {
+    return Eigen::Vector3d((p - cameras[camera].CenterInWorld()).normalized());
+  };
+  auto across = [&](int camera, const Eigen::Vector3d& p) {
+    return Eigen::Vector3d(sight(camera, p).cross(Eigen::Vector3d::UnitZ()).normalized());
+  };
+  BodyState body;
+  body.valid = true;
+  body.joint_in_world_mm = {joint};
+  body.joint_parent = {-1};
+  std::vector<LabelEstimate> labels;
+  const std::vector<Eigen::Vector3d> placed_at = {
+      truth[0] + Eigen::Vector3d(5.0, -6.0, 4.0),
+      truth[1] + Eigen::Vector3d(-4.0, 3.0, 5.0),
+      truth[2] + Eigen::Vector3d(3.0, 3.0, 3.0),
+      truth[3] + 30.0 * across(0, truth[3]),
+      truth[4],
+      truth[4] + 10.0 * across(1, truth[4]),
+      truth[6] + Eigen::Vector3d(3.0, -3.0, 3.0)};
+  LabelHistory history(7);
+  std::vector<LabelEstimate> seen;
+  for (int l = 0; l < 7; ++l) {
+    MarkerAnchor anchor = Anchor(0, joint, (truth[l] - joint).norm());
+    anchor.offset_reliable = true;
+    anchor.has_segment_frame = true;
+    anchor.segment_origin_in_world_mm = joint;
+    body.anchors.push_back(anchor);
+    labels.push_back(Observed(placed_at[l], MarkerSource::kPredicted, 0));
+    seen.push_back(Observed(truth[l], MarkerSource::kTrinocular, 3));
+  }
+  seen[6] = LabelEstimate{};  // label 6: never measured
+  history.Push(seen, body);
+  labels[4] = Observed(truth[4], MarkerSource::kTrinocular, 3);
+  labels[4].point = 0;
+  CentroidOwners owners = obs.EmptyOwners();
+  const MarkerInventory inventory(cameras, InventoryOptions{});
+  const std::vector<int> placed = {0, 1, 2, 3, 5, 6};
+  std::vector<LabelEstimate> before = labels;
+  EXPECT_EQ(inventory.PlaceOnRays(obs, body, history, nullptr, placed, &owners, &labels),
+            2);
+  // One camera: only the error along its line of sight is left (the joint
+  // sphere, exact here, does not set the depth).
+  ASSERT_EQ(labels[0].source, MarkerSource::kMonocular);
+  const Eigen::Vector3d error = labels[0].position_in_world_mm - truth[0];
+  EXPECT_LT(error.cross(sight(0, truth[0])).norm(), 1e-3);
+  const double along = std::abs((placed_at[0] - truth[0]).dot(sight(0, truth[0])));
+  ASSERT_GT(along, 4.0);
+  EXPECT_NEAR(error.norm(), along, 1e-3);
+  EXPECT_TRUE(labels[0].depth_from_model);
+  ASSERT_EQ(labels[0].centroids.size(), 1u);
+  EXPECT_EQ(owners[0][0], kMonocularOwner);
+  // Two cameras: their intersection.
+  ASSERT_EQ(labels[1].source, MarkerSource::kMonocular);
+  EXPECT_LT((labels[1].position_in_world_mm - truth[1]).norm(), 0.05);
+  EXPECT_TRUE(labels[1].depth_from_model);
+  EXPECT_EQ(labels[1].centroids.size(), 2u);
+  EXPECT_NEAR(labels[1].residual_px, 0.0, 1e-3);
+  // Ambiguous, beyond the gate, label 4's image, never measured: left where
+  // they were.
+  for (const int l : {2, 3, 5, 6}) {
+    EXPECT_EQ(labels[l].source, MarkerSource::kPredicted) << l;
+    EXPECT_EQ(labels[l].position_in_world_mm, placed_at[l]) << l;
+  }
+  EXPECT_EQ(owners[1][1], -1);  // label 4's image in cam_1 stays free
+  EXPECT_EQ(owners[3][0], -1);
+  EXPECT_EQ(owners[2][1], -1);  // label 6's
+  // A centroid 2-D tracking links to another label is not taken: label 0's
+  // image linked to label 3.
+  {
+    std::vector<LabelEstimate> again = before;
+    CentroidOwners free_owners = obs.EmptyOwners();
+    CentroidLabels linked(cameras.size());
+    for (int c = 0; c < 4; ++c) linked[c].assign(obs.NumCentroids(c), -1);
+    linked[0][0] = 3;
+    EXPECT_EQ(
+        inventory.PlaceOnRays(obs, body, history, &linked, placed, &free_owners, &again),
+        1);
+    EXPECT_EQ(again[0].source, MarkerSource::kPredicted);
+    EXPECT_EQ(again[1].source, MarkerSource::kMonocular);
+  }
+  // Switched off: nothing moves.
+  InventoryOptions off;
+  off.ray_placement = false;
+  CentroidOwners fresh = obs.EmptyOwners();
+  EXPECT_EQ(MarkerInventory(cameras, off)
+                .PlaceOnRays(obs, body, history, nullptr, placed, &fresh, &before),
+            0);
+}
+
 // Shoulder (joint 0) and elbow (joint 1, 300 mm below); label 0 on the
 // shoulder (50 mm), label 1 on the elbow (40 mm).
 class ClosestLimbTest : public ::testing::Test {

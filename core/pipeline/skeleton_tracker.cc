@@ -58,6 +58,10 @@ const OptionRegistry<SkeletonTrackerOptions>& SkeletonTrackerOptions::Registry()
       {"unreliable-fit-weight",
        "Weight in the skeleton fit of a marker not reliably reconstructed", "",
        &O::unreliable_fit_weight, 1e-3, 1.0},
+      {"fit-monocular-rays",
+       "A monocular marker enters the skeleton fit as its camera ray, not its sphere "
+       "point",
+       "", &O::fit_monocular_rays, 0.0, 1.0},
       {"min-fit-markers",
        "Fewer identified markers than this: the posture is extrapolated", "",
        &O::min_fit_markers, 1.0, 1000.0},
@@ -399,6 +403,27 @@ class MonocularStep : public TrackStep {
   Loop& loop_;
 };
 
+// 2-D tracking's word: the label a centroid's link leads to in f-1 (-1 for
+// none). False when the frame has no links.
+bool LinkedLabels(const TrackContext& context, CentroidLabels* linked) {
+  const FrameState& current = context.current;
+  if (context.previous == nullptr || current.links_to_previous.empty()) return false;
+  const FrameState& previous = *context.previous;
+  linked->resize(current.links_to_previous.size());
+  for (size_t c = 0; c < current.links_to_previous.size(); ++c) {
+    (*linked)[c].assign(current.links_to_previous[c].size(), -1);
+    for (size_t k = 0; k < current.links_to_previous[c].size(); ++k) {
+      const int i = current.links_to_previous[c][k];
+      if (i < 0) continue;
+      const int owner = previous.owners[c][i];
+      if (owner >= 0 && owner < static_cast<int>(previous.label_of_point.size())) {
+        (*linked)[c][k] = previous.label_of_point[owner];
+      }
+    }
+  }
+  return true;
+}
+
 // Herda 2.4 step 4. Count: markers identified by the closest limb.
 class ClosestLimbStep : public TrackStep {
  public:
@@ -407,28 +432,11 @@ class ClosestLimbStep : public TrackStep {
   int Run(TrackContext& context) override {
     Loop& L = loop_;
     FrameState& current = context.current;
-    // 2-D tracking's word: the label a centroid's link leads to in f-1.
     CentroidLabels linked;
-    const CentroidLabels* linked_ptr = nullptr;
-    if (context.previous != nullptr && !current.links_to_previous.empty()) {
-      const FrameState& previous = *context.previous;
-      linked.resize(current.links_to_previous.size());
-      for (size_t c = 0; c < current.links_to_previous.size(); ++c) {
-        linked[c].assign(current.links_to_previous[c].size(), -1);
-        for (size_t k = 0; k < current.links_to_previous[c].size(); ++k) {
-          const int i = current.links_to_previous[c][k];
-          if (i < 0) continue;
-          const int owner = previous.owners[c][i];
-          if (owner >= 0 && owner < static_cast<int>(previous.label_of_point.size())) {
-            linked[c][k] = previous.label_of_point[owner];
-          }
-        }
-      }
-      linked_ptr = &linked;
-    }
-    const int n =
-        L.inventory.ClosestLimb(current.points, L.body, L.history, linked_ptr,
-                                &current.label_of_point, &L.labels, &L.stats.inventory);
+    const bool has_links = LinkedLabels(context, &linked);
+    const int n = L.inventory.ClosestLimb(
+        current.points, L.body, L.history, has_links ? &linked : nullptr,
+        &current.label_of_point, &L.labels, &L.stats.inventory);
     L.stats.inventory.closest_limb += n;
     return n;
   }
@@ -477,7 +485,8 @@ class FitStep : public TrackStep {
   int Run(TrackContext& context) override {
     Loop& L = loop_;
     const Clock::time_point start = Clock::now();
-    std::vector<MarkerObservation> observations = Observations();
+    std::vector<MarkerObservation> observations =
+        Observations(context.current.observations);
     bool all_reliable = L.deferred.empty();
     for (int l = 0; l < L.num_labels; ++l) {
       all_reliable = all_reliable && MarkerInventory::Reliable(L.labels[l]);
@@ -527,7 +536,7 @@ class FitStep : public TrackStep {
         }
       }
       if (exchanged + rejected + taken + vetoed > 0) {
-        observations = Observations();
+        observations = Observations(context.current.observations);
         if (static_cast<int>(observations.size()) >= L.options.min_fit_markers) {
           // Labels that moved together but off the fit: the robust loss
           // took them for outliers; a plain fit follows them.
@@ -551,16 +560,28 @@ class FitStep : public TrackStep {
   }
 
  private:
-  // The found labels (not predicted) as fit observations.
-  std::vector<MarkerObservation> Observations() const {
+  // The found labels (not predicted) as fit observations; with
+  // fit_monocular_rays, a monocular one of a marker with a local offset as
+  // its camera ray (the joint sphere's depth along it is the model's guess).
+  std::vector<MarkerObservation> Observations(const FrameObservations& frame) const {
     const Loop& L = loop_;
     std::vector<MarkerObservation> observations;
     for (int l = 0; l < L.num_labels; ++l) {
       const LabelEstimate& estimate = L.labels[l];
       if (!estimate.found || estimate.source == MarkerSource::kPredicted) continue;
-      observations.push_back(
-          {L.model_of_label[l], estimate.position_in_world_mm,
-           MarkerInventory::Reliable(estimate) ? 1.0 : L.options.unreliable_fit_weight});
+      MarkerObservation o{
+          L.model_of_label[l], estimate.position_in_world_mm,
+          MarkerInventory::Reliable(estimate) ? 1.0 : L.options.unreliable_fit_weight};
+      if (L.options.fit_monocular_rays && estimate.source == MarkerSource::kMonocular &&
+          estimate.centroids.size() == 1 &&
+          L.marker_model.markers[L.model_of_label[l]].has_offset) {
+        const CentroidRef& ref = estimate.centroids[0];
+        const Ray3 ray = L.capture.cameras[ref.camera].BackProject(
+            frame.pixels[ref.camera][ref.index]);
+        o.position_in_world_mm = ray.origin_in_world;
+        o.ray_direction_in_world = ray.direction_in_world;
+      }
+      observations.push_back(o);
     }
     return observations;
   }
@@ -627,9 +648,58 @@ class PlaceStep : public TrackStep {
     Loop& L = loop_;
     FrameState& current = context.current;
     const BodyState& body = L.fitted_this_frame ? L.fitted_body : L.body;
+    // A monocular point of a marker with a reliable offset: the fitted
+    // skeleton places it, then its own ray (PlaceOnRays) fixes it across;
+    // its joint sphere's depth is kept only when the ray disagrees.
+    std::vector<std::pair<int, LabelEstimate>> monocular;
+    if (L.options.inventory.ray_placement && body.valid) {
+      for (int l = 0; l < L.num_labels; ++l) {
+        LabelEstimate& estimate = L.labels[l];
+        const MarkerAnchor& anchor = body.anchors[l];
+        if (!estimate.found || estimate.source != MarkerSource::kMonocular ||
+            estimate.point >= 0 || anchor.joint < 0 || !anchor.offset_reliable) {
+          continue;
+        }
+        monocular.emplace_back(l, estimate);
+        for (const CentroidRef& ref : estimate.centroids) {
+          if (current.owners[ref.camera][ref.index] == kMonocularOwner)
+            current.owners[ref.camera][ref.index] = -1;
+        }
+        estimate.Clear();  // keeps the flags
+        L.deferred.push_back(l);
+      }
+    }
     const int placed =
         L.inventory.PlaceFromModel(body, L.history, L.deferred, &L.labels, &L.partners);
-    L.stats.inventory.model_placed += placed;
+    std::vector<int> without_point;
+    for (int l = 0; l < L.num_labels; ++l) {
+      if (L.labels[l].found && L.labels[l].source == MarkerSource::kPredicted)
+        without_point.push_back(l);
+    }
+    CentroidLabels linked;
+    const bool has_links = LinkedLabels(context, &linked);
+    const int on_rays = L.inventory.PlaceOnRays(
+        current.observations, body, L.history, has_links ? &linked : nullptr,
+        without_point, &current.owners, &L.labels);
+    // A monocular point whose ray disagrees with the skeleton keeps its
+    // sphere's depth (when its centroid was not taken meanwhile).
+    int stayed_placed = 0;
+    for (auto& [l, saved] : monocular) {
+      if (L.labels[l].source == MarkerSource::kMonocular) continue;
+      bool free = true;
+      for (const CentroidRef& ref : saved.centroids)
+        free = free && current.owners[ref.camera][ref.index] == -1;
+      if (!free) {
+        ++stayed_placed;
+        continue;
+      }
+      for (const CentroidRef& ref : saved.centroids)
+        current.owners[ref.camera][ref.index] = kMonocularOwner;
+      L.labels[l] = saved;
+    }
+    L.stats.inventory.model_placed +=
+        placed - static_cast<int>(monocular.size()) + stayed_placed;
+    L.stats.inventory.ray_placed += on_rays;
     // Back into the frame: points for labels found without one.
     std::vector<Eigen::Vector3d> joints(L.num_labels);
     for (int l = 0; l < L.num_labels; ++l) {
@@ -847,6 +917,7 @@ void WriteSkeletonTrackReportJson(const std::filesystem::path& path,
       {"bound", s.bound},
       {"predicted", s.predicted},
       {"model_placed", s.model_placed},
+      {"ray_placed", s.ray_placed},
       {"still_missing", s.still_missing},
       {"fit_rejected", s.fit_rejected},
       {"fit_identified", s.fit_identified},

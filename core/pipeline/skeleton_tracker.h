@@ -43,6 +43,11 @@ struct SkeletonTrackerOptions {
   // Weight in the skeleton fit of a marker not reliably reconstructed (two
   // cameras, monocular, closest limb, bound), (0, 1].
   double unreliable_fit_weight = 0.5;
+  // A monocular marker with a local offset enters the fit as its camera ray
+  // (MarkerObservation::ray_direction_in_world) rather than its joint-sphere
+  // point. Off by default: CMU 135_02 and 85_02 at 6 cameras tracked worse
+  // with it (95.56 -> 95.26 %, 96.62 -> 95.86 %; tests/bench/RESULTS.md).
+  bool fit_monocular_rays = false;
   // Fewer identified markers than this: no fit, the posture is extrapolated.
   int min_fit_markers = 6;
   // Fit at least every this many frames; a frame where a marker was not

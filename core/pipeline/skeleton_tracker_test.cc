@@ -156,6 +156,95 @@ TEST_F(SkeletonTrackerTest, DiscoversAMarkerNoSeedLabelledAndCalibrationNeverSaw
   RecordProperty("lfin_calibrated_distance_mm", std::to_string(calibrated_mm));
 }
 
+// A marker only one camera sees for a second (its other images dropped from
+// the capture) is placed on that camera's ray at the depth of the fitted
+// skeleton's local offset. Its joint sphere is made 12 mm too large, as a
+// sphere calibrated on another motion is a few mm off (real trials: the
+// monocular ray/sphere points of HDM05 bd's RFIN were 16-33 mm off where the
+// skeleton placed it within 3 mm): the sphere's depth is then worse.
+TEST_F(SkeletonTrackerTest, AMarkerOneCameraSeesIsPlacedOnItsRay) {
+  const std::string target = "RWRA";
+  constexpr int kFirst = 150;
+  constexpr int kLast = 249;
+  Capture capture = scene_->capture;
+  TruthCentroids truth;
+  truth.camera_names = scene_->truth_centroids.camera_names;
+  // Rows of one (frame, camera) are that camera's centroid list, in order.
+  for (auto& cameras : capture.frames)
+    for (CameraCentroids& centroids : cameras) centroids.clear();
+  std::vector<int> seen_in(capture.NumFrames(), -1);
+  int kept_rows = 0;
+  for (const TruthCentroid& row : scene_->truth_centroids.rows) {
+    const int camera = capture.CameraIndex(truth.camera_names[row.camera]);
+    ASSERT_GE(camera, 0);
+    if (row.label == target && row.frame >= kFirst && row.frame <= kLast) {
+      if (seen_in[row.frame] >= 0 && seen_in[row.frame] != camera) continue;
+      seen_in[row.frame] = camera;
+      ++kept_rows;
+    }
+    capture.frames[row.frame][camera].push_back(row.position_px);
+    truth.rows.push_back(row);
+  }
+  ASSERT_GE(kept_rows, 90);  // seen by one camera in (nearly) every frame
+  CalibrationModel model = scene_->model;
+  const int attachment = model.marker_model.Find(target);
+  ASSERT_GE(attachment, 0);
+  ASSERT_TRUE(model.marker_model.markers[attachment].has_offset);
+  model.marker_model.markers[attachment].distance_to_joint_mm += 12.0;
+
+  const int label = scene_->truth_markers.Find(target);
+  ASSERT_GE(label, 0);
+  struct Placement {
+    int within_15_mm = 0;
+    int on_ray = 0;
+    double mean_error_mm = 0.0;
+  };
+  auto run = [&](bool ray_placement, bool fit_rays = false) {
+    SkeletonTrackerOptions options;
+    options.inventory.ray_placement = ray_placement;
+    options.fit_monocular_rays = fit_rays;
+    SkeletonTracker tracker(capture, DefaultSkeleton(), model, options);
+    tracker.SetTruthCentroids(truth);
+    const TrackResult result = tracker.Run(scene_->seed);
+    const int l = result.FindLabel(target);
+    EXPECT_GE(l, 0);
+    Placement p;
+    int frames = 0;
+    for (int f = kFirst; f <= kLast; ++f) {
+      if (seen_in[f] < 0 || !scene_->truth_markers.Valid(f, label)) continue;
+      const LabelledPoint& point = result.At(f, l);
+      const double error =
+          (point.position_mm - scene_->truth_markers.Position(f, label)).norm();
+      p.within_15_mm += error <= 15.0;
+      p.on_ray += point.source == MarkerSource::kMonocular && point.cameras.size() == 1 &&
+                  point.cameras[0] == seen_in[f];
+      p.mean_error_mm += error;
+      ++frames;
+    }
+    p.mean_error_mm /= std::max(frames, 1);
+    EXPECT_EQ(Score(result).overall.swap, 0);
+    EXPECT_EQ(tracker.stats().inventory.ray_placed > 0, ray_placement);
+    return p;
+  };
+  const Placement on = run(true);
+  const Placement off = run(false);
+  RecordProperty("on_ray_mean_error_mm", std::to_string(on.mean_error_mm));
+  RecordProperty("sphere_mean_error_mm", std::to_string(off.mean_error_mm));
+  std::cout << target << " seen by one camera: on its ray " << on.on_ray << " frames, "
+            << on.within_15_mm << " within 15 mm, mean " << on.mean_error_mm
+            << " mm; on its sphere: " << off.on_ray << " frames, " << off.within_15_mm
+            << " within 15 mm, mean " << off.mean_error_mm << " mm\n";
+  EXPECT_GE(on.on_ray, kept_rows * 9 / 10);
+  EXPECT_GE(on.within_15_mm, kept_rows * 98 / 100);
+  EXPECT_LT(on.mean_error_mm, 5.0);
+  EXPECT_LT(on.mean_error_mm, 0.7 * off.mean_error_mm);
+  // The monocular markers' rays in the skeleton fit (off by default) place
+  // it as well.
+  const Placement fitted_to_rays = run(true, true);
+  EXPECT_GE(fitted_to_rays.within_15_mm, kept_rows * 98 / 100);
+  EXPECT_LT(fitted_to_rays.mean_error_mm, 5.0);
+}
+
 TEST_F(SkeletonTrackerTest, StopFlagEndsTheRunEarly) {
   SkeletonTracker tracker(scene_->capture, DefaultSkeleton(), scene_->model,
                           SkeletonTrackerOptions{});
