@@ -375,8 +375,8 @@ int MarkerInventory::PlaceOnRays(const FrameObservations& obs, const BodyState& 
   for (const int l : placed) {
     const LabelEstimate& estimate = (*labels)[l];
     if (!estimate.found || estimate.point >= 0 || !HasAnchor(body, l) ||
-        !body.anchors[l].offset_reliable || l >= history.NumLabels() ||
-        !history.EverMeasured(l) ||
+        l >= history.NumLabels() || !history.EverMeasured(l) ||
+        (!body.anchors[l].offset_reliable && !history.LastLocal(l)) ||
         (estimate.source != MarkerSource::kPredicted &&
          estimate.source != MarkerSource::kMonocular)) {
       continue;

@@ -290,7 +290,9 @@ class MarkerInventory {
                      const PartnerDistances* partners = nullptr) const;
 
   // Beyond the paper: each label in `placed` found without a 3-D point
-  // (source kPredicted or kMonocular) with an anchor: in every camera the
+  // (source kPredicted or kMonocular) with an anchor and a placement worth
+  // moving (a reliable local offset, or the label's local position seen in
+  // this capture, LabelHistory::LastLocal): in every camera the
   // free centroids (owner -1) whose rays pass within ray_gate_mm of its
   // position; a camera whose second such centroid is within
   // ray_ambiguity_mm of being as near is ambiguous and skipped, as is a

@@ -142,6 +142,9 @@ TEST(MarkerInventoryTest, PlacedMarkersMoveOntoTheRaysOfTheCamerasThatSeeThem) {
   }
   seen[6] = LabelEstimate{};  // label 6: never measured
   history.Push(seen, body);
+  // Label 1's calibrated offset is unreliable: its local position seen in
+  // this capture places it all the same.
+  body.anchors[1].offset_reliable = false;
   labels[4] = Observed(truth[4], MarkerSource::kTrinocular, 3);
   labels[4].point = 0;
   CentroidOwners owners = obs.EmptyOwners();
@@ -189,6 +192,20 @@ TEST(MarkerInventoryTest, PlacedMarkersMoveOntoTheRaysOfTheCamerasThatSeeThem) {
         1);
     EXPECT_EQ(again[0].source, MarkerSource::kPredicted);
     EXPECT_EQ(again[1].source, MarkerSource::kMonocular);
+  }
+  // Measured, but with no local position recorded (a history without the
+  // posture): only the reliable offset's placement is moved.
+  {
+    LabelHistory no_locals(7);
+    std::vector<Eigen::Vector3d> joints(7, joint);
+    no_locals.Push(seen, joints);
+    std::vector<LabelEstimate> again = before;
+    CentroidOwners free_owners = obs.EmptyOwners();
+    EXPECT_EQ(inventory.PlaceOnRays(obs, body, no_locals, nullptr, placed, &free_owners,
+                                    &again),
+              1);
+    EXPECT_EQ(again[0].source, MarkerSource::kMonocular);
+    EXPECT_EQ(again[1].source, MarkerSource::kPredicted);
   }
   // Switched off: nothing moves.
   InventoryOptions off;

@@ -648,7 +648,8 @@ class PlaceStep : public TrackStep {
     Loop& L = loop_;
     FrameState& current = context.current;
     const BodyState& body = L.fitted_this_frame ? L.fitted_body : L.body;
-    // A monocular point of a marker with a reliable offset: the fitted
+    // A monocular point of a marker the fitted skeleton can place (a
+    // reliable offset, or its local position seen in this capture): the
     // skeleton places it, then its own ray (PlaceOnRays) fixes it across;
     // its joint sphere's depth is kept only when the ray disagrees.
     std::vector<std::pair<int, LabelEstimate>> monocular;
@@ -657,7 +658,8 @@ class PlaceStep : public TrackStep {
         LabelEstimate& estimate = L.labels[l];
         const MarkerAnchor& anchor = body.anchors[l];
         if (!estimate.found || estimate.source != MarkerSource::kMonocular ||
-            estimate.point >= 0 || anchor.joint < 0 || !anchor.offset_reliable) {
+            estimate.point >= 0 || anchor.joint < 0 ||
+            (!anchor.offset_reliable && !L.history.LastLocal(l))) {
           continue;
         }
         monocular.emplace_back(l, estimate);
