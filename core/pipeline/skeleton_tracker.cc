@@ -320,6 +320,21 @@ class VisibilityStep : public TrackStep {
   Loop& loop_;
 };
 
+// Two-camera points one of whose centroids is another marker's image
+// (Reconstructor::DropForeignPairs). Count: points dropped.
+class ForeignPairStep : public TrackStep {
+ public:
+  std::string_view Name() const override { return "foreign_pairs"; }
+  int Run(TrackContext& context) override {
+    FrameState& current = context.current;
+    std::vector<int> old_to_new;
+    const int removed = context.reconstructor.DropForeignPairs(
+        current.observations, &current.points, &current.owners, &old_to_new);
+    if (removed > 0) current.RemapPoints(old_to_new);
+    return removed;
+  }
+};
+
 // Takes the labels tracking gave into the inventory and drops those off the
 // body (ghosts) and those carried on from an unmeasured position onto a point
 // their limb's rigidity rules out. Count: dropped.
@@ -812,6 +827,7 @@ TrackResult SkeletonTracker::Run(const std::vector<SeedMarker>& seed,
   steps.push_back(std::make_unique<BinocularStep>());
   steps.push_back(std::make_unique<VisibilityStep>(L));
   steps.push_back(std::make_unique<MergeDuplicatesStep>());
+  steps.push_back(std::make_unique<ForeignPairStep>());
   steps.push_back(std::make_unique<SeedStep>());
   steps.push_back(std::make_unique<IdentifyStep>(1));
   steps.push_back(std::make_unique<IdentifyStep>(2));

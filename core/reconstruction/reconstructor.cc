@@ -47,6 +47,11 @@ const OptionRegistry<ReconstructionOptions>& ReconstructionOptions::Registry() {
        &O::merge_distance_mm, 0.0, 100.0},
       {"min-depth", "Smallest depth in front of a camera of a reconstructed point", "mm",
        &O::min_depth_mm, 0.0, 1e6},
+      {"foreign-pair",
+       "A two-camera point with a centroid this close to the image of a point of three "
+       "or "
+       "more other cameras is dropped (0: off)",
+       "px", &O::foreign_pair_px, 0.0, 100.0},
   }};
   return registry;
 }
@@ -383,6 +388,68 @@ StereoStats Reconstructor::MatchStereo(const FrameObservations& obs, bool binocu
       queue.push(std::move(*rebuilt));
   }
   return stats;
+}
+
+int Reconstructor::DropForeignPairs(const FrameObservations& obs,
+                                    std::vector<ReconstructedPoint>* points,
+                                    CentroidOwners* owners,
+                                    std::vector<int>* old_to_new) const {
+  const int n = static_cast<int>(points->size());
+  old_to_new->resize(n);
+  std::iota(old_to_new->begin(), old_to_new->end(), 0);
+  if (options_.foreign_pair_px <= 0.0) return 0;
+  // The cameras whose centroids two-camera points use.
+  const int num_cameras = std::min(obs.NumCameras(), NumCameras());
+  std::vector<uint8_t> pair_camera(num_cameras, 0);
+  bool any_pair = false;
+  for (const ReconstructedPoint& p : *points) {
+    if (p.centroids.size() != 2) continue;
+    any_pair = true;
+    for (const CentroidRef& ref : p.centroids) {
+      if (ref.camera < num_cameras) pair_camera[ref.camera] = 1;
+    }
+  }
+  if (!any_pair) return 0;
+  std::vector<uint8_t> foreign(n, 0);
+  int removed = 0;
+  for (const ReconstructedPoint& big : *points) {
+    if (big.centroids.size() < 3) continue;
+    for (int c = 0; c < num_cameras; ++c) {
+      if (!pair_camera[c]) continue;
+      bool uses = false;
+      for (const CentroidRef& ref : big.centroids) uses = uses || ref.camera == c;
+      if (uses) continue;
+      const std::optional<Eigen::Vector2d> image =
+          cameras_[c].Project(big.position_in_world_mm);
+      if (!image) continue;
+      obs.pixel_index[c].ForEachWithin(
+          *image, options_.foreign_pair_px, [&](int index, double) {
+            const int owner = (*owners)[c][index];
+            if (owner < 0 || owner >= n || (*points)[owner].centroids.size() != 2) return;
+            if (!foreign[owner]) ++removed;
+            foreign[owner] = 1;
+          });
+    }
+  }
+  if (removed == 0) return 0;
+  std::vector<ReconstructedPoint> kept;
+  kept.reserve(n - removed);
+  for (int i = 0; i < n; ++i) {
+    if (foreign[i]) {
+      for (const CentroidRef& ref : (*points)[i].centroids)
+        (*owners)[ref.camera][ref.index] = -1;
+      (*old_to_new)[i] = -1;
+      continue;
+    }
+    (*old_to_new)[i] = static_cast<int>(kept.size());
+    kept.push_back(std::move((*points)[i]));
+  }
+  *points = std::move(kept);
+  for (int i = 0; i < static_cast<int>(points->size()); ++i) {
+    for (const CentroidRef& ref : (*points)[i].centroids)
+      (*owners)[ref.camera][ref.index] = i;
+  }
+  return removed;
 }
 
 std::vector<int> Reconstructor::MergeDuplicates(const FrameObservations& obs,

@@ -29,6 +29,10 @@ struct ReconstructionOptions {
   // A triangulated point must lie at least this far in front of every camera
   // that sees it. mm.
   double min_depth_mm = 100.0;
+  // A two-camera point one of whose centroids lies within this of the image
+  // of a point of three or more cameras that does not use that camera is a
+  // false match (DropForeignPairs). px, 0 = off.
+  double foreign_pair_px = 2.0;
 
   // Readable message naming the first bad field, or "" when valid.
   std::string Check() const;
@@ -101,6 +105,18 @@ class Reconstructor {
   std::vector<int> MergeDuplicates(const FrameObservations& obs,
                                    std::vector<ReconstructedPoint>* points,
                                    CentroidOwners* owners, int* merged_count) const;
+
+  // Removes the two-camera points one of whose centroids is another
+  // marker's image: a point of three or more cameras that does not use that
+  // camera re-projects within foreign_pair_px of it (a marker's blob on the
+  // epipolar line of another marker's; the pair is not the marker the
+  // cameras see). Their centroids are freed in `owners` (the marker's own
+  // image then remains for monocular reconstruction); `old_to_new` gets -1
+  // for a removed point and the new index of every other. Returns the count
+  // removed; no-op when foreign_pair_px is 0.
+  int DropForeignPairs(const FrameObservations& obs,
+                       std::vector<ReconstructedPoint>* points, CentroidOwners* owners,
+                       std::vector<int>* old_to_new) const;
 
   // Appends a point and marks its centroids as owned by it; returns its index.
   static int AddPoint(ReconstructedPoint point, std::vector<ReconstructedPoint>* points,

@@ -247,6 +247,63 @@ TEST(ReconstructorTest, MergesDuplicates) {
   for (int c = 0; c < 6; ++c) EXPECT_EQ(owners[c][index_of(c, 0)], map[0]);
 }
 
+// A two-camera point made of one marker's image and another's (which a
+// point of three cameras re-projects onto) is removed and its centroids
+// freed; a right two-camera point and the big point stay.
+TEST(ReconstructorTest, DropsTwoCameraPointsMadeOfAnotherMarkersImage) {
+  const std::vector<Camera> cameras = MakeCameraRing(6);
+  const Eigen::Vector3d a(50.0, 20.0, 1100.0), b(400.0, 0.0, 900.0),
+      c(-300.0, 250.0, 1300.0);
+  RenderOptions render;
+  render.noise_px = 0.2;
+  const RenderedScene scene = RenderCentroids(cameras, {{a, b, c}}, 100.0, render);
+  const FrameObservations obs =
+      MakeFrameObservations(cameras, scene.capture.frames[0], 0);
+  auto index_of = [&](int camera, int m) {
+    const auto& l = scene.labels[0][camera];
+    return static_cast<int>(std::find(l.begin(), l.end(), m) - l.begin());
+  };
+  const Reconstructor reconstructor(cameras, {});
+  CentroidOwners owners = obs.EmptyOwners();
+  std::vector<ReconstructedPoint> points;
+  // 0: a from cameras 0-2.
+  Reconstructor::AddPoint(
+      *reconstructor.Triangulate(
+          obs, {{0, index_of(0, 0)}, {1, index_of(1, 0)}, {2, index_of(2, 0)}}),
+      &points, &owners);
+  // 1: b's image in camera 1 paired with a's in camera 4.
+  ReconstructedPoint wrong;
+  wrong.position_in_world_mm = b;
+  wrong.centroids = {{1, index_of(1, 1)}, {4, index_of(4, 0)}};
+  wrong.origin = PointOrigin::kBinocular;
+  Reconstructor::AddPoint(wrong, &points, &owners);
+  // 2: c from cameras 2 and 5.
+  Reconstructor::AddPoint(
+      *reconstructor.Triangulate(obs, {{2, index_of(2, 2)}, {5, index_of(5, 2)}}),
+      &points, &owners);
+
+  ReconstructionOptions off;
+  off.foreign_pair_px = 0.0;
+  std::vector<ReconstructedPoint> untouched = points;
+  CentroidOwners untouched_owners = owners;
+  std::vector<int> map;
+  EXPECT_EQ(Reconstructor(cameras, off)
+                .DropForeignPairs(obs, &untouched, &untouched_owners, &map),
+            0);
+  EXPECT_EQ(untouched.size(), 3u);
+  EXPECT_EQ(map, (std::vector<int>{0, 1, 2}));
+
+  EXPECT_EQ(reconstructor.DropForeignPairs(obs, &points, &owners, &map), 1);
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_EQ(map, (std::vector<int>{0, -1, 1}));
+  EXPECT_EQ(owners[1][index_of(1, 1)], -1);
+  EXPECT_EQ(owners[4][index_of(4, 0)], -1);
+  EXPECT_EQ(owners[2][index_of(2, 2)], 1);
+  EXPECT_EQ(owners[5][index_of(5, 2)], 1);
+  EXPECT_EQ(owners[0][index_of(0, 0)], 0);
+  EXPECT_LT((points[1].position_in_world_mm - c).norm(), 1.0);
+}
+
 // Reconstruction from a prediction 15 mm off finds the marker and not its
 // neighbour 60 mm away; a prediction far from anything finds nothing.
 TEST(ReconstructorTest, ReconstructsNearAPrediction) {

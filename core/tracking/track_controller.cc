@@ -61,6 +61,7 @@ void FrameState::RemapPoints(const std::vector<int>& old_to_new) {
   std::vector<int> new_hint(n, -1), new_label(n, -1);
   for (size_t old = 0; old < old_to_new.size(); ++old) {
     const int p = old_to_new[old];
+    if (p < 0) continue;  // removed
     if (old < hint_label.size() && hint_label[old] >= 0) {
       // Two hints merged into one point cancel: neither is certain.
       new_hint[p] =

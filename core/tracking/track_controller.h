@@ -60,7 +60,8 @@ struct FrameState {
   int AddPoint(ReconstructedPoint point, int hint);
   // Sizes the per-point vectors after points were appended directly (-1).
   void SyncSizes();
-  // Applies an old-to-new point index map (after merging duplicates).
+  // Applies an old-to-new point index map (after merging duplicates; -1 for
+  // a point removed).
   void RemapPoints(const std::vector<int>& old_to_new);
 };
 
