@@ -62,6 +62,10 @@ const OptionRegistry<SkeletonTrackerOptions>& SkeletonTrackerOptions::Registry()
        "A monocular marker enters the skeleton fit as its camera ray, not its sphere "
        "point",
        "", &O::fit_monocular_rays, 0.0, 1.0},
+      {"binocular-for-missing",
+       "Binocular reconstruction also while a label was not measured in the previous "
+       "frame",
+       "", &O::binocular_for_missing, 0.0, 1.0},
       {"min-fit-markers",
        "Fewer identified markers than this: the posture is extrapolated", "",
        &O::min_fit_markers, 1.0, 1000.0},
@@ -318,6 +322,38 @@ class VisibilityStep : public TrackStep {
 
  private:
   Loop& loop_;
+};
+
+// Herda 2.4 step 1, binocular reconstruction while trinocular points are
+// fewer than the markers worn, and (binocular_for_missing) while a label
+// measured before was not measured in f-1 (one never measured, not in the
+// seed, is left to MarkerDiscovery's points of three cameras: an unseeded
+// LFIN took a two-camera point with a ghost's centroid). Count: points
+// added.
+class SkeletonBinocularStep : public TrackStep {
+ public:
+  explicit SkeletonBinocularStep(Loop& loop) : loop_(loop) {}
+  std::string_view Name() const override { return "binocular"; }
+  int Run(TrackContext& context) override {
+    const Loop& L = loop_;
+    FrameState& current = context.current;
+    if (!context.options.binocular_fallback) return 0;
+    bool wanted = static_cast<int>(current.points.size()) < context.num_labels;
+    if (!wanted && L.options.binocular_for_missing &&
+        L.history.NumLabels() == L.num_labels) {
+      for (int l = 0; l < L.num_labels && !wanted; ++l)
+        wanted = L.history.EverMeasured(l) && !L.history.Measured(l, 1);
+    }
+    if (!wanted) return 0;
+    const size_t before = current.points.size();
+    context.reconstructor.MatchStereo(current.observations, /*binocular=*/true,
+                                      &current.points, &current.owners);
+    current.SyncSizes();
+    return static_cast<int>(current.points.size() - before);
+  }
+
+ private:
+  const Loop& loop_;
 };
 
 // Two-camera points one of whose centroids is another marker's image
@@ -824,7 +860,7 @@ TrackResult SkeletonTracker::Run(const std::vector<SeedMarker>& seed,
   steps.push_back(std::make_unique<LinkedReconstructionStep>());
   steps.push_back(std::make_unique<PredictedReconstructionStep>());
   steps.push_back(std::make_unique<TrinocularStep>());
-  steps.push_back(std::make_unique<BinocularStep>());
+  steps.push_back(std::make_unique<SkeletonBinocularStep>(L));
   steps.push_back(std::make_unique<VisibilityStep>(L));
   steps.push_back(std::make_unique<MergeDuplicatesStep>());
   steps.push_back(std::make_unique<ForeignPairStep>());

@@ -48,6 +48,13 @@ struct SkeletonTrackerOptions {
   // point. Off by default: CMU 135_02 and 85_02 at 6 cameras tracked worse
   // with it (95.56 -> 95.26 %, 96.62 -> 95.86 %; tests/bench/RESULTS.md).
   bool fit_monocular_rays = false;
+  // Beyond the paper (Herda 2.4 step 1 runs binocular reconstruction only
+  // while trinocular points are fewer than the markers worn): also while a
+  // label was not measured by stereo in f-1. Ghosts and static reflections
+  // triangulate too and make up the count while a marker two cameras see is
+  // missing (HDM05 bd: LSHO, seen by two cameras for 50 frames). Labels never
+  // measured (not in the seed) do not count.
+  bool binocular_for_missing = true;
   // Fewer identified markers than this: no fit, the posture is extrapolated.
   int min_fit_markers = 6;
   // Fit at least every this many frames; a frame where a marker was not

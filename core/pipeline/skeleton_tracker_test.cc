@@ -32,6 +32,37 @@ class SkeletonTrackerTest : public ::testing::Test {
 
 testing::TrackingScene* SkeletonTrackerTest::scene_ = nullptr;
 
+// The scene's capture and truth centroids with `label`'s images in frames
+// first..last kept in the first `cameras` cameras that see it (in the rows'
+// order) and dropped from the others. `seen_by[f]`: the cameras kept in
+// frame f. Returns the rows kept.
+int KeepCameras(const testing::TrackingScene& scene, const std::string& label, int first,
+                int last, size_t cameras, Capture* capture, TruthCentroids* truth,
+                std::vector<std::vector<int>>* seen_by) {
+  *capture = scene.capture;
+  truth->camera_names = scene.truth_centroids.camera_names;
+  truth->rows.clear();
+  // Rows of one (frame, camera) are that camera's centroid list, in order.
+  for (auto& frame : capture->frames)
+    for (CameraCentroids& centroids : frame) centroids.clear();
+  seen_by->assign(capture->NumFrames(), {});
+  int kept = 0;
+  for (const TruthCentroid& row : scene.truth_centroids.rows) {
+    const int camera = capture->CameraIndex(truth->camera_names[row.camera]);
+    if (camera < 0) continue;
+    if (row.label == label && row.frame >= first && row.frame <= last) {
+      std::vector<int>& in = (*seen_by)[row.frame];
+      if (in.size() >= cameras && std::find(in.begin(), in.end(), camera) == in.end())
+        continue;
+      if (std::find(in.begin(), in.end(), camera) == in.end()) in.push_back(camera);
+      ++kept;
+    }
+    capture->frames[row.frame][camera].push_back(row.position_px);
+    truth->rows.push_back(row);
+  }
+  return kept;
+}
+
 TEST_F(SkeletonTrackerTest, BeatsTheBaselineOnASimulatedCapture) {
   const Capture& capture = scene_->capture;
   SkeletonTracker tracker(capture, DefaultSkeleton(), scene_->model,
@@ -168,23 +199,12 @@ TEST_F(SkeletonTrackerTest, AMarkerOneCameraSeesIsPlacedOnItsRay) {
   constexpr int kLast = 249;
   Capture capture = scene_->capture;
   TruthCentroids truth;
-  truth.camera_names = scene_->truth_centroids.camera_names;
-  // Rows of one (frame, camera) are that camera's centroid list, in order.
-  for (auto& cameras : capture.frames)
-    for (CameraCentroids& centroids : cameras) centroids.clear();
+  std::vector<std::vector<int>> seen_by;
+  const int kept_rows =
+      KeepCameras(*scene_, target, kFirst, kLast, 1, &capture, &truth, &seen_by);
   std::vector<int> seen_in(capture.NumFrames(), -1);
-  int kept_rows = 0;
-  for (const TruthCentroid& row : scene_->truth_centroids.rows) {
-    const int camera = capture.CameraIndex(truth.camera_names[row.camera]);
-    ASSERT_GE(camera, 0);
-    if (row.label == target && row.frame >= kFirst && row.frame <= kLast) {
-      if (seen_in[row.frame] >= 0 && seen_in[row.frame] != camera) continue;
-      seen_in[row.frame] = camera;
-      ++kept_rows;
-    }
-    capture.frames[row.frame][camera].push_back(row.position_px);
-    truth.rows.push_back(row);
-  }
+  for (int f = 0; f < capture.NumFrames(); ++f)
+    if (!seen_by[f].empty()) seen_in[f] = seen_by[f][0];
   ASSERT_GE(kept_rows, 90);  // seen by one camera in (nearly) every frame
   CalibrationModel model = scene_->model;
   const int attachment = model.marker_model.Find(target);
@@ -243,6 +263,74 @@ TEST_F(SkeletonTrackerTest, AMarkerOneCameraSeesIsPlacedOnItsRay) {
   const Placement fitted_to_rays = run(true, true);
   EXPECT_GE(fitted_to_rays.within_15_mm, kept_rows * 98 / 100);
   EXPECT_LT(fitted_to_rays.mean_error_mm, 5.0);
+}
+
+// A marker hidden for half a second, then seen by two cameras only, is
+// found again on binocular points, though the frame's points (ghosts and
+// static reflections among them) outnumber the markers: the paper's rule
+// alone skips the binocular pass, and 3-D tracking has nothing to follow.
+TEST_F(SkeletonTrackerTest, TheBinocularPassRunsWhileAMarkerIsLost) {
+  const std::string target = "LSHO";
+  constexpr int kHidden = 150;
+  constexpr int kFirst = 200;
+  constexpr int kLast = 259;
+  Capture hidden_capture;
+  TruthCentroids hidden_truth;
+  std::vector<std::vector<int>> unused;
+  KeepCameras(*scene_, target, kHidden, kFirst - 1, 0, &hidden_capture, &hidden_truth,
+              &unused);
+  testing::TrackingScene hidden = *scene_;
+  hidden.capture = hidden_capture;
+  hidden.truth_centroids = hidden_truth;
+  Capture capture;
+  TruthCentroids truth;
+  std::vector<std::vector<int>> seen_by;
+  KeepCameras(hidden, target, kFirst, kLast, 2, &capture, &truth, &seen_by);
+  int two_camera_frames = 0;
+  for (int f = kFirst; f <= kLast; ++f) two_camera_frames += seen_by[f].size() == 2;
+  ASSERT_GE(two_camera_frames, 50);
+  const int label = scene_->truth_markers.Find(target);
+  ASSERT_GE(label, 0);
+  auto run = [&](bool for_missing, int* on_two_cameras, int* binocular_points) {
+    SkeletonTrackerOptions options;
+    options.binocular_for_missing = for_missing;
+    SkeletonTracker tracker(capture, DefaultSkeleton(), scene_->model, options);
+    tracker.SetTruthCentroids(truth);
+    const TrackResult result = tracker.Run(scene_->seed);
+    *binocular_points = tracker.report().Total("binocular");
+    const int l = result.FindLabel(target);
+    *on_two_cameras = 0;
+    int within = 0;
+    for (int f = kFirst; f <= kLast; ++f) {
+      if (seen_by[f].size() != 2 || !scene_->truth_markers.Valid(f, label)) continue;
+      const LabelledPoint& point = result.At(f, l);
+      within +=
+          (point.position_mm - scene_->truth_markers.Position(f, label)).norm() <= 15.0;
+      // A stereo point of the two cameras (binocular, or tracked onto one).
+      *on_two_cameras +=
+          point.cameras.size() == 2 && point.source != MarkerSource::kMonocular;
+    }
+    const Evaluation score = Score(result);
+    EXPECT_EQ(score.overall.swap, 0);
+    EXPECT_EQ(score.overall.ghost, 0);
+    return within;
+  };
+  int stereo_on = 0, stereo_off = 0, pass_on = 0, pass_off = 0;
+  const int within_on = run(true, &stereo_on, &pass_on);
+  const int within_off = run(false, &stereo_off, &pass_off);
+  std::cout << target << " seen by two cameras in " << two_camera_frames
+            << " frames after " << kFirst - kHidden
+            << " hidden: on a two-camera point in " << stereo_on << " (" << within_on
+            << " within 15 mm), " << pass_on
+            << " binocular points in the run; with the paper's rule only " << stereo_off
+            << " (" << within_off << "), " << pass_off << "\n";
+  EXPECT_GE(stereo_on, two_camera_frames * 9 / 10);
+  EXPECT_GE(within_on, two_camera_frames * 98 / 100);
+  EXPECT_GE(within_on, within_off);
+  // The binocular pass ran in the frames the paper's rule skips (here the
+  // prediction of the procedural subject's exact model finds LSHO's
+  // two-camera point either way; in HDM05 bd's it had drifted 40-60 mm).
+  EXPECT_GT(pass_on, pass_off);
 }
 
 TEST_F(SkeletonTrackerTest, StopFlagEndsTheRunEarly) {
