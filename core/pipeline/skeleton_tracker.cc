@@ -302,19 +302,7 @@ class VisibilityStep : public TrackStep {
           &current.points, &current.owners, &old_to_new);
       L.stats.visibility += stats;
       rejected = stats.points_rejected;
-      const size_t n = current.points.size();
-      std::vector<int> hint(n, -1), label(n, -1);
-      for (size_t old = 0; old < old_to_new.size(); ++old) {
-        const int p = old_to_new[old];
-        if (p < 0) continue;
-        if (old < current.hint_label.size()) hint[p] = current.hint_label[old];
-        if (old < current.label_of_point.size()) label[p] = current.label_of_point[old];
-      }
-      current.hint_label = std::move(hint);
-      current.label_of_point = std::move(label);
-      for (int& p : current.point_of_label) {
-        if (p >= 0) p = old_to_new[p];
-      }
+      current.RemapPoints(old_to_new);
     }
     L.ScoreMatches(current.frame, current.points, &L.stats.with_tests);
     return rejected;
@@ -330,26 +318,19 @@ class VisibilityStep : public TrackStep {
 // seed, is left to MarkerDiscovery's points of three cameras: an unseeded
 // LFIN took a two-camera point with a ghost's centroid). Count: points
 // added.
-class SkeletonBinocularStep : public TrackStep {
+class SkeletonBinocularStep : public BinocularStep {
  public:
-  explicit SkeletonBinocularStep(Loop& loop) : loop_(loop) {}
-  std::string_view Name() const override { return "binocular"; }
-  int Run(TrackContext& context) override {
+  explicit SkeletonBinocularStep(const Loop& loop) : loop_(loop) {}
+
+ protected:
+  bool Wanted(const TrackContext&) const override {
     const Loop& L = loop_;
-    FrameState& current = context.current;
-    if (!context.options.binocular_fallback) return 0;
-    bool wanted = static_cast<int>(current.points.size()) < context.num_labels;
-    if (!wanted && L.options.binocular_for_missing &&
-        L.history.NumLabels() == L.num_labels) {
-      for (int l = 0; l < L.num_labels && !wanted; ++l)
-        wanted = L.history.EverMeasured(l) && !L.history.Measured(l, 1);
+    if (!L.options.binocular_for_missing || L.history.NumLabels() != L.num_labels)
+      return false;
+    for (int l = 0; l < L.num_labels; ++l) {
+      if (L.history.EverMeasured(l) && !L.history.Measured(l, 1)) return true;
     }
-    if (!wanted) return 0;
-    const size_t before = current.points.size();
-    context.reconstructor.MatchStereo(current.observations, /*binocular=*/true,
-                                      &current.points, &current.owners);
-    current.SyncSizes();
-    return static_cast<int>(current.points.size() - before);
+    return false;
   }
 
  private:

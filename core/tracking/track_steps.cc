@@ -109,10 +109,9 @@ int TrinocularStep::Run(TrackContext& context) {
 
 int BinocularStep::Run(TrackContext& context) {
   FrameState& current = context.current;
-  if (!context.options.binocular_fallback ||
-      static_cast<int>(current.points.size()) >= context.num_labels) {
+  if (!context.options.binocular_fallback) return 0;
+  if (static_cast<int>(current.points.size()) >= context.num_labels && !Wanted(context))
     return 0;
-  }
   const size_t before = current.points.size();
   context.reconstructor.MatchStereo(current.observations, /*binocular=*/true,
                                     &current.points, &current.owners);

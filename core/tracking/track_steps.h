@@ -43,11 +43,15 @@ class TrinocularStep : public TrackStep {
 };
 
 // Binocular matching, only when the points are fewer than the markers worn
-// (Herda 2.4 step 1). Count: points made.
+// (Herda 2.4 step 1) or a derived step's Wanted says so. Count: points made.
 class BinocularStep : public TrackStep {
  public:
   std::string_view Name() const override { return "binocular"; }
   int Run(TrackContext& context) override;
+
+ protected:
+  // Whether the pass runs though the points are as many as the markers.
+  virtual bool Wanted(const TrackContext&) const { return false; }
 };
 
 // Merges duplicate points (the same marker found twice). Count: merged away.
