@@ -77,19 +77,29 @@ TEST(SkeletonTrackerRealDataTest, HdmTrialWithTheModelBeatsTheBaseline) {
       Evaluate(with_skeleton, sim.truth_markers, &sim.truth_centroids, &sim.capture, {});
   const Evaluation baseline_score =
       Evaluate(without, sim.truth_markers, &sim.truth_centroids, &sim.capture, {});
-  std::cout << FormatComparisonTable({"skeleton", "baseline"},
-                                     {skeleton_score, baseline_score});
+  // Without the placements on rays, the foreign-pair check and the binocular
+  // pass while a marker is lost.
+  SkeletonTrackerOptions plain;
+  plain.inventory.ray_placement = false;
+  plain.controller.reconstruction.foreign_pair_px = 0.0;
+  plain.binocular_for_missing = false;
+  SkeletonTracker plain_tracker(sim.capture, DefaultSkeleton(), calibration.model, plain);
+  const Evaluation plain_score = Evaluate(plain_tracker.Run(sim.seed), sim.truth_markers,
+                                          &sim.truth_centroids, &sim.capture, {});
+  std::cout << FormatComparisonTable({"skeleton", "without rays", "baseline"},
+                                     {skeleton_score, plain_score, baseline_score});
   RecordProperty("skeleton_accuracy", fmt::format("{:.5f}", skeleton_score.accuracy));
   RecordProperty("baseline_accuracy", fmt::format("{:.5f}", baseline_score.accuracy));
   RecordProperty("skeleton_swaps", std::to_string(skeleton_score.overall.swap));
+  RecordProperty("without_rays_accuracy", fmt::format("{:.5f}", plain_score.accuracy));
 
-  // Measured 98.7-99.7 % (0 swaps) against the baseline's 90.31 % (151
-  // swaps), depending on the model (calibration is still changing; with the
-  // rigid partners of the inventory 98.74 %, 0 swaps, at 4860ebe's
-  // calibration); the bar leaves a little room for that.
-  EXPECT_GE(skeleton_score.accuracy, 0.985);
+  // Measured 99.97 %, 0 swaps (99.45 % without the rays, the foreign-pair
+  // check and the binocular pass while lost) against the baseline's 90.31 %
+  // (151 swaps); the bar leaves a little room for calibration changes.
+  EXPECT_GE(skeleton_score.accuracy, 0.998);
+  EXPECT_GT(skeleton_score.accuracy, plain_score.accuracy + 0.002);
   EXPECT_GT(skeleton_score.accuracy, baseline_score.accuracy + 0.05);
-  EXPECT_LE(skeleton_score.overall.swap, 5);
+  EXPECT_EQ(skeleton_score.overall.swap, 0);
   EXPECT_LT(skeleton_score.overall.swap, baseline_score.overall.swap);
   EXPECT_EQ(skeleton_score.overall.ghost, 0);
   EXPECT_LE(skeleton_score.overall.missing, 41);  // only before the first fit
