@@ -33,7 +33,7 @@ void LabelEstimate::SetFromPoint(const ReconstructedPoint& p, int point_index,
   point = point_index;
   residual_px = p.residual_px;
   centroids = p.centroids;
-  depth_from_model = false;
+  placed_on_rays = false;
   if (p.NumCameras() == 2) flags |= kFlagBinocularOnly;
 }
 
@@ -43,7 +43,7 @@ void LabelEstimate::Clear() {
   point = -1;
   residual_px = std::numeric_limits<double>::quiet_NaN();
   centroids.clear();
-  depth_from_model = false;
+  placed_on_rays = false;
 }
 
 LabelHistory::LabelHistory(int num_labels) : entries_(num_labels) {}
@@ -89,7 +89,7 @@ void LabelHistory::Push(const std::vector<LabelEstimate>& labels, const BodyStat
     joints[l] =
         anchored ? body.anchors[l].joint_in_world_mm : labels[l].position_in_world_mm;
     if (!anchored || !labels[l].found || labels[l].source == MarkerSource::kPredicted ||
-        labels[l].depth_from_model) {
+        labels[l].placed_on_rays) {
       continue;
     }
     const MarkerAnchor& anchor = body.anchors[l];

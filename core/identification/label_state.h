@@ -42,7 +42,7 @@ struct LabelEstimate {
   // (MarkerInventory::PlaceOnRays: with one ray, measured across it, its
   // depth the skeleton's): it does not teach the label's local position
   // (LabelHistory), which would otherwise drift along the ray.
-  bool depth_from_model = false;
+  bool placed_on_rays = false;
 
   // Marks the label found from a reconstructed point.
   void SetFromPoint(const ReconstructedPoint& p, int point_index, MarkerSource from);

@@ -493,7 +493,7 @@ int MarkerInventory::PlaceOnRays(const FrameObservations& obs, const BodyState& 
     estimate.source = MarkerSource::kMonocular;
     // Not a 3-D point tracked from the label's: it does not teach the label's
     // local position (a wrong image would be carried on as its depth).
-    estimate.depth_from_model = true;
+    estimate.placed_on_rays = true;
     estimate.centroids.clear();
     double worst_px = 0.0;
     for (const CentroidRef& ref : refs) {

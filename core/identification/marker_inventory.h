@@ -309,7 +309,7 @@ class MarkerInventory {
   // sphere's, which is further off in a motion calibration did not see; two
   // rays that agree within ray_consistency_mm and meet within half the gate
   // of the position: their intersection), source kMonocular,
-  // depth_from_model, its
+  // placed_on_rays, its
   // centroids kMonocularOwner in `owners`. Returns the labels moved; no-op
   // when ray_placement is off.
   int PlaceOnRays(const FrameObservations& obs, const BodyState& body,

@@ -161,13 +161,13 @@ TEST(MarkerInventoryTest, PlacedMarkersMoveOntoTheRaysOfTheCamerasThatSeeThem) {
   const double along = std::abs((placed_at[0] - truth[0]).dot(sight(0, truth[0])));
   ASSERT_GT(along, 4.0);
   EXPECT_NEAR(error.norm(), along, 1e-3);
-  EXPECT_TRUE(labels[0].depth_from_model);
+  EXPECT_TRUE(labels[0].placed_on_rays);
   ASSERT_EQ(labels[0].centroids.size(), 1u);
   EXPECT_EQ(owners[0][0], kMonocularOwner);
   // Two cameras: their intersection.
   ASSERT_EQ(labels[1].source, MarkerSource::kMonocular);
   EXPECT_LT((labels[1].position_in_world_mm - truth[1]).norm(), 0.05);
-  EXPECT_TRUE(labels[1].depth_from_model);
+  EXPECT_TRUE(labels[1].placed_on_rays);
   EXPECT_EQ(labels[1].centroids.size(), 2u);
   EXPECT_NEAR(labels[1].residual_px, 0.0, 1e-3);
   // Ambiguous, beyond the gate, label 4's image, never measured: left where
