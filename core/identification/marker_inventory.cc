@@ -110,6 +110,10 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
       {"segment-swap-rms",
        "A segment's labels fit its offsets when the rigid fit's RMS is at most this",
        "mm", &O::segment_swap_min_rms_mm, 0.1, 500.0},
+      {"segment-swap-spread",
+       "Offsets whose calibrated spread is at most this take part in the segment swap "
+       "check (its RMS bound grows by their spreads)",
+       "mm", &O::segment_swap_max_spread_mm, 0.0, 500.0},
       {"reacquisition-check",
        "A label 3-D tracking carried on from a placed or predicted position must pass "
        "the segment rigidity test against the labels tracked on from measured points",
@@ -796,7 +800,11 @@ int MarkerInventory::ResolveSegmentSwaps(const BodyState& fitted_body,
   std::vector<std::vector<int>> on_segment;
   for (int l = 0; l < num_labels && l < fitted_body.NumLabels(); ++l) {
     const MarkerAnchor& anchor = fitted_body.anchors[l];
-    if (anchor.joint < 0 || anchor.segment < 0 || !anchor.offset_reliable ||
+    const bool offset_usable =
+        anchor.offset_reliable ||
+        (std::isfinite(anchor.offset_spread_mm) &&
+         anchor.offset_spread_mm <= options_.segment_swap_max_spread_mm);
+    if (anchor.joint < 0 || anchor.segment < 0 || !offset_usable ||
         !anchor.has_segment_frame || !PartnerDistances::Measured((*labels)[l]))
       continue;
     if (anchor.segment >= static_cast<int>(on_segment.size()))
@@ -832,8 +840,16 @@ int MarkerInventory::ResolveSegmentSwaps(const BodyState& fitted_body,
     // Three markers and the origin: four points, so a mirrored layout (two
     // markers exchanged) is no rigid motion of the model.
     if (members.size() < 3) continue;
+    double spread_sq = 0.0;
+    for (int l : members) {
+      const MarkerAnchor& anchor = fitted_body.anchors[l];
+      if (!anchor.offset_reliable)
+        spread_sq += anchor.offset_spread_mm * anchor.offset_spread_mm;
+    }
+    const double fits_mm =
+        options_.segment_swap_min_rms_mm + std::sqrt(spread_sq / members.size());
     const double now = residual(members, -1, -1);
-    if (now <= options_.segment_swap_min_rms_mm) continue;
+    if (now <= fits_mm) continue;
     double best = now;
     int best_a = -1, best_b = -1;
     for (size_t i = 0; i < members.size(); ++i) {
@@ -847,8 +863,7 @@ int MarkerInventory::ResolveSegmentSwaps(const BodyState& fitted_body,
       }
     }
     constexpr double kSwapGain = 3.0;
-    if (best_a < 0 || best * kSwapGain > now || best > options_.segment_swap_min_rms_mm)
-      continue;
+    if (best_a < 0 || best * kSwapGain > now || best > fits_mm) continue;
     ExchangeLabels(best_a, best_b, labels, point_label);
     ++swapped;
   }

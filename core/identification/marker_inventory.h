@@ -73,6 +73,10 @@ struct InventoryOptions {
   // exchange is made when the present one does not, the exchanged one does
   // and is three times better. mm, > 0.
   double segment_swap_min_rms_mm = 12.0;
+  // ... offsets count when their calibrated spread is at most this (an
+  // unreliable offset still tells two markers a bar's width apart); the
+  // RMS bound grows by the RMS of the members' spreads. mm, >= 0.
+  double segment_swap_max_spread_mm = 25.0;
 
   // Step 5, position correction (binding to the joint sphere); switchable.
   // Off by default: with a model calibrated on real data the sphere's radius

@@ -469,6 +469,40 @@ TEST(MarkerInventoryTest, TheSegmentsChiralityExchangesTwoMirroredLabels) {
   EXPECT_EQ(MarkerInventory({}, off).ResolveSegmentSwaps(body, &labels, &point_label), 0);
 }
 
+TEST(MarkerInventoryTest, AWristBarsExchangeIsFoundWithUnreliableOffsets) {
+  // A forearm's wrist bar (two markers 150 mm apart) and a forearm marker
+  // whose offsets spread 15 mm over calibration (the forearm twists): too
+  // unreliable to place them, still enough to tell the bar's ends apart.
+  const Eigen::Vector3d origin(0, 0, 1000);
+  const std::vector<Eigen::Vector3d> offsets = {
+      {75, 20, -280}, {-75, -10, -285}, {-35, -25, -120}};
+  BodyState body = RigidSegment(origin, offsets);
+  for (MarkerAnchor& anchor : body.anchors) {
+    anchor.offset_reliable = false;
+    anchor.offset_spread_mm = 15.0;
+  }
+  // The points as the twisted forearm holds them: 10 mm off the offsets.
+  const std::vector<Eigen::Vector3d> at = {
+      origin + offsets[0] + Eigen::Vector3d(0, 8, 6),
+      origin + offsets[1] + Eigen::Vector3d(0, -8, 6),
+      origin + offsets[2] + Eigen::Vector3d(6, 0, 8)};
+  const MarkerInventory inventory({}, InventoryOptions{});
+  std::vector<LabelEstimate> labels = OnPoints(at);
+  std::vector<int> point_label = {0, 1, 2};
+  EXPECT_EQ(inventory.ResolveSegmentSwaps(body, &labels, &point_label), 0);
+  labels = OnPoints({at[1], at[0], at[2]});
+  EXPECT_EQ(inventory.ResolveSegmentSwaps(body, &labels, &point_label), 1);
+  EXPECT_EQ(point_label, (std::vector<int>{1, 0, 2}));
+  EXPECT_NEAR((labels[0].position_in_world_mm - at[0]).norm(), 0.0, 1e-9);
+  // Offsets spreading more than segment_swap_max_spread_mm take no part.
+  InventoryOptions strict;
+  strict.segment_swap_max_spread_mm = 10.0;
+  labels = OnPoints({at[1], at[0], at[2]});
+  point_label = {0, 1, 2};
+  EXPECT_EQ(MarkerInventory({}, strict).ResolveSegmentSwaps(body, &labels, &point_label),
+            0);
+}
+
 TEST(MarkerInventoryTest, FitIdentifiesAnonymousPointsNearModelPositions) {
   const Eigen::Vector3d origin(0, 0, 1000);
   const BodyState fitted = RigidSegment(origin, kOffsets);

@@ -1,8 +1,11 @@
-// The skeleton-based tracker on a capture simulated from a real labelled
-// trial (issue 6, "measured, not assumed"): HDM05 bd_05-01 (../shared/data),
-// the model calibrated on its labelled frames 0-2399 (every 2nd), then frames 3000-3599
-// of the same take filmed by the simulator (8 cameras, default corruption)
-// and tracked with the model and without it (the baseline).
+// The skeleton-based tracker on captures simulated from real labelled trials
+// (issue 6, "measured, not assumed"), each tracked with the model calibrated on
+// the take's labelled frames 0-2399 and without it:
+// - HDM05 bd_05-01 (model from every 2nd frame), frames 3000-3599, 8 cameras,
+//   default corruption, against the baseline;
+// - CMU 135_02 karate, frames 3000-4199, 6 cameras of another rig and
+//   corruption draw (`simulate --cameras 6 --rig-seed 2 --seed 2`), the
+//   capture where the left wrist bar's markers exchanged for 1000 frames.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -24,6 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr char kTrial[] = "mocaprecovery_numediart/HDM_bd_05-01_01_120.c3d";
+constexpr char kKarate[] = "mocaprecovery_numediart/135_02.c3d";
 
 // Every 2nd frame of `in` (the frame rate halved).
 MarkerTrajectories EveryOther(const MarkerTrajectories& in) {
@@ -103,6 +107,55 @@ TEST(SkeletonTrackerRealDataTest, HdmTrialWithTheModelBeatsTheBaseline) {
   EXPECT_LT(skeleton_score.overall.swap, baseline_score.overall.swap);
   EXPECT_EQ(skeleton_score.overall.ghost, 0);
   EXPECT_LE(skeleton_score.overall.missing, 41);  // only before the first fit
+}
+
+TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kKarate;
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  const fs::path marker_set_path =
+      fs::path(SKELTRACK_RESOURCE_DIR) / "markersets" / "cmu41.toml";
+  MarkerSet marker_set = LoadMarkerSet(marker_set_path);
+  const MarkerTrajectories trial = ReadTrajectories(trial_path);
+  // `skeltrack calibrate --markers 135_02.c3d --start 0 --frames 2400`.
+  MarkerSet calibration_set = marker_set;
+  const CalibrationResult calibration = Calibrate(
+      SelectTrialMarkers(trial, &calibration_set, 0, 2400), calibration_set,
+      DefaultSkeleton(), CalibrationOptions{}, kKarate, marker_set_path.string());
+  ASSERT_FALSE(calibration.fit_frames.empty());
+  // The calibrated offsets of the left forearm's markers spread 11-20 mm (the
+  // forearm twists against the wrist bar): none is reliable.
+  const MarkerTrajectories markers = SelectTrialMarkers(trial, &marker_set, 3000, 1200);
+  RigOptions rig;
+  rig.num_cameras = 6;
+  rig.seed = 2;
+  const std::vector<Camera> cameras =
+      GenerateRig(ComputeMotionVolume(markers, DetectUpAxis(markers, &marker_set)), rig);
+  SimulatorOptions simulator;
+  simulator.seed = 2;
+  const Simulation sim = Simulate(markers, marker_set, cameras, simulator);
+
+  auto track = [&](const SkeletonTrackerOptions& options) {
+    SkeletonTracker tracker(sim.capture, DefaultSkeleton(), calibration.model, options);
+    return Evaluate(tracker.Run(sim.seed), sim.truth_markers, &sim.truth_centroids,
+                    &sim.capture, {});
+  };
+  const Evaluation now = track(SkeletonTrackerOptions{});
+  // The segment swap check with reliable offsets only.
+  SkeletonTrackerOptions reliable_only;
+  reliable_only.inventory.segment_swap_max_spread_mm = 0.0;
+  const Evaluation before = track(reliable_only);
+  std::cout << FormatComparisonTable({"skeleton", "reliable offsets only"},
+                                     {now, before});
+  RecordProperty("skeleton_accuracy", fmt::format("{:.5f}", now.accuracy));
+  RecordProperty("skeleton_swaps", std::to_string(now.overall.swap));
+
+  // Measured 94.49 % / 118 swaps against 89.51 % / 2031 (LWRA and LWRB
+  // exchanged from frame 232 to the end).
+  EXPECT_GE(now.accuracy, 0.94);
+  EXPECT_GT(now.accuracy, before.accuracy + 0.03);
+  EXPECT_LT(now.overall.swap, 300);
+  EXPECT_LT(5 * now.overall.swap, before.overall.swap);
+  EXPECT_EQ(now.overall.ghost, 0);
 }
 
 }  // namespace
