@@ -162,6 +162,15 @@ std::string ModelToJson(const SkeletonDefinition& skeleton,
                     {"rigidity_mm", s.rigidity_mm},
                     {"max_distance_std_mm", s.max_distance_std_mm}});
   }
+  json pairs = json::array();
+  for (const MarkerPairStatistics& q : model.marker_pairs) {
+    pairs.push_back({{"a", q.a},
+                     {"b", q.b},
+                     {"distance_mm", q.distance_mm},
+                     {"spread_mm", q.spread_mm},
+                     {"range_mm", q.range_mm},
+                     {"frames", q.frames}});
+  }
   json bone_stats = json::array();
   for (const BoneStatistics& b : model.bones) {
     bone_stats.push_back({{"name", b.name},
@@ -180,6 +189,7 @@ std::string ModelToJson(const SkeletonDefinition& skeleton,
         {"height_mm", model.height_mm},
         {"bone_lengths_mm", bones}}},
       {"markers", MarkerModelToJson(skeleton, model.marker_model)},
+      {"marker_pairs", pairs},
       {"statistics",
        {{"joints", joints},
         {"markers", marker_stats},
@@ -236,6 +246,22 @@ CalibrationModel ModelFromJson(const SkeletonDefinition& skeleton,
     }
   }
 
+  if (doc.contains("marker_pairs")) {
+    const json& pairs = r.Array(doc, "", "marker_pairs");
+    for (size_t i = 0; i < pairs.size(); ++i) {
+      const std::string p = fmt::format("/marker_pairs/{}", i);
+      MarkerPairStatistics q;
+      q.a = r.String(pairs[i], p, "a");
+      q.b = r.String(pairs[i], p, "b");
+      q.distance_mm = r.Number(pairs[i], p, "distance_mm");
+      q.spread_mm = r.Number(pairs[i], p, "spread_mm");
+      if (!(q.distance_mm >= 0.0) || !(q.spread_mm >= 0.0))
+        r.Fail(p, "distance_mm and spread_mm must be finite and >= 0");
+      q.range_mm = r.OptionalNumber(pairs[i], p, "range_mm", 0.0);
+      q.frames = static_cast<int>(r.OptionalNumber(pairs[i], p, "frames", 0.0));
+      model.marker_pairs.push_back(std::move(q));
+    }
+  }
   if (doc.contains("statistics")) {
     const json& s = r.Field(doc, "", "statistics");
     if (s.contains("joints")) {

@@ -59,6 +59,17 @@ struct MarkerSetStatistics {
   double max_distance_std_mm = 0.0;  // worst pair
 };
 
+// A pair of markers that kept its distance over the calibration motion (robust
+// range within RigidClusterOptions::max_distance_range_mm), on one segment or
+// not: the tracker's pair swap check (MarkerInventory::ResolvePairSwaps).
+struct MarkerPairStatistics {
+  std::string a, b;          // labels
+  double distance_mm = 0.0;  // mean distance
+  double spread_mm = 0.0;    // its standard deviation
+  double range_mm = 0.0;     // 97.5th minus 2.5th percentile
+  int frames = 0;            // frames both were seen in
+};
+
 // Per bone: the fitted length against the anthropometric prior.
 struct BoneStatistics {
   std::string name;         // "<parent>-><child>"
@@ -80,6 +91,7 @@ struct CalibrationModel {
   std::vector<MarkerStatistics> marker_statistics;  // same order as marker_model
   std::vector<JointStatistics> joints;
   std::vector<MarkerSetStatistics> marker_sets;
+  std::vector<MarkerPairStatistics> marker_pairs;
   std::vector<BoneStatistics> bones;
   // Where the model came from and how well it fits.
   std::string source;     // input file or capture

@@ -30,6 +30,7 @@ CalibrationModel SmallModel(const SkeletonDefinition& s) {
   stats.histogram_bin_mm = 2.5;
   stats.histogram_counts = {1, 4, 9, 4};
   model.marker_statistics.push_back(stats);
+  model.marker_pairs.push_back({"LKNE", "LTHI", 128.5, 2.5, 9.0, 800});
   model.joints.push_back(JointStatistics{
       "l_knee", "sphere_fit", "", 1.5, 80.0, true, 900, 2.0, {"LTHI"}, {"LSHN"}, 1.1});
   return model;
@@ -46,6 +47,28 @@ TEST(CalibrationModelTest, RoundTripAndMalformedInput) {
   EXPECT_EQ(back.marker_statistics[0].histogram_counts, (std::vector<int>{1, 4, 9, 4}));
   EXPECT_EQ(back.joints[0].child_markers, (std::vector<std::string>{"LSHN"}));
   EXPECT_TRUE(back.joints[0].weak_direction);
+  ASSERT_EQ(back.marker_pairs.size(), 1u);
+  EXPECT_EQ(back.marker_pairs[0].b, "LTHI");
+  EXPECT_EQ(back.marker_pairs[0].distance_mm, 128.5);
+  EXPECT_EQ(back.marker_pairs[0].spread_mm, 2.5);
+  EXPECT_EQ(back.marker_pairs[0].frames, 800);
+  // A model without pairs (older files) reads, with none.
+  std::string no_pairs = text;
+  const size_t from = no_pairs.find("\"marker_pairs\"");
+  ASSERT_NE(from, std::string::npos);
+  no_pairs.erase(from, no_pairs.find(']', from) + 2 - from);
+  EXPECT_TRUE(ModelFromJson(s, no_pairs, "old.json").marker_pairs.empty());
+  // A negative spread names the pair.
+  std::string bad_pair = text;
+  const size_t spread = bad_pair.find("\"spread_mm\": ");
+  ASSERT_NE(spread, std::string::npos);
+  bad_pair.insert(spread + std::string("\"spread_mm\": ").size(), "-");
+  try {
+    ModelFromJson(s, bad_pair, "pair.json");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "/marker_pairs/0");
+  }
 
   // A syntax error names the line.
   try {

@@ -259,6 +259,22 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
       s.max_distance_std_mm = c.max_distance_std_mm;
       model.marker_sets.push_back(std::move(s));
     }
+    // Every pair of used markers that kept its distance, for the tracker.
+    for (size_t i = 0; i < used.size(); ++i) {
+      for (size_t j = i + 1; j < used.size(); ++j) {
+        const int a = result.marker_columns[used[i]], b = result.marker_columns[used[j]];
+        if (distances.common_frames(a, b) <
+                options.joint_centres.rigid.min_common_frames ||
+            !(distances.range_mm(a, b) <=
+              options.joint_centres.rigid.max_distance_range_mm))
+          continue;
+        model.marker_pairs.push_back({model.marker_model.markers[used[i]].label,
+                                      model.marker_model.markers[used[j]].label,
+                                      distances.mean_mm(a, b), distances.std_mm(a, b),
+                                      distances.range_mm(a, b),
+                                      distances.common_frames(a, b)});
+      }
+    }
   }
 
   // 3a. Joint centres (Herda et al. 3.2).

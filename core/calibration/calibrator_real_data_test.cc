@@ -41,6 +41,22 @@ TEST(CalibratorRealDataTest, CmuKarateModelFitsCalibrationAndHeldOutFrames) {
   EXPECT_EQ(result.model.bones[l_shoulder_bone].source, "joint_centre_geometry");
   EXPECT_LT(result.bone_lengths_mm(l_shoulder_bone), 300.0);
 
+  // The distances the motion kept: the wrist bar's ends (150 mm) and the
+  // finger marker to the bar's thumb end, not the finger to its other end
+  // (the wrist bends between them) nor a thigh to an ankle.
+  auto pair = [&](const std::string& a,
+                  const std::string& b) -> const MarkerPairStatistics* {
+    for (const MarkerPairStatistics& q : result.model.marker_pairs)
+      if ((q.a == a && q.b == b) || (q.a == b && q.b == a)) return &q;
+    return nullptr;
+  };
+  ASSERT_NE(pair("LWRA", "LWRB"), nullptr);
+  EXPECT_NEAR(pair("LWRA", "LWRB")->distance_mm, 150.0, 5.0);
+  EXPECT_NE(pair("LWRA", "LFIN"), nullptr);
+  EXPECT_EQ(pair("LWRB", "LFIN"), nullptr);
+  EXPECT_EQ(pair("LTHI", "LANK"), nullptr);
+  EXPECT_NE(pair("LFHD", "RBHD"), nullptr);
+
   const MotionFit calibration_frames =
       FitMotion(SliceFrames(all, 0, 2400, 2), s, result, options.per_frame_fit, 5,
                 nullptr, options.restarts);

@@ -101,6 +101,35 @@ TEST(CalibratorTest, RecoversProceduralSubject) {
     EXPECT_LT(model.marker_statistics[k].fit_residual_rms_mm, 2.5);
   }
   EXPECT_LT(model.marker_rms_mm, 1.5);
+
+  // The distances the motion kept: every pair of one segment, at its true
+  // distance (pairs across a joint that moved little are kept too).
+  int same_segment_pairs = 0;
+  for (const TruthMarker& a : subject.markers) {
+    for (const TruthMarker& b : subject.markers) {
+      if (a.label < b.label &&
+          model.marker_model.markers[model.marker_model.Find(a.label)].segment ==
+              model.marker_model.markers[model.marker_model.Find(b.label)].segment)
+        ++same_segment_pairs;
+    }
+  }
+  int found_same_segment = 0;
+  for (const MarkerPairStatistics& q : model.marker_pairs) {
+    SCOPED_TRACE(q.a + "-" + q.b);
+    const MarkerAttachment& a = model.marker_model.markers[model.marker_model.Find(q.a)];
+    const MarkerAttachment& b = model.marker_model.markers[model.marker_model.Find(q.b)];
+    EXPECT_LE(q.range_mm, CalibrationOptions{}.joint_centres.rigid.max_distance_range_mm);
+    if (a.segment != b.segment) continue;
+    ++found_same_segment;
+    const auto truth_offset = [&](const std::string& label) {
+      for (const TruthMarker& m : subject.markers)
+        if (m.label == label) return m.offset_mm;
+      return Eigen::Vector3d(Eigen::Vector3d::Zero());
+    };
+    EXPECT_NEAR(q.distance_mm, (truth_offset(q.a) - truth_offset(q.b)).norm(), 2.0);
+    EXPECT_LT(q.spread_mm, 2.0);
+  }
+  EXPECT_EQ(found_same_segment, same_segment_pairs);
   std::printf(
       "procedural subject (0.5 mm noise, 3%% gaps): worst bone error %.2f mm, worst "
       "joint "
@@ -115,6 +144,7 @@ TEST(CalibratorTest, RecoversProceduralSubject) {
   const CalibrationModel loaded = LoadModel(dir / "calibrator_model.json", s);
   EXPECT_EQ(loaded.marker_model.NumMarkers(), 41);
   EXPECT_EQ(loaded.joints.size(), model.joints.size());
+  EXPECT_EQ(loaded.marker_pairs.size(), model.marker_pairs.size());
   EXPECT_NEAR(loaded.BoneLengths(s)(3), result.bone_lengths_mm(3), 1e-9);
   EXPECT_EQ(loaded.marker_statistics[5].histogram_counts,
             model.marker_statistics[5].histogram_counts);

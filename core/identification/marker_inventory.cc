@@ -114,6 +114,15 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
        "Offsets whose calibrated spread is at most this take part in the segment swap "
        "check (its RMS bound grows by their spreads)",
        "mm", &O::segment_swap_max_spread_mm, 0.0, 500.0},
+      {"pair-swap-check",
+       "Exchange two measured labels when the distances the calibration motion kept "
+       "fail for them and hold after the exchange",
+       "", &O::pair_swap_check, 0.0, 1.0},
+      {"pair-swap-tolerance",
+       "A calibrated distance holds within this plus spread-factor spreads", "mm",
+       &O::pair_swap_tolerance_mm, 0.1, 500.0},
+      {"pair-swap-reach", "Labels farther apart are not looked at as a swap", "mm",
+       &O::pair_swap_reach_mm, 0.1, 5000.0},
       {"reacquisition-check",
        "A label 3-D tracking carried on from a placed or predicted position must pass "
        "the segment rigidity test against the labels tracked on from measured points",
@@ -868,6 +877,72 @@ int MarkerInventory::ResolveSegmentSwaps(const BodyState& fitted_body,
     ++swapped;
   }
   return swapped;
+}
+
+int MarkerInventory::ResolvePairSwaps(
+    const std::vector<std::vector<RigidPartner>>& partners,
+    std::vector<LabelEstimate>* labels, std::vector<int>* point_label) const {
+  const int num_labels = static_cast<int>(labels->size());
+  if (!options_.pair_swap_check || static_cast<int>(partners.size()) != num_labels)
+    return 0;
+  auto measured = [&](int l) { return PartnerDistances::Measured((*labels)[l]); };
+  // The calibrated distances of label l placed at `at` to its measured
+  // partners (`other` placed at `other_at`): held and failed.
+  auto count = [&](int l, const Eigen::Vector3d& at, int other,
+                   const Eigen::Vector3d& other_at, int* held, int* failed) {
+    for (const RigidPartner& p : partners[l]) {
+      if (!measured(p.label)) continue;
+      const Eigen::Vector3d& q =
+          p.label == other ? other_at : (*labels)[p.label].position_in_world_mm;
+      const double tolerance =
+          options_.pair_swap_tolerance_mm + options_.spread_factor * p.spread_mm;
+      if (std::abs((at - q).norm() - p.distance_mm) <= tolerance) {
+        ++*held;
+      } else {
+        ++*failed;
+      }
+    }
+  };
+  // Only labels with a failing distance start an exchange (most frames: none).
+  std::vector<int> doubtful;
+  for (int l = 0; l < num_labels; ++l) {
+    if (!measured(l)) continue;
+    int held = 0, failed = 0;
+    count(l, (*labels)[l].position_in_world_mm, -1, Eigen::Vector3d::Zero(), &held,
+          &failed);
+    if (failed > 0) doubtful.push_back(l);
+  }
+  int exchanged = 0;
+  for (int round = 0; round < num_labels && !doubtful.empty(); ++round) {
+    int best_a = -1, best_b = -1, best_mended = 0;
+    for (int a : doubtful) {
+      const Eigen::Vector3d& pa = (*labels)[a].position_in_world_mm;
+      for (int b = 0; b < num_labels; ++b) {
+        if (b == a || !measured(b)) continue;
+        const Eigen::Vector3d& pb = (*labels)[b].position_in_world_mm;
+        if ((pa - pb).norm() > options_.pair_swap_reach_mm) continue;
+        int held_now = 0, failed_now = 0, held_after = 0, failed_after = 0;
+        count(a, pa, b, pb, &held_now, &failed_now);
+        count(b, pb, a, pa, &held_now, &failed_now);
+        if (failed_now < 2) continue;
+        count(a, pb, b, pa, &held_after, &failed_after);
+        count(b, pa, a, pb, &held_after, &failed_after);
+        if (failed_after > 0 || held_after < 2) continue;
+        if (failed_now > best_mended) {
+          best_mended = failed_now;
+          best_a = a;
+          best_b = b;
+        }
+      }
+    }
+    if (best_a < 0) break;
+    ExchangeLabels(best_a, best_b, labels, point_label);
+    ++exchanged;
+    doubtful.erase(std::remove_if(doubtful.begin(), doubtful.end(),
+                                  [&](int l) { return l == best_a || l == best_b; }),
+                   doubtful.end());
+  }
+  return exchanged;
 }
 
 int MarkerInventory::RejectByFit(const BodyState& fitted_body,

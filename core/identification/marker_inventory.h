@@ -77,6 +77,15 @@ struct InventoryOptions {
   // unreliable offset still tells two markers a bar's width apart); the
   // RMS bound grows by the RMS of the members' spreads. mm, >= 0.
   double segment_swap_max_spread_mm = 25.0;
+  // Beyond the paper: two labels exchanged across segments (a hand marker
+  // and a wrist bar's end: no segment's chirality sees it) are found by the
+  // distances the calibration motion kept (RigidPartner, ResolvePairSwaps).
+  bool pair_swap_check = true;
+  // A calibrated distance holds when it is met within this plus
+  // spread_factor spreads. mm, > 0.
+  double pair_swap_tolerance_mm = 8.0;
+  // Labels farther apart than this are not looked at as a swap. mm, > 0.
+  double pair_swap_reach_mm = 300.0;
 
   // Step 5, position correction (binding to the joint sphere); switchable.
   // Off by default: with a model calibrated on real data the sphere's radius
@@ -191,6 +200,14 @@ struct InventoryStepStats {
   InventoryStepStats& operator+=(const InventoryStepStats& other);
 };
 
+// A label's partner in a distance that the calibration motion kept (a rigid
+// pair of CalibrationModel::marker_pairs, on one segment or not).
+struct RigidPartner {
+  int label = -1;
+  double distance_mm = 0.0;
+  double spread_mm = 0.0;
+};
+
 // The skeleton-based marker inventory of Herda et al. 2.4, steps 3-6, and a
 // guard that keeps ghosts off the labels. Plain object without per-frame
 // state: the caller (core/pipeline/skeleton_tracker.h) owns the frame's
@@ -261,6 +278,16 @@ class MarkerInventory {
   int ResolveSegmentSwaps(const BodyState& fitted_body,
                           std::vector<LabelEstimate>* labels,
                           std::vector<int>* point_label) const;
+  // Beyond the paper: `partners[l]`, the calibrated rigid partners of label l
+  // (same size as `labels`). Two measured labels (PartnerDistances::Measured)
+  // within pair_swap_reach_mm are exchanged when two or more of the
+  // calibrated distances that involve them fail now, none fails after the
+  // exchange, and two or more hold there; the exchange that mends most goes
+  // first, then the next. Each keeps its flags; `point_label` follows.
+  // Returns the exchanges made.
+  int ResolvePairSwaps(const std::vector<std::vector<RigidPartner>>& partners,
+                       std::vector<LabelEstimate>* labels,
+                       std::vector<int>* point_label) const;
 
   // Step 5: binds found labels that are not reliably reconstructed (fewer
   // than three cameras, or monocular / closest-limb) and stray beyond their

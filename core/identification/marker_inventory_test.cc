@@ -503,6 +503,39 @@ TEST(MarkerInventoryTest, AWristBarsExchangeIsFoundWithUnreliableOffsets) {
             0);
 }
 
+TEST(MarkerInventoryTest, CalibratedDistancesExchangeLabelsOfTwoSegments) {
+  // A wrist bar (labels 0 and 1, 150 mm apart) on the forearm and a finger
+  // marker (label 2) on the hand, 97 mm from the bar's end 0, as the
+  // calibration motion kept them; the finger's distance to the bar's end 1
+  // changes with the wrist, so no segment's chirality and no pair ties them.
+  const std::vector<std::vector<RigidPartner>> partners = {
+      {{1, 150.0, 1.5}, {2, 97.0, 4.0}}, {{0, 150.0, 1.5}}, {{0, 97.0, 4.0}}};
+  const std::vector<Eigen::Vector3d> at = {
+      {0, 0, 1000}, {150, 0, 1000}, {60, 76.2, 1000}};  // |at[2] - at[0]| = 97
+  const MarkerInventory inventory({}, InventoryOptions{});
+  std::vector<LabelEstimate> labels = OnPoints(at);
+  std::vector<int> point_label = {0, 1, 2};
+  EXPECT_EQ(inventory.ResolvePairSwaps(partners, &labels, &point_label), 0);
+  // Tracking exchanged the bar's end 1 and the finger.
+  labels = OnPoints({at[0], at[2], at[1]});
+  labels[2].flags = kFlagBinocularOnly;
+  EXPECT_EQ(inventory.ResolvePairSwaps(partners, &labels, &point_label), 1);
+  EXPECT_NEAR((labels[1].position_in_world_mm - at[1]).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((labels[2].position_in_world_mm - at[2]).norm(), 0.0, 1e-9);
+  EXPECT_EQ(point_label, (std::vector<int>{0, 2, 1}));
+  EXPECT_EQ(labels[2].flags, kFlagBinocularOnly);  // each label keeps its flags
+  // With the bar's end 0 not measured nothing tells; nor with the check off.
+  labels = OnPoints({at[0], at[2], at[1]});
+  labels[0].source = MarkerSource::kPredicted;
+  point_label = {0, 1, 2};
+  EXPECT_EQ(inventory.ResolvePairSwaps(partners, &labels, &point_label), 0);
+  InventoryOptions off;
+  off.pair_swap_check = false;
+  labels = OnPoints({at[0], at[2], at[1]});
+  EXPECT_EQ(MarkerInventory({}, off).ResolvePairSwaps(partners, &labels, &point_label),
+            0);
+}
+
 TEST(MarkerInventoryTest, FitIdentifiesAnonymousPointsNearModelPositions) {
   const Eigen::Vector3d origin(0, 0, 1000);
   const BodyState fitted = RigidSegment(origin, kOffsets);

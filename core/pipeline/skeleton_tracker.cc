@@ -103,6 +103,13 @@ struct SkeletonTracker::Loop {
                  options.inventory.partner_max_spread_mm),
         discovery({}, options.discovery) {
     for (int l = 0; l < num_labels; ++l) model_of_label.push_back(l);
+    calibrated_pairs.resize(num_labels);
+    for (const MarkerPairStatistics& q : model.marker_pairs) {
+      const int a = model.marker_model.Find(q.a), b = model.marker_model.Find(q.b);
+      if (a < 0 || b < 0 || a == b) continue;
+      calibrated_pairs[a].push_back({b, q.distance_mm, q.spread_mm});
+      calibrated_pairs[b].push_back({a, q.distance_mm, q.spread_mm});
+    }
   }
 
   // Resets the per-run state.
@@ -196,6 +203,8 @@ struct SkeletonTracker::Loop {
   SkeletonTrackerOptions options;
   int num_labels = 0;
   std::vector<int> model_of_label;
+  // Per label, the distances the calibration motion kept (its rigid pairs).
+  std::vector<std::vector<RigidPartner>> calibrated_pairs;
   SkeletonFitter fitter;
   SkeletonFitter plain_fitter;  // the same without the robust loss
   VisibilityTester visibility;
@@ -553,6 +562,8 @@ class FitStep : public TrackStep {
       FrameState& current = context.current;
       int vetoed = 0;
       const int exchanged =
+          L.inventory.ResolvePairSwaps(L.calibrated_pairs, &L.labels,
+                                       &current.label_of_point) +
           L.inventory.ResolveSegmentSwaps(checked, &L.labels, &current.label_of_point);
       const int rejected = L.inventory.RejectByFit(
           checked, L.history, &L.labels, &current.label_of_point, &vetoed, &L.partners);

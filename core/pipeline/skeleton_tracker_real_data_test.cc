@@ -5,7 +5,8 @@
 //   default corruption, against the baseline;
 // - CMU 135_02 karate, frames 3000-4199, 6 cameras of another rig and
 //   corruption draw (`simulate --cameras 6 --rig-seed 2 --seed 2`), the
-//   capture where the left wrist bar's markers exchanged for 1000 frames.
+//   capture where the left wrist bar's markers exchanged for 1000 frames;
+// - CMU 85_02 with the model of 85_12 (same subject), 6 cameras, draw 5.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -109,53 +110,99 @@ TEST(SkeletonTrackerRealDataTest, HdmTrialWithTheModelBeatsTheBaseline) {
   EXPECT_LE(skeleton_score.overall.missing, 41);  // only before the first fit
 }
 
-TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
-  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kKarate;
-  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+// A model calibrated on frames 0-2399 of one labelled take (`skeltrack
+// calibrate --markers CALIBRATION --start 0 --frames 2400`) and a capture of
+// another take or part (`simulate --trial TRIAL --start START --frames FRAMES
+// --cameras N --rig-seed K --seed K`).
+struct RealCase {
+  CalibrationResult calibration;
+  Simulation sim;
+};
+RealCase MakeRealCase(const fs::path& calibration_trial, const fs::path& trial_path,
+                      int start, int frames, int cameras, int seed) {
   const fs::path marker_set_path =
       fs::path(SKELTRACK_RESOURCE_DIR) / "markersets" / "cmu41.toml";
   MarkerSet marker_set = LoadMarkerSet(marker_set_path);
-  const MarkerTrajectories trial = ReadTrajectories(trial_path);
-  // `skeltrack calibrate --markers 135_02.c3d --start 0 --frames 2400`.
-  MarkerSet calibration_set = marker_set;
-  const CalibrationResult calibration = Calibrate(
-      SelectTrialMarkers(trial, &calibration_set, 0, 2400), calibration_set,
-      DefaultSkeleton(), CalibrationOptions{}, kKarate, marker_set_path.string());
-  ASSERT_FALSE(calibration.fit_frames.empty());
-  // The calibrated offsets of the left forearm's markers spread 11-20 mm (the
-  // forearm twists against the wrist bar): none is reliable.
-  const MarkerTrajectories markers = SelectTrialMarkers(trial, &marker_set, 3000, 1200);
+  RealCase out;
+  {
+    MarkerSet calibration_set = marker_set;
+    out.calibration = Calibrate(SelectTrialMarkers(ReadTrajectories(calibration_trial),
+                                                   &calibration_set, 0, 2400),
+                                calibration_set, DefaultSkeleton(), CalibrationOptions{},
+                                calibration_trial.string(), marker_set_path.string());
+  }
+  const MarkerTrajectories markers =
+      SelectTrialMarkers(ReadTrajectories(trial_path), &marker_set, start, frames);
   RigOptions rig;
-  rig.num_cameras = 6;
-  rig.seed = 2;
-  const std::vector<Camera> cameras =
+  rig.num_cameras = cameras;
+  rig.seed = seed;
+  const std::vector<Camera> rig_cameras =
       GenerateRig(ComputeMotionVolume(markers, DetectUpAxis(markers, &marker_set)), rig);
   SimulatorOptions simulator;
-  simulator.seed = 2;
-  const Simulation sim = Simulate(markers, marker_set, cameras, simulator);
+  simulator.seed = seed;
+  out.sim = Simulate(markers, marker_set, rig_cameras, simulator);
+  return out;
+}
 
-  auto track = [&](const SkeletonTrackerOptions& options) {
-    SkeletonTracker tracker(sim.capture, DefaultSkeleton(), calibration.model, options);
-    return Evaluate(tracker.Run(sim.seed), sim.truth_markers, &sim.truth_centroids,
-                    &sim.capture, {});
-  };
-  const Evaluation now = track(SkeletonTrackerOptions{});
+Evaluation TrackAndScore(const RealCase& c, const SkeletonTrackerOptions& options) {
+  SkeletonTracker tracker(c.sim.capture, DefaultSkeleton(), c.calibration.model, options);
+  return Evaluate(tracker.Run(c.sim.seed), c.sim.truth_markers, &c.sim.truth_centroids,
+                  &c.sim.capture, {});
+}
+
+TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kKarate;
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  // The calibrated offsets of the left forearm's markers spread 11-20 mm (the
+  // forearm twists against the wrist bar): none is reliable.
+  const RealCase c = MakeRealCase(trial_path, trial_path, 3000, 1200, 6, 2);
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
   // The segment swap check with reliable offsets only.
   SkeletonTrackerOptions reliable_only;
   reliable_only.inventory.segment_swap_max_spread_mm = 0.0;
-  const Evaluation before = track(reliable_only);
+  const Evaluation before = TrackAndScore(c, reliable_only);
   std::cout << FormatComparisonTable({"skeleton", "reliable offsets only"},
                                      {now, before});
   RecordProperty("skeleton_accuracy", fmt::format("{:.5f}", now.accuracy));
   RecordProperty("skeleton_swaps", std::to_string(now.overall.swap));
 
-  // Measured 94.49 % / 118 swaps against 89.51 % / 2031 (LWRA and LWRB
+  // Measured 94.29 % / 91 swaps against 90.25 % / 1808 (LWRA and LWRB
   // exchanged from frame 232 to the end).
   EXPECT_GE(now.accuracy, 0.94);
   EXPECT_GT(now.accuracy, before.accuracy + 0.03);
   EXPECT_LT(now.overall.swap, 300);
   EXPECT_LT(5 * now.overall.swap, before.overall.swap);
   EXPECT_EQ(now.overall.ghost, 0);
+}
+
+TEST(SkeletonTrackerRealDataTest, AnotherTakesHandAndWristBarStayApart) {
+  // CMU subject 85: the model from 85_12, tracking all of 85_02 (6 cameras,
+  // rig and corruption draw 5), where RFIN and RWRB (hand and forearm: no
+  // segment's chirality ties them) exchanged for 150 frames.
+  const fs::path data = fs::path(SKELTRACK_SHARED_DATA_DIR) / "mocaprecovery_numediart";
+  if (!fs::exists(data / "85_12.c3d") || !fs::exists(data / "85_02.c3d"))
+    GTEST_SKIP() << "no shared data at " << data;
+  const RealCase c = MakeRealCase(data / "85_12.c3d", data / "85_02.c3d", 0, -1, 6, 5);
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  ASSERT_FALSE(c.calibration.model.marker_pairs.empty());
+  const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
+  SkeletonTrackerOptions no_pairs;
+  no_pairs.inventory.pair_swap_check = false;
+  const Evaluation before = TrackAndScore(c, no_pairs);
+  std::cout << FormatComparisonTable({"skeleton", "without the pair check"},
+                                     {now, before});
+  RecordProperty("skeleton_accuracy", fmt::format("{:.5f}", now.accuracy));
+  RecordProperty("skeleton_swaps", std::to_string(now.overall.swap));
+
+  // Measured 98.07 % / 19 swaps against 97.43 % / 315. Both runs give LBWT a
+  // binocular point with a ghost's centroid in 2 frames (the pair check does
+  // not touch it; tests/bench/RESULTS.md).
+  EXPECT_GE(now.accuracy, 0.975);
+  EXPECT_GT(now.accuracy, before.accuracy + 0.003);
+  EXPECT_LT(now.overall.swap, 60);
+  EXPECT_LT(4 * now.overall.swap, before.overall.swap);
+  EXPECT_LE(now.overall.ghost, 2);
 }
 
 }  // namespace
