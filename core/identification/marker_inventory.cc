@@ -123,6 +123,17 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
        &O::pair_swap_tolerance_mm, 0.1, 500.0},
       {"pair-swap-reach", "Labels farther apart are not looked at as a swap", "mm",
        &O::pair_swap_reach_mm, 0.1, 5000.0},
+      {"pair-reassign",
+       "A lost label and its calibrated partners take the points under which most of "
+       "their calibrated distances hold",
+       "", &O::pair_reassign, 0.0, 1.0},
+      {"pair-reassign-tolerance",
+       "A calibrated distance supports a reassignment within this plus two spreads", "mm",
+       &O::pair_reassign_tolerance_mm, 0.1, 500.0},
+      {"pair-reassign-gate",
+       "A lost label given a point by its calibrated partners takes one this close to "
+       "where it is placed or the fitted skeleton expects it",
+       "mm", &O::pair_reassign_gate_mm, 0.1, 5000.0},
       {"reacquisition-check",
        "A label 3-D tracking carried on from a placed or predicted position must pass "
        "the segment rigidity test against the labels tracked on from measured points",
@@ -943,6 +954,193 @@ int MarkerInventory::ResolvePairSwaps(
                    doubtful.end());
   }
   return exchanged;
+}
+
+int MarkerInventory::ReassignByPairs(
+    const std::vector<ReconstructedPoint>& points,
+    const std::vector<std::vector<RigidPartner>>& partners, const BodyState& fitted_body,
+    const LabelHistory& history, std::vector<LabelEstimate>* labels,
+    std::vector<int>* point_label) const {
+  const int num_labels = static_cast<int>(labels->size());
+  if (!options_.pair_reassign || static_cast<int>(partners.size()) != num_labels ||
+      static_cast<int>(point_label->size()) != static_cast<int>(points.size()))
+    return 0;
+  auto measured = [&](int l) { return PartnerDistances::Measured((*labels)[l]); };
+  constexpr int kMaxCandidates = 7;
+  constexpr double kNearMarginMm = 20.0;
+  int taken = 0;
+  for (int a = 0; a < num_labels; ++a) {
+    // Placed somewhere (predicted, monocular), or expected by the fitted
+    // skeleton; not measured.
+    // A monocular or closest-limb label whose distances fail is more likely
+    // on a wrong ray than its measured partners on wrong points.
+    const LabelEstimate& lost = (*labels)[a];
+    if (lost.found && lost.source != MarkerSource::kPredicted) continue;
+    std::optional<Eigen::Vector3d> expected;
+    if ((*labels)[a].found) {
+      expected = (*labels)[a].position_in_world_mm;
+    } else {
+      expected = ModelPosition(a, fitted_body, history);
+    }
+    if (!expected) continue;
+    const Eigen::Vector3d placed = *expected;
+    const double gate = options_.pair_reassign_gate_mm;
+    // The group: the label and its measured calibrated partners.
+    std::vector<int> group = {a};
+    for (const RigidPartner& p : partners[a])
+      if (measured(p.label)) group.push_back(p.label);
+    const int n = static_cast<int>(group.size());
+    if (n < 3 || n > 4) continue;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (int i = 1; i < n; ++i) centre += (*labels)[group[i]].position_in_world_mm;
+    centre /= n - 1;
+    // Candidates: the partners' points, then the nearest anonymous ones.
+    std::vector<int> candidates;
+    for (int i = 1; i < n; ++i) candidates.push_back((*labels)[group[i]].point);
+    std::vector<std::pair<double, int>> free;
+    for (int i = 0; i < static_cast<int>(points.size()); ++i) {
+      if ((*point_label)[i] != -1 && (*point_label)[i] != a) continue;
+      if (points[i].NumCameras() < 2) continue;
+      const double d = (points[i].position_in_world_mm - centre).norm();
+      if (d <= options_.pair_swap_reach_mm) free.push_back({d, i});
+    }
+    std::sort(free.begin(), free.end());
+    for (const auto& [d, i] : free) {
+      if (static_cast<int>(candidates.size()) >= kMaxCandidates) break;
+      candidates.push_back(i);
+    }
+    const int num_candidates = static_cast<int>(candidates.size());
+    if (num_candidates < n) continue;
+    // The label's own point (a monocular label has none) and the points it
+    // could take.
+    int own = -1;
+    bool reachable = false;
+    for (int c = 0; c < num_candidates; ++c) {
+      if (candidates[c] == (*labels)[a].point) own = c;
+      reachable = reachable ||
+                  (points[candidates[c]].position_in_world_mm - placed).norm() <= gate;
+    }
+    if (!reachable) continue;
+    // Held and failed calibrated distances of the group's labels placed at
+    // `at` (index into candidates, -1: no position), partners outside the
+    // group where they are when measured.
+    std::vector<int> at(n, -1);
+    auto position_of = [&](int l, const Eigen::Vector3d** out) {
+      for (int g = 0; g < n; ++g) {
+        if (group[g] != l) continue;
+        if (at[g] < 0) return false;
+        *out = &points[candidates[at[g]]].position_in_world_mm;
+        return true;
+      }
+      if (!measured(l)) return false;
+      *out = &(*labels)[l].position_in_world_mm;
+      return true;
+    };
+    auto score = [&](int* held, int* failed) {
+      *held = *failed = 0;
+      for (int g = 0; g < n; ++g) {
+        const Eigen::Vector3d* p = nullptr;
+        if (!position_of(group[g], &p)) continue;
+        for (const RigidPartner& q : partners[group[g]]) {
+          // A pair inside the group counts once.
+          const auto in_group = std::find(group.begin(), group.begin() + g, q.label);
+          if (in_group != group.begin() + g) continue;
+          const Eigen::Vector3d* other = nullptr;
+          if (!position_of(q.label, &other)) continue;
+          // Held closely (evidence to move labels), or failed beyond the
+          // swap check's tolerance; in between neither.
+          const double deviation = std::abs((*p - *other).norm() - q.distance_mm);
+          if (deviation <= options_.pair_reassign_tolerance_mm + 2.0 * q.spread_mm) {
+            ++*held;
+          } else if (deviation > options_.pair_swap_tolerance_mm +
+                                     options_.spread_factor * q.spread_mm) {
+            ++*failed;
+          }
+        }
+      }
+    };
+    // The present assignment.
+    at[0] = own;
+    for (int g = 1; g < n; ++g) at[g] = g - 1;
+    const std::vector<int> present = at;
+    int held_now = 0, failed_now = 0;
+    score(&held_now, &failed_now);
+    // Every assignment of the group to distinct candidates (the label takes
+    // one, a partner may lose its point) under which no distance fails,
+    // ranked by the distances held, then by how near the label's point is to
+    // where it is placed (a single distance holds both ways round).
+    int best_held = -1, second_held = -1;
+    double best_near = 0.0, second_near = 0.0;
+    std::vector<int> best;
+    std::vector<uint8_t> used(num_candidates, 0);
+    std::function<void(int)> assign = [&](int g) {
+      if (g == n) {
+        int held = 0, failed = 0;
+        score(&held, &failed);
+        if (failed > 0) return;
+        const double near =
+            (points[candidates[at[0]]].position_in_world_mm - placed).norm();
+        if (held > best_held || (held == best_held && near < best_near)) {
+          second_held = best_held;
+          second_near = best_near;
+          best_held = held;
+          best_near = near;
+          best = at;
+        } else if (held > second_held || (held == second_held && near < second_near)) {
+          second_held = held;
+          second_near = near;
+        }
+        return;
+      }
+      // A partner may lose its point (the point the label's, its own unseen).
+      if (g > 0) {
+        at[g] = -1;
+        assign(g + 1);
+      }
+      for (int c = 0; c < num_candidates; ++c) {
+        if (used[c]) continue;
+        if (g == 0 && (points[candidates[c]].position_in_world_mm - placed).norm() > gate)
+          continue;
+        used[c] = 1;
+        at[g] = c;
+        assign(g + 1);
+        used[c] = 0;
+      }
+      at[g] = -1;
+    };
+    assign(0);
+    if (best.empty() || best == present || best_held < held_now + 2 ||
+        (second_held == best_held && second_near < best_near + kNearMarginMm))
+      continue;
+    // Apply: estimates of the partners' points move with the points.
+    std::vector<LabelEstimate> before(n);
+    for (int g = 0; g < n; ++g) before[g] = (*labels)[group[g]];
+    for (int g = 0; g < n; ++g) {
+      LabelEstimate& estimate = (*labels)[group[g]];
+      if (estimate.point >= 0 && (*point_label)[estimate.point] == group[g])
+        (*point_label)[estimate.point] = -1;
+    }
+    for (int g = 0; g < n; ++g) {
+      LabelEstimate& estimate = (*labels)[group[g]];
+      const uint32_t flags = before[g].flags;
+      const int c = best[g];
+      if (c < 0) {
+        estimate.Clear();
+        estimate.flags = flags | kFlagFitRejected;
+        continue;
+      }
+      if (c < n - 1) {
+        estimate = before[c + 1];  // candidate c is partner group[c + 1]'s point
+      } else {
+        estimate.SetFromPoint(points[candidates[c]], candidates[c],
+                              MarkerSource::kClosestLimb);
+      }
+      estimate.flags = flags;
+      (*point_label)[candidates[c]] = group[g];
+      if (candidates[c] != before[g].point) ++taken;
+    }
+  }
+  return taken;
 }
 
 int MarkerInventory::RejectByFit(const BodyState& fitted_body,

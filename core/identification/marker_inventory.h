@@ -86,6 +86,19 @@ struct InventoryOptions {
   double pair_swap_tolerance_mm = 8.0;
   // Labels farther apart than this are not looked at as a swap. mm, > 0.
   double pair_swap_reach_mm = 300.0;
+  // ... and a lost label whose calibrated partners carry the wrong points
+  // is given a point with them (ReassignByPairs).
+  bool pair_reassign = true;
+  // ... on distances held within this plus two spreads (a ghost's point
+  // met the wrist bar's 150 mm and the finger's 115 mm within the swap
+  // check's tolerance, 5 and 19 mm off). mm, > 0.
+  double pair_reassign_tolerance_mm = 4.0;
+  // A label given a point by ReassignByPairs takes one within this of where
+  // it is placed now (predicted, monocular) or the fitted skeleton expects
+  // it; its partners may move farther. Less than half a wrist bar (130-150
+  // mm), or the bar's two ends fit both ways round (HDM05 bd: 80 mm gave
+  // RWRA the point of RWRB and RWRB a ghost's). mm, > 0.
+  double pair_reassign_gate_mm = 60.0;
 
   // Step 5, position correction (binding to the joint sphere); switchable.
   // Off by default: with a model calibrated on real data the sphere's radius
@@ -288,6 +301,22 @@ class MarkerInventory {
   int ResolvePairSwaps(const std::vector<std::vector<RigidPartner>>& partners,
                        std::vector<LabelEstimate>* labels,
                        std::vector<int>* point_label) const;
+  // Beyond the paper: a label without a measured point whose two or three
+  // measured calibrated partners hold nothing it could take (a wrist bar's
+  // end lost while its partners carry the wrong points: the finger on the
+  // bar's end and the bar's other end on the finger). The label and those
+  // partners are given, among the partners' points and the anonymous points
+  // of two or more cameras within pair_swap_reach_mm (the label's within
+  // pair_reassign_gate_mm of its placed position), the assignment under
+  // which two or more calibrated distances more hold and none fails, when no
+  // other assignment does as well; a point that was anonymous is taken as
+  // kClosestLimb, moved estimates keep their source, every label its flags.
+  // Returns the labels that took a point.
+  int ReassignByPairs(const std::vector<ReconstructedPoint>& points,
+                      const std::vector<std::vector<RigidPartner>>& partners,
+                      const BodyState& fitted_body, const LabelHistory& history,
+                      std::vector<LabelEstimate>* labels,
+                      std::vector<int>* point_label) const;
 
   // Step 5: binds found labels that are not reliably reconstructed (fewer
   // than three cameras, or monocular / closest-limb) and stray beyond their

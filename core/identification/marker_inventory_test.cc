@@ -536,6 +536,74 @@ TEST(MarkerInventoryTest, CalibratedDistancesExchangeLabelsOfTwoSegments) {
             0);
 }
 
+TEST(MarkerInventoryTest, ALostBarEndAndItsPartnersTakeThePointsTheirDistancesFit) {
+  // Wrist bar ends A (label 0) and B (1), finger F (2); the calibration kept
+  // A-B at 150 mm and A-F at 97 mm. A is lost (the skeleton expects it 40 mm
+  // off), F took A's point and B took F's; B's own point is anonymous.
+  const std::vector<std::vector<RigidPartner>> partners = {
+      {{1, 150.0, 1.5}, {2, 97.0, 4.0}}, {{0, 150.0, 1.5}}, {{0, 97.0, 4.0}}};
+  const Eigen::Vector3d a(0, 0, 1000), b(150, 0, 1000), f(60, 76.2, 1000);
+  std::vector<ReconstructedPoint> points(3);
+  const std::vector<Eigen::Vector3d> at = {a, b, f};
+  for (int i = 0; i < 3; ++i) {
+    points[i].position_in_world_mm = at[i];
+    for (int c = 0; c < 2 + i % 2; ++c) points[i].centroids.push_back({c, i});
+  }
+  const Eigen::Vector3d origin(0, 0, 900);
+  auto body_expecting_a_at = [&](const Eigen::Vector3d& expected) {
+    return RigidSegment(origin, {expected - origin, b - origin, f - origin});
+  };
+  auto swapped = [&](std::vector<int>* point_label) {
+    std::vector<LabelEstimate> labels(3);
+    labels[1].SetFromPoint(points[2], 2, MarkerSource::kTrinocular);
+    labels[2].SetFromPoint(points[0], 0, MarkerSource::kTracked);
+    labels[2].flags = kFlagBinocularOnly;
+    *point_label = {2, -1, 1};
+    return labels;
+  };
+  const LabelHistory history(3);
+  const MarkerInventory inventory({}, InventoryOptions{});
+  std::vector<int> point_label;
+  std::vector<LabelEstimate> labels = swapped(&point_label);
+  EXPECT_EQ(inventory.ReassignByPairs(
+                points, partners, body_expecting_a_at(a + Eigen::Vector3d(30, 25, 10)),
+                history, &labels, &point_label),
+            3);
+  EXPECT_EQ(point_label, (std::vector<int>{0, 1, 2}));
+  for (int l = 0; l < 3; ++l) {
+    EXPECT_TRUE(labels[l].found);
+    EXPECT_EQ(labels[l].point, l);
+    EXPECT_NEAR((labels[l].position_in_world_mm - at[l]).norm(), 0.0, 1e-9);
+  }
+  EXPECT_EQ(labels[0].source, MarkerSource::kTracked);      // F's estimate moved to A
+  EXPECT_EQ(labels[1].source, MarkerSource::kClosestLimb);  // an anonymous point
+  EXPECT_EQ(labels[2].source, MarkerSource::kTrinocular);
+  EXPECT_EQ(labels[2].flags, kFlagBinocularOnly);  // each label keeps its flags
+  EXPECT_EQ(labels[0].flags, kFlagNone);
+  // Nothing when A's point is farther than the gate from where it is
+  // expected, nor with the reassignment off.
+  labels = swapped(&point_label);
+  EXPECT_EQ(inventory.ReassignByPairs(points, partners,
+                                      body_expecting_a_at(a + Eigen::Vector3d(0, 0, 90)),
+                                      history, &labels, &point_label),
+            0);
+  EXPECT_EQ(point_label, (std::vector<int>{2, -1, 1}));
+  InventoryOptions off;
+  off.pair_reassign = false;
+  EXPECT_EQ(MarkerInventory({}, off).ReassignByPairs(
+                points, partners, body_expecting_a_at(a), history, &labels, &point_label),
+            0);
+  // A distance met only loosely (A's point 16 mm off the finger's 97 mm) is
+  // no evidence to move labels by.
+  std::vector<ReconstructedPoint> loose = points;
+  loose[0].position_in_world_mm = a + Eigen::Vector3d(0, -20, 0);
+  labels = swapped(&point_label);
+  labels[2].position_in_world_mm = loose[0].position_in_world_mm;
+  EXPECT_EQ(inventory.ReassignByPairs(loose, partners, body_expecting_a_at(a), history,
+                                      &labels, &point_label),
+            0);
+}
+
 TEST(MarkerInventoryTest, FitIdentifiesAnonymousPointsNearModelPositions) {
   const Eigen::Vector3d origin(0, 0, 1000);
   const BodyState fitted = RigidSegment(origin, kOffsets);

@@ -564,6 +564,8 @@ class FitStep : public TrackStep {
       const int exchanged =
           L.inventory.ResolvePairSwaps(L.calibrated_pairs, &L.labels,
                                        &current.label_of_point) +
+          L.inventory.ReassignByPairs(current.points, L.calibrated_pairs, checked,
+                                      L.history, &L.labels, &current.label_of_point) +
           L.inventory.ResolveSegmentSwaps(checked, &L.labels, &current.label_of_point);
       const int rejected = L.inventory.RejectByFit(
           checked, L.history, &L.labels, &current.label_of_point, &vetoed, &L.partners);

@@ -6,6 +6,7 @@
 // - CMU 135_02 karate, frames 3000-4199, 6 cameras of another rig and
 //   corruption draw (`simulate --cameras 6 --rig-seed 2 --seed 2`), the
 //   capture where the left wrist bar's markers exchanged for 1000 frames;
+// - the same with 7 cameras and heavier corruption;
 // - CMU 85_02 with the model of 85_12 (same subject), 6 cameras, draw 5.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -15,6 +16,7 @@
 
 #include "core/calibration/calibrator.h"
 #include "core/evaluation/evaluation.h"
+#include "core/io/capture.h"
 #include "core/io/markerset.h"
 #include "core/io/trajectory_io.h"
 #include "core/pipeline/skeleton_tracker.h"
@@ -119,7 +121,8 @@ struct RealCase {
   Simulation sim;
 };
 RealCase MakeRealCase(const fs::path& calibration_trial, const fs::path& trial_path,
-                      int start, int frames, int cameras, int seed) {
+                      int start, int frames, int cameras, int rig_seed, int seed,
+                      SimulatorOptions simulator = {}) {
   const fs::path marker_set_path =
       fs::path(SKELTRACK_RESOURCE_DIR) / "markersets" / "cmu41.toml";
   MarkerSet marker_set = LoadMarkerSet(marker_set_path);
@@ -135,13 +138,23 @@ RealCase MakeRealCase(const fs::path& calibration_trial, const fs::path& trial_p
       SelectTrialMarkers(ReadTrajectories(trial_path), &marker_set, start, frames);
   RigOptions rig;
   rig.num_cameras = cameras;
-  rig.seed = seed;
+  rig.seed = rig_seed;
   const std::vector<Camera> rig_cameras =
       GenerateRig(ComputeMotionVolume(markers, DetectUpAxis(markers, &marker_set)), rig);
-  SimulatorOptions simulator;
   simulator.seed = seed;
   out.sim = Simulate(markers, marker_set, rig_cameras, simulator);
   return out;
+}
+
+// The capture and seed as `skeltrack simulate` writes them and `track` reads
+// them (centroids rounded to the file's precision: a run on them can part
+// from the run on the in-memory capture within a few hundred frames).
+void ThroughFiles(const std::string& name, Simulation* sim) {
+  const fs::path dir = fs::path(SKELTRACK_TEST_TMP_DIR) / name;
+  fs::remove_all(dir);
+  WriteSimulation(dir, *sim);
+  sim->capture = LoadCapture(dir);
+  sim->seed = LoadSeed(dir / "seed.csv");
 }
 
 Evaluation TrackAndScore(const RealCase& c, const SkeletonTrackerOptions& options) {
@@ -155,7 +168,7 @@ TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
   if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
   // The calibrated offsets of the left forearm's markers spread 11-20 mm (the
   // forearm twists against the wrist bar): none is reliable.
-  const RealCase c = MakeRealCase(trial_path, trial_path, 3000, 1200, 6, 2);
+  const RealCase c = MakeRealCase(trial_path, trial_path, 3000, 1200, 6, 2, 2);
   ASSERT_FALSE(c.calibration.fit_frames.empty());
   const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
   // The segment swap check with reliable offsets only.
@@ -176,6 +189,41 @@ TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
   EXPECT_EQ(now.overall.ghost, 0);
 }
 
+TEST(SkeletonTrackerRealDataTest, KaratesLostWristBarEndTakesItsPointBack) {
+  // CMU 135_02 with 7 cameras and heavier corruption (`simulate --cameras 7
+  // --rig-seed 7 --seed 3 --noise 0.4 --dropout 0.03 --random-ghosts 0.3
+  // --max-view-angle 80 --body-radius-scale 1.2`): the left hand is seen by
+  // one or two cameras for long stretches; LWRA lost, LFIN on its point and
+  // LWRB on LFIN's, for 1000 frames.
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kKarate;
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  SimulatorOptions heavier;
+  heavier.centroid_noise_px = 0.4;
+  heavier.dropout_probability = 0.03;
+  heavier.random_ghosts_per_frame = 0.3;
+  heavier.max_view_angle_deg = 80.0;
+  heavier.body_radius_scale = 1.2;
+  RealCase c = MakeRealCase(trial_path, trial_path, 3000, 1200, 7, 7, 3, heavier);
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  ThroughFiles("karate_hard", &c.sim);
+  const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
+  SkeletonTrackerOptions no_reassign;
+  no_reassign.inventory.pair_reassign = false;
+  const Evaluation before = TrackAndScore(c, no_reassign);
+  std::cout << FormatComparisonTable({"skeleton", "without reassignment"}, {now, before});
+  RecordProperty("skeleton_accuracy", fmt::format("{:.5f}", now.accuracy));
+  RecordProperty("skeleton_swaps", std::to_string(now.overall.swap));
+
+  // Measured 93.29 % / 650 swaps against 91.65 % / 943 (with a model that
+  // differs in the 11th digit, 89.96 % / 1539: the hand's episodes start and
+  // end on small differences). One label-frame on a ghost in both runs.
+  EXPECT_GE(now.accuracy, 0.925);
+  EXPECT_GT(now.accuracy, before.accuracy + 0.01);
+  EXPECT_LT(now.overall.swap, 900);
+  EXPECT_LT(10 * now.overall.swap, 8 * before.overall.swap);
+  EXPECT_LE(now.overall.ghost, before.overall.ghost);
+}
+
 TEST(SkeletonTrackerRealDataTest, AnotherTakesHandAndWristBarStayApart) {
   // CMU subject 85: the model from 85_12, tracking all of 85_02 (6 cameras,
   // rig and corruption draw 5), where RFIN and RWRB (hand and forearm: no
@@ -183,7 +231,7 @@ TEST(SkeletonTrackerRealDataTest, AnotherTakesHandAndWristBarStayApart) {
   const fs::path data = fs::path(SKELTRACK_SHARED_DATA_DIR) / "mocaprecovery_numediart";
   if (!fs::exists(data / "85_12.c3d") || !fs::exists(data / "85_02.c3d"))
     GTEST_SKIP() << "no shared data at " << data;
-  const RealCase c = MakeRealCase(data / "85_12.c3d", data / "85_02.c3d", 0, -1, 6, 5);
+  const RealCase c = MakeRealCase(data / "85_12.c3d", data / "85_02.c3d", 0, -1, 6, 5, 5);
   ASSERT_FALSE(c.calibration.fit_frames.empty());
   ASSERT_FALSE(c.calibration.model.marker_pairs.empty());
   const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
