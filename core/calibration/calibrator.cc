@@ -259,11 +259,23 @@ CalibrationResult Calibrate(const MarkerTrajectories& input_trajectories,
       s.max_distance_std_mm = c.max_distance_std_mm;
       model.marker_sets.push_back(std::move(s));
     }
-    // Every pair of used markers that kept its distance, for the tracker.
+    // Every pair of used markers on one segment or two that meet at a joint
+    // that kept its distance, for the tracker (a shoulder and a knee marker
+    // keep theirs through a motion that does not bend the hip, not through
+    // the next).
+    auto adjacent = [&](int segment_a, int segment_b) {
+      if (segment_a < 0 || segment_b < 0) return false;
+      const int ja = skeleton.segments()[segment_a].joint;
+      const int jb = skeleton.segments()[segment_b].joint;
+      return ja == jb || skeleton.joint(ja).parent == jb ||
+             skeleton.joint(jb).parent == ja;
+    };
     for (size_t i = 0; i < used.size(); ++i) {
       for (size_t j = i + 1; j < used.size(); ++j) {
         const int a = result.marker_columns[used[i]], b = result.marker_columns[used[j]];
-        if (distances.common_frames(a, b) <
+        if (!adjacent(model.marker_model.markers[used[i]].segment,
+                      model.marker_model.markers[used[j]].segment) ||
+            distances.common_frames(a, b) <
                 options.joint_centres.rigid.min_common_frames ||
             !(distances.range_mm(a, b) <=
               options.joint_centres.rigid.max_distance_range_mm))

@@ -103,7 +103,8 @@ TEST(CalibratorTest, RecoversProceduralSubject) {
   EXPECT_LT(model.marker_rms_mm, 1.5);
 
   // The distances the motion kept: every pair of one segment, at its true
-  // distance (pairs across a joint that moved little are kept too).
+  // distance (pairs across a joint that moved little are kept too, pairs of
+  // segments farther apart never).
   int same_segment_pairs = 0;
   for (const TruthMarker& a : subject.markers) {
     for (const TruthMarker& b : subject.markers) {
@@ -119,6 +120,9 @@ TEST(CalibratorTest, RecoversProceduralSubject) {
     const MarkerAttachment& a = model.marker_model.markers[model.marker_model.Find(q.a)];
     const MarkerAttachment& b = model.marker_model.markers[model.marker_model.Find(q.b)];
     EXPECT_LE(q.range_mm, CalibrationOptions{}.joint_centres.rigid.max_distance_range_mm);
+    // Only pairs of one segment or of two that meet at a joint.
+    const int ja = s.segments()[a.segment].joint, jb = s.segments()[b.segment].joint;
+    EXPECT_TRUE(ja == jb || s.joint(ja).parent == jb || s.joint(jb).parent == ja);
     if (a.segment != b.segment) continue;
     ++found_same_segment;
     const auto truth_offset = [&](const std::string& label) {
