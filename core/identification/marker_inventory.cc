@@ -74,6 +74,24 @@ void ExchangeLabels(int a, int b, std::vector<LabelEstimate>* labels,
 
 }  // namespace
 
+void UpdateRigidPartners(const std::vector<LabelEstimate>& labels,
+                         std::vector<std::vector<RigidPartner>>* partners) {
+  if (partners->size() != labels.size()) return;
+  for (size_t l = 0; l < labels.size(); ++l) {
+    if (!PartnerDistances::Measured(labels[l])) continue;
+    for (RigidPartner& p : (*partners)[l]) {
+      if (!PartnerDistances::Measured(labels[p.label])) continue;
+      const double d =
+          (labels[l].position_in_world_mm - labels[p.label].position_in_world_mm).norm();
+      p.seen += 1;
+      const double w = 1.0 / std::min(p.seen, RigidPartner::kWindow);
+      const double step = d - p.seen_mean_mm;
+      p.seen_mean_mm += w * step;
+      p.seen_variance_mm2 = (1.0 - w) * (p.seen_variance_mm2 + w * step * step);
+    }
+  }
+}
+
 std::string InventoryOptions::Check() const { return Registry().Check(*this); }
 
 const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
@@ -123,6 +141,10 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
        &O::pair_swap_tolerance_mm, 0.1, 500.0},
       {"pair-swap-reach", "Labels farther apart are not looked at as a swap", "mm",
        &O::pair_swap_reach_mm, 0.1, 5000.0},
+      {"calibrated-placement-sigma",
+       "A placed marker's calibrated partners measured now refine its placement with "
+       "this plus two spreads as each distance's sigma (0: off)",
+       "mm", &O::calibrated_placement_sigma_mm, 0.0, 1000.0},
       {"pair-reassign",
        "A lost label and its calibrated partners take the points under which most of "
        "their calibrated distances hold",
@@ -738,17 +760,22 @@ int MarkerInventory::Predict(const BodyState& body, const LabelHistory& history,
   return predicted;
 }
 
-int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
-                                    const LabelHistory& history,
-                                    const std::vector<int>& deferred,
-                                    std::vector<LabelEstimate>* labels,
-                                    const PartnerDistances* partners) const {
+int MarkerInventory::PlaceFromModel(
+    const BodyState& fitted_body, const LabelHistory& history,
+    const std::vector<int>& deferred, std::vector<LabelEstimate>* labels,
+    const PartnerDistances* partners,
+    const std::vector<std::vector<RigidPartner>>* calibrated) const {
   int placed = 0;
+  constexpr int kMinSeen = 10;
+  constexpr double kSteadyMm = 2.0;
+  const bool use_calibrated = calibrated != nullptr &&
+                              options_.calibrated_placement_sigma_mm > 0.0 &&
+                              calibrated->size() == labels->size();
   const bool use_partners = partners != nullptr && options_.partners &&
                             partners->NumLabels() == static_cast<int>(labels->size());
   std::vector<Eigen::Vector3d> now_in_world_mm;
   std::vector<bool> reliable_now;
-  if (use_partners) {
+  if (use_partners || use_calibrated) {
     for (const LabelEstimate& estimate : *labels) {
       now_in_world_mm.push_back(estimate.position_in_world_mm);
       reliable_now.push_back(PartnerDistances::Measured(estimate));
@@ -798,6 +825,29 @@ int MarkerInventory::PlaceFromModel(const BodyState& fitted_body,
       if (at.size() >= 2)
         *position =
             RefineByPartnerDistances(*position, kPriorSigmaMm, at, distance, sigma);
+    }
+    if (use_calibrated && !anchor.offset_reliable) {
+      // The distances the calibration motion kept, to the partners measured
+      // now: a wrist bar's end 150 +- 4 mm from the other.
+      std::vector<Eigen::Vector3d> at;
+      std::vector<double> distance, sigma;
+      for (const RigidPartner& p : (*calibrated)[l]) {
+        if (!reliable_now[p.label]) continue;
+        // Not where this capture measured the pair otherwise (a shoulder
+        // marker rides the shoulder girdle, which the calibration's motion
+        // may not have raised).
+        if (!p.Confirmed(kMinSeen,
+                         options_.pair_reassign_tolerance_mm + 2.0 * p.spread_mm,
+                         kSteadyMm + 2.0 * p.spread_mm))
+          continue;
+        at.push_back(now_in_world_mm[p.label]);
+        distance.push_back(p.distance_mm);
+        sigma.push_back(options_.calibrated_placement_sigma_mm + 2.0 * p.spread_mm);
+      }
+      constexpr double kPriorSigmaMm = 30.0;
+      const double prior_sigma = kPriorSigmaMm;
+      if (!at.empty())
+        *position = RefineByPartnerDistances(*position, prior_sigma, at, distance, sigma);
     }
     estimate.found = true;
     estimate.position_in_world_mm = *position;

@@ -140,6 +140,11 @@ struct InventoryOptions {
   // give; else only the nearer is used. mm, > 0.
   double ray_consistency_mm = 6.0;
 
+  // Beyond the paper: a placed marker's calibrated partners (RigidPartner)
+  // measured now refine its placement, each distance weighing as a sigma of
+  // this plus two of its spreads (0: not used). mm, >= 0.
+  double calibrated_placement_sigma_mm = 4.0;
+
   // Ghost guard: a point farther than its label's joint sphere by more than
   // this (plus spread_factor spreads) never carries the label. mm, > 0.
   double envelope_tolerance_mm = 35.0;
@@ -219,7 +224,30 @@ struct RigidPartner {
   int label = -1;
   double distance_mm = 0.0;
   double spread_mm = 0.0;
+  // This capture's measurements of the pair (both labels Measured): how many
+  // and their running mean over about the last kWindow (UpdateRigidPartners).
+  int seen = 0;
+  double seen_mean_mm = 0.0;
+  double seen_variance_mm2 = 0.0;
+  static constexpr int kWindow = 50;
+  // The capture measured the pair at least `min_seen` times, on average
+  // farther than `tolerance_mm` from the calibrated distance (the
+  // calibration's motion did not show what this one does: a shoulder marker
+  // riding a raised shoulder girdle).
+  bool Contradicted(int min_seen, double tolerance_mm) const {
+    return seen >= min_seen && std::abs(seen_mean_mm - distance_mm) > tolerance_mm;
+  }
+  // ... and measured at least `min_seen` times, near the calibrated distance
+  // and about as steady as in the calibration (within `spread_mm`).
+  bool Confirmed(int min_seen, double tolerance_mm, double spread_mm) const {
+    return seen >= min_seen && !Contradicted(min_seen, tolerance_mm) &&
+           seen_variance_mm2 <= spread_mm * spread_mm;
+  }
 };
+
+// Adds a finished frame's measured pairs to every RigidPartner's record.
+void UpdateRigidPartners(const std::vector<LabelEstimate>& labels,
+                         std::vector<std::vector<RigidPartner>>* partners);
 
 // The skeleton-based marker inventory of Herda et al. 2.4, steps 3-6, and a
 // guard that keeps ghosts off the labels. Plain object without per-frame
@@ -344,10 +372,15 @@ class MarkerInventory {
   // partners found reliably now, not on one line, rides with them from its
   // last reliable sighting (PartnerDistances::Carried) instead; with two or
   // more, the position is then moved to match their learned distances
-  // (RefineByPartnerDistances, the first position as the prior).
-  int PlaceFromModel(const BodyState& fitted_body, const LabelHistory& history,
-                     const std::vector<int>& deferred, std::vector<LabelEstimate>* labels,
-                     const PartnerDistances* partners = nullptr) const;
+  // (RefineByPartnerDistances, the first position as the prior). With
+  // `calibrated` (may be null), last the calibrated distances to the
+  // partners measured now refine it the same way (one is enough: a
+  // prior-weighted step onto its sphere).
+  int PlaceFromModel(
+      const BodyState& fitted_body, const LabelHistory& history,
+      const std::vector<int>& deferred, std::vector<LabelEstimate>* labels,
+      const PartnerDistances* partners = nullptr,
+      const std::vector<std::vector<RigidPartner>>* calibrated = nullptr) const;
 
   // Beyond the paper: each label in `placed` found without a 3-D point
   // (source kPredicted or kMonocular) with an anchor and a placement worth

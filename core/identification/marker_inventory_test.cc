@@ -604,6 +604,61 @@ TEST(MarkerInventoryTest, ALostBarEndAndItsPartnersTakeThePointsTheirDistancesFi
             0);
 }
 
+TEST(MarkerInventoryTest, CalibratedDistancesThisCaptureConfirmsRefineAPlacement) {
+  // Label 0 lost, its offset unreliable (the skeleton places it 25 mm off);
+  // labels 1 and 2 measured, 100 mm from it in the calibration.
+  const Eigen::Vector3d truth(0, 0, 1000);
+  const std::vector<Eigen::Vector3d> partner_at = {truth + Eigen::Vector3d(100, 0, 0),
+                                                   truth + Eigen::Vector3d(0, 100, 0)};
+  BodyState body =
+      RigidSegment(Eigen::Vector3d(0, 0, 900),
+                   {truth + Eigen::Vector3d(25, 0, 0) - Eigen::Vector3d(0, 0, 900),
+                    partner_at[0] - Eigen::Vector3d(0, 0, 900),
+                    partner_at[1] - Eigen::Vector3d(0, 0, 900)});
+  body.anchors[0].offset_reliable = false;
+  body.anchors[0].offset_spread_mm = 15.0;
+  std::vector<std::vector<RigidPartner>> pairs = {
+      {{1, 100.0, 1.0}, {2, 100.0, 1.0}}, {{0, 100.0, 1.0}}, {{0, 100.0, 1.0}}};
+  const MarkerInventory inventory({}, InventoryOptions{});
+  const LabelHistory history(3);
+  auto placed_error = [&]() {
+    std::vector<LabelEstimate> labels = OnPoints({truth, partner_at[0], partner_at[1]});
+    labels[0] = LabelEstimate{};
+    EXPECT_EQ(inventory.PlaceFromModel(body, history, {0}, &labels, nullptr, &pairs), 1);
+    return (labels[0].position_in_world_mm - truth).norm();
+  };
+  // Not measured in this capture yet: the skeleton's placement stands.
+  EXPECT_NEAR(placed_error(), 25.0, 1e-6);
+  // Ten frames measured the pairs at their calibrated distances.
+  for (int f = 0; f < 10; ++f)
+    UpdateRigidPartners(OnPoints({truth, partner_at[0], partner_at[1]}), &pairs);
+  EXPECT_EQ(pairs[0][0].seen, 10);
+  EXPECT_NEAR(pairs[0][0].seen_mean_mm, 100.0, 1e-9);
+  EXPECT_LT(placed_error(), 5.0);
+  // Measured 17 mm longer than calibrated (the calibration's motion did not
+  // show this one's): not used.
+  for (std::vector<RigidPartner>& of_label : pairs)
+    for (RigidPartner& p : of_label) p.seen = 0;
+  for (int f = 0; f < 10; ++f) {
+    UpdateRigidPartners(
+        OnPoints({truth + Eigen::Vector3d(0, 0, 60), partner_at[0], partner_at[1]}),
+        &pairs);
+  }
+  EXPECT_TRUE(pairs[0][0].Contradicted(10, 6.0));
+  EXPECT_NEAR(placed_error(), 25.0, 1e-6);
+  // Nor with the refinement off.
+  InventoryOptions off;
+  off.calibrated_placement_sigma_mm = 0.0;
+  for (std::vector<RigidPartner>& of_label : pairs)
+    for (RigidPartner& p : of_label) p.seen = 0;
+  for (int f = 0; f < 10; ++f)
+    UpdateRigidPartners(OnPoints({truth, partner_at[0], partner_at[1]}), &pairs);
+  std::vector<LabelEstimate> labels = OnPoints({truth, partner_at[0], partner_at[1]});
+  labels[0] = LabelEstimate{};
+  MarkerInventory({}, off).PlaceFromModel(body, history, {0}, &labels, nullptr, &pairs);
+  EXPECT_NEAR((labels[0].position_in_world_mm - truth).norm(), 25.0, 1e-6);
+}
+
 TEST(MarkerInventoryTest, FitIdentifiesAnonymousPointsNearModelPositions) {
   const Eigen::Vector3d origin(0, 0, 1000);
   const BodyState fitted = RigidSegment(origin, kOffsets);

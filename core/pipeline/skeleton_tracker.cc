@@ -126,6 +126,10 @@ struct SkeletonTracker::Loop {
     history = LabelHistory(num_labels);
     partners = PartnerDistances(num_labels, options.inventory.partner_min_samples,
                                 options.inventory.partner_max_spread_mm);
+    for (std::vector<RigidPartner>& of_label : calibrated_pairs) {
+      for (RigidPartner& p : of_label)
+        p.seen = 0, p.seen_mean_mm = p.seen_variance_mm2 = 0.0;
+    }
     last_fit.reset();
     before_last_fit.reset();
     stats = SkeletonTrackStats{};
@@ -203,7 +207,8 @@ struct SkeletonTracker::Loop {
   SkeletonTrackerOptions options;
   int num_labels = 0;
   std::vector<int> model_of_label;
-  // Per label, the distances the calibration motion kept (its rigid pairs).
+  // Per label, the distances the calibration motion kept (its rigid pairs),
+  // with this run's measurements of them.
   std::vector<std::vector<RigidPartner>> calibrated_pairs;
   SkeletonFitter fitter;
   SkeletonFitter plain_fitter;  // the same without the robust loss
@@ -716,8 +721,8 @@ class PlaceStep : public TrackStep {
         L.deferred.push_back(l);
       }
     }
-    const int placed =
-        L.inventory.PlaceFromModel(body, L.history, L.deferred, &L.labels, &L.partners);
+    const int placed = L.inventory.PlaceFromModel(body, L.history, L.deferred, &L.labels,
+                                                  &L.partners, &L.calibrated_pairs);
     std::vector<int> without_point;
     for (int l = 0; l < L.num_labels; ++l) {
       if (L.labels[l].found && L.labels[l].source == MarkerSource::kPredicted)
@@ -787,6 +792,7 @@ class PlaceStep : public TrackStep {
     L.history.Push(L.labels, body);
     if (L.options.inventory.partners)
       L.partners.Update(L.labels, body, L.options.inventory.partner_tolerance_mm);
+    UpdateRigidPartners(L.labels, &L.calibrated_pairs);
     return placed;
   }
 

@@ -7,6 +7,7 @@
 //   corruption draw (`simulate --cameras 6 --rig-seed 2 --seed 2`), the
 //   capture where the left wrist bar's markers exchanged for 1000 frames;
 // - the same with 7 cameras and heavier corruption;
+// each with and without the checks of the calibration's distances and offsets;
 // - CMU 85_02 with the model of 85_12 (same subject), 6 cameras, draw 5.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -163,6 +164,14 @@ Evaluation TrackAndScore(const RealCase& c, const SkeletonTrackerOptions& option
                   &c.sim.capture, {});
 }
 
+// Without the calibrated distances' refinement of placements (then the
+// checks that fall back on the offsets and on reassignment do the work).
+SkeletonTrackerOptions WithoutCalibratedPlacement() {
+  SkeletonTrackerOptions options;
+  options.inventory.calibrated_placement_sigma_mm = 0.0;
+  return options;
+}
+
 TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
   const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kKarate;
   if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
@@ -171,21 +180,24 @@ TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
   const RealCase c = MakeRealCase(trial_path, trial_path, 3000, 1200, 6, 2, 2);
   ASSERT_FALSE(c.calibration.fit_frames.empty());
   const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
-  // The segment swap check with reliable offsets only.
-  SkeletonTrackerOptions reliable_only;
+  const Evaluation no_placement = TrackAndScore(c, WithoutCalibratedPlacement());
+  // ... and the segment swap check with reliable offsets only.
+  SkeletonTrackerOptions reliable_only = WithoutCalibratedPlacement();
   reliable_only.inventory.segment_swap_max_spread_mm = 0.0;
   const Evaluation before = TrackAndScore(c, reliable_only);
-  std::cout << FormatComparisonTable({"skeleton", "reliable offsets only"},
-                                     {now, before});
+  std::cout << FormatComparisonTable(
+      {"skeleton", "no calibrated placement", "+ reliable offsets only"},
+      {now, no_placement, before});
   RecordProperty("skeleton_accuracy", fmt::format("{:.5f}", now.accuracy));
   RecordProperty("skeleton_swaps", std::to_string(now.overall.swap));
 
-  // Measured 94.29 % / 91 swaps against 90.25 % / 1808 (LWRA and LWRB
-  // exchanged from frame 232 to the end).
+  // Measured 94.67 % / 52 swaps; 94.49 % / 87 without the calibrated
+  // placement; 91.18 % / 1576 without either (LWRA and LWRB exchanged from
+  // frame 232 to the end).
   EXPECT_GE(now.accuracy, 0.94);
-  EXPECT_GT(now.accuracy, before.accuracy + 0.03);
-  EXPECT_LT(now.overall.swap, 300);
-  EXPECT_LT(5 * now.overall.swap, before.overall.swap);
+  EXPECT_LT(now.overall.swap, 150);
+  EXPECT_GT(no_placement.accuracy, before.accuracy + 0.03);
+  EXPECT_LT(5 * no_placement.overall.swap, before.overall.swap);
   EXPECT_EQ(now.overall.ghost, 0);
 }
 
@@ -207,20 +219,25 @@ TEST(SkeletonTrackerRealDataTest, KaratesLostWristBarEndTakesItsPointBack) {
   ASSERT_FALSE(c.calibration.fit_frames.empty());
   ThroughFiles("karate_hard", &c.sim);
   const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
-  SkeletonTrackerOptions no_reassign;
-  no_reassign.inventory.pair_reassign = false;
-  const Evaluation before = TrackAndScore(c, no_reassign);
-  std::cout << FormatComparisonTable({"skeleton", "without reassignment"}, {now, before});
+  const Evaluation no_placement = TrackAndScore(c, WithoutCalibratedPlacement());
+  SkeletonTrackerOptions neither = WithoutCalibratedPlacement();
+  neither.inventory.pair_reassign = false;
+  const Evaluation before = TrackAndScore(c, neither);
+  std::cout << FormatComparisonTable(
+      {"skeleton", "no calibrated placement", "+ no reassignment"},
+      {now, no_placement, before});
   RecordProperty("skeleton_accuracy", fmt::format("{:.5f}", now.accuracy));
   RecordProperty("skeleton_swaps", std::to_string(now.overall.swap));
 
-  // Measured 93.29 % / 650 swaps against 91.65 % / 943 (with a model that
-  // differs in the 11th digit, 89.96 % / 1539: the hand's episodes start and
-  // end on small differences). One label-frame on a ghost in both runs.
-  EXPECT_GE(now.accuracy, 0.925);
-  EXPECT_GT(now.accuracy, before.accuracy + 0.01);
-  EXPECT_LT(now.overall.swap, 900);
-  EXPECT_LT(10 * now.overall.swap, 8 * before.overall.swap);
+  // Measured 95.03 % / 67 swaps; 93.29 % / 650 without the calibrated
+  // placement; 90.10 % / 1487 without either (the hand's episodes start and
+  // end on small differences: a model that differs in the 11th digit gave
+  // 91.65 % / 943 there). One label-frame on a ghost without the placement.
+  EXPECT_GE(now.accuracy, 0.945);
+  EXPECT_LT(now.overall.swap, 150);
+  EXPECT_GT(now.accuracy, before.accuracy + 0.025);
+  EXPECT_GT(no_placement.accuracy, before.accuracy + 0.01);
+  EXPECT_LT(10 * no_placement.overall.swap, 8 * before.overall.swap);
   EXPECT_LE(now.overall.ghost, before.overall.ghost);
 }
 
