@@ -142,8 +142,9 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
       {"pair-swap-reach", "Labels farther apart are not looked at as a swap", "mm",
        &O::pair_swap_reach_mm, 0.1, 5000.0},
       {"calibrated-placement-sigma",
-       "A placed marker's calibrated partners measured now refine its placement with "
-       "this plus two spreads as each distance's sigma (0: off)",
+       "A placed marker with an unreliable offset is refined by the calibrated "
+       "distances this capture confirmed, each with this plus two spreads as its sigma "
+       "(0: off)",
        "mm", &O::calibrated_placement_sigma_mm, 0.0, 1000.0},
       {"pair-reassign",
        "A lost label and its calibrated partners take the points under which most of "
@@ -768,6 +769,7 @@ int MarkerInventory::PlaceFromModel(
   int placed = 0;
   constexpr int kMinSeen = 10;
   constexpr double kSteadyMm = 2.0;
+  constexpr double kPriorSigmaMm = 30.0;
   const bool use_calibrated = calibrated != nullptr &&
                               options_.calibrated_placement_sigma_mm > 0.0 &&
                               calibrated->size() == labels->size();
@@ -821,7 +823,6 @@ int MarkerInventory::PlaceFromModel(
         distance.push_back(stat.mean_mm);
         sigma.push_back(kPartnerSigmaMm + stat.spread_mm);
       }
-      constexpr double kPriorSigmaMm = 30.0;
       if (at.size() >= 2)
         *position =
             RefineByPartnerDistances(*position, kPriorSigmaMm, at, distance, sigma);
@@ -844,10 +845,9 @@ int MarkerInventory::PlaceFromModel(
         distance.push_back(p.distance_mm);
         sigma.push_back(options_.calibrated_placement_sigma_mm + 2.0 * p.spread_mm);
       }
-      constexpr double kPriorSigmaMm = 30.0;
-      const double prior_sigma = kPriorSigmaMm;
       if (!at.empty())
-        *position = RefineByPartnerDistances(*position, prior_sigma, at, distance, sigma);
+        *position =
+            RefineByPartnerDistances(*position, kPriorSigmaMm, at, distance, sigma);
     }
     estimate.found = true;
     estimate.position_in_world_mm = *position;
@@ -1026,12 +1026,9 @@ int MarkerInventory::ReassignByPairs(
     // on a wrong ray than its measured partners on wrong points.
     const LabelEstimate& lost = (*labels)[a];
     if (lost.found && lost.source != MarkerSource::kPredicted) continue;
-    std::optional<Eigen::Vector3d> expected;
-    if ((*labels)[a].found) {
-      expected = (*labels)[a].position_in_world_mm;
-    } else {
-      expected = ModelPosition(a, fitted_body, history);
-    }
+    const std::optional<Eigen::Vector3d> expected =
+        lost.found ? std::optional<Eigen::Vector3d>(lost.position_in_world_mm)
+                   : ModelPosition(a, fitted_body, history);
     if (!expected) continue;
     const Eigen::Vector3d placed = *expected;
     const double gate = options_.pair_reassign_gate_mm;

@@ -140,9 +140,12 @@ struct InventoryOptions {
   // give; else only the nearer is used. mm, > 0.
   double ray_consistency_mm = 6.0;
 
-  // Beyond the paper: a placed marker's calibrated partners (RigidPartner)
-  // measured now refine its placement, each distance weighing as a sigma of
-  // this plus two of its spreads (0: not used). mm, >= 0.
+  // Beyond the paper: a placed marker whose offset is unreliable is refined
+  // by its calibrated distances (RigidPartner) to the partners measured now
+  // that this capture confirmed (measured 10 times or more, their mean
+  // within pair_reassign_tolerance_mm + 2 spreads of the calibration's,
+  // their spread within 2 mm + 2 spreads), each weighing as a sigma of this
+  // plus two spreads (0: not used). mm, >= 0.
   double calibrated_placement_sigma_mm = 4.0;
 
   // Ghost guard: a point farther than its label's joint sphere by more than
@@ -329,17 +332,21 @@ class MarkerInventory {
   int ResolvePairSwaps(const std::vector<std::vector<RigidPartner>>& partners,
                        std::vector<LabelEstimate>* labels,
                        std::vector<int>* point_label) const;
-  // Beyond the paper: a label without a measured point whose two or three
-  // measured calibrated partners hold nothing it could take (a wrist bar's
-  // end lost while its partners carry the wrong points: the finger on the
-  // bar's end and the bar's other end on the finger). The label and those
-  // partners are given, among the partners' points and the anonymous points
-  // of two or more cameras within pair_swap_reach_mm (the label's within
-  // pair_reassign_gate_mm of its placed position), the assignment under
-  // which two or more calibrated distances more hold and none fails, when no
-  // other assignment does as well; a point that was anonymous is taken as
-  // kClosestLimb, moved estimates keep their source, every label its flags.
-  // Returns the labels that took a point.
+  // Beyond the paper: a label without a measured point (missing or
+  // predicted; a monocular one is left, its ray being the likelier mistake)
+  // whose two or three measured calibrated partners may carry the wrong
+  // points (a wrist bar's end lost, the finger on the bar's end and the
+  // bar's other end on the finger). The label and those partners are given,
+  // among the partners' points and the anonymous points of two or more
+  // cameras within pair_swap_reach_mm of them (the label's within
+  // pair_reassign_gate_mm of where it is placed or `fitted_body` expects
+  // it), the assignment under which two or more more calibrated distances
+  // hold within pair_reassign_tolerance_mm + 2 spreads, none fails beyond
+  // the swap check's tolerance, and no other assignment does as well (ties
+  // broken by the label's point nearest its place); a partner may lose its
+  // point. A point that was anonymous is taken as kClosestLimb, moved
+  // estimates keep their source, every label its flags. Returns the labels
+  // that took a point.
   int ReassignByPairs(const std::vector<ReconstructedPoint>& points,
                       const std::vector<std::vector<RigidPartner>>& partners,
                       const BodyState& fitted_body, const LabelHistory& history,
@@ -373,9 +380,10 @@ class MarkerInventory {
   // last reliable sighting (PartnerDistances::Carried) instead; with two or
   // more, the position is then moved to match their learned distances
   // (RefineByPartnerDistances, the first position as the prior). With
-  // `calibrated` (may be null), last the calibrated distances to the
-  // partners measured now refine it the same way (one is enough: a
-  // prior-weighted step onto its sphere).
+  // `calibrated` (may be null) and an unreliable offset, last its confirmed
+  // calibrated distances to the partners measured now refine it the same way
+  // (calibrated_placement_sigma_mm; one is enough: a prior-weighted step
+  // onto its sphere).
   int PlaceFromModel(
       const BodyState& fitted_body, const LabelHistory& history,
       const std::vector<int>& deferred, std::vector<LabelEstimate>* labels,
