@@ -101,9 +101,10 @@ TEST(SkeletonTrackerRealDataTest, HdmTrialWithTheModelBeatsTheBaseline) {
   RecordProperty("skeleton_swaps", std::to_string(skeleton_score.overall.swap));
   RecordProperty("without_rays_accuracy", fmt::format("{:.5f}", plain_score.accuracy));
 
-  // Measured 99.97 %, 0 swaps (99.45 % without the rays, the foreign-pair
-  // check and the binocular pass while lost) against the baseline's 90.31 %
-  // (151 swaps); the bar leaves a little room for calibration changes.
+  // Measured 99.94 %, 0 swaps (99.97 % before the calibrated distances; 99.44 %
+  // without the rays, the foreign-pair check and the binocular pass while
+  // lost) against the baseline's 90.31 % (151 swaps); the bar leaves a little
+  // room for calibration changes.
   EXPECT_GE(skeleton_score.accuracy, 0.998);
   EXPECT_GT(skeleton_score.accuracy, plain_score.accuracy + 0.002);
   EXPECT_GT(skeleton_score.accuracy, baseline_score.accuracy + 0.05);
@@ -164,6 +165,17 @@ Evaluation TrackAndScore(const RealCase& c, const SkeletonTrackerOptions& option
                   &c.sim.capture, {});
 }
 
+// Prints the runs side by side and records the first (the default's)
+// accuracy and swaps in the test's XML report.
+void ShowRuns(const std::vector<std::string>& names,
+              const std::vector<Evaluation>& runs) {
+  std::cout << FormatComparisonTable(names, runs);
+  ::testing::Test::RecordProperty("skeleton_accuracy",
+                                  fmt::format("{:.5f}", runs.front().accuracy));
+  ::testing::Test::RecordProperty("skeleton_swaps",
+                                  std::to_string(runs.front().overall.swap));
+}
+
 // Without the calibrated distances' refinement of placements (then the
 // checks that fall back on the offsets and on reassignment do the work).
 SkeletonTrackerOptions WithoutCalibratedPlacement() {
@@ -185,11 +197,8 @@ TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
   SkeletonTrackerOptions reliable_only = WithoutCalibratedPlacement();
   reliable_only.inventory.segment_swap_max_spread_mm = 0.0;
   const Evaluation before = TrackAndScore(c, reliable_only);
-  std::cout << FormatComparisonTable(
-      {"skeleton", "no calibrated placement", "+ reliable offsets only"},
-      {now, no_placement, before});
-  RecordProperty("skeleton_accuracy", fmt::format("{:.5f}", now.accuracy));
-  RecordProperty("skeleton_swaps", std::to_string(now.overall.swap));
+  ShowRuns({"skeleton", "no calibrated placement", "+ reliable offsets only"},
+           {now, no_placement, before});
 
   // Measured 94.67 % / 52 swaps; 94.49 % / 87 without the calibrated
   // placement; 91.18 % / 1576 without either (LWRA and LWRB exchanged from
@@ -223,11 +232,8 @@ TEST(SkeletonTrackerRealDataTest, KaratesLostWristBarEndTakesItsPointBack) {
   SkeletonTrackerOptions neither = WithoutCalibratedPlacement();
   neither.inventory.pair_reassign = false;
   const Evaluation before = TrackAndScore(c, neither);
-  std::cout << FormatComparisonTable(
-      {"skeleton", "no calibrated placement", "+ no reassignment"},
-      {now, no_placement, before});
-  RecordProperty("skeleton_accuracy", fmt::format("{:.5f}", now.accuracy));
-  RecordProperty("skeleton_swaps", std::to_string(now.overall.swap));
+  ShowRuns({"skeleton", "no calibrated placement", "+ no reassignment"},
+           {now, no_placement, before});
 
   // Measured 95.03 % / 67 swaps; 93.29 % / 650 without the calibrated
   // placement; 90.10 % / 1487 without either (the hand's episodes start and
@@ -255,12 +261,9 @@ TEST(SkeletonTrackerRealDataTest, AnotherTakesHandAndWristBarStayApart) {
   SkeletonTrackerOptions no_pairs;
   no_pairs.inventory.pair_swap_check = false;
   const Evaluation before = TrackAndScore(c, no_pairs);
-  std::cout << FormatComparisonTable({"skeleton", "without the pair check"},
-                                     {now, before});
-  RecordProperty("skeleton_accuracy", fmt::format("{:.5f}", now.accuracy));
-  RecordProperty("skeleton_swaps", std::to_string(now.overall.swap));
+  ShowRuns({"skeleton", "without the pair check"}, {now, before});
 
-  // Measured 98.07 % / 19 swaps against 97.43 % / 315. Both runs give LBWT a
+  // Measured 98.08 % / 16 swaps against 97.39 % / 312. Both runs give LBWT a
   // binocular point with a ghost's centroid in 2 frames (the pair check does
   // not touch it; tests/bench/RESULTS.md).
   EXPECT_GE(now.accuracy, 0.975);
