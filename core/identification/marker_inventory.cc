@@ -188,6 +188,9 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
       {"ray-ambiguity",
        "... unless another centroid or found marker is within this of being as near",
        "mm", &O::ray_ambiguity_mm, 0.0, 1000.0},
+      {"ray-ambiguity-ratio",
+       "... or within this fraction of the nearest ray's distance from the marker", "",
+       &O::ray_ambiguity_ratio, 0.0, 100.0},
       {"ray-consistency",
        "Two cameras' rays agree when both pass this close to their point", "mm",
        &O::ray_consistency_mm, 0.1, 1000.0},
@@ -464,15 +467,17 @@ int MarkerInventory::PlaceOnRays(const FrameObservations& obs, const BodyState& 
           second = d;
         }
       });
-      if (best_index < 0 || best > options_.ray_gate_mm ||
-          second < best + options_.ray_ambiguity_mm) {
+      // A far ray needs a clearer lead: the placement is that uncertain.
+      const double margin =
+          std::max(options_.ray_ambiguity_mm, options_.ray_ambiguity_ratio * best);
+      if (best_index < 0 || best > options_.ray_gate_mm || second < best + margin) {
         continue;
       }
       const Ray3 ray = camera.BackProject(obs.pixels[c][best_index]);
       bool theirs = false;
       for (const int n : found) {
-        if (n != l && distance_across(ray, (*labels)[n].position_in_world_mm) <
-                          best + options_.ray_ambiguity_mm) {
+        if (n != l &&
+            distance_across(ray, (*labels)[n].position_in_world_mm) < best + margin) {
           theirs = true;
           break;
         }

@@ -131,11 +131,16 @@ struct InventoryOptions {
   // images. Switchable.
   bool ray_placement = true;
   // A free centroid whose ray passes within this of the placed position is
-  // the marker's image. mm, > 0.
-  double ray_gate_mm = 20.0;
+  // the marker's image (20 mm missed the rays of most one-camera markers
+  // placed 20-50 mm off; 30 with the ratio below was better on all 19
+  // captures measured). mm, > 0.
+  double ray_gate_mm = 30.0;
   // ... unless another free centroid of that camera, or another found
   // marker, lies within this of being as near the ray. mm, >= 0.
   double ray_ambiguity_mm = 8.0;
+  // ... or within this fraction of the nearest ray's distance (a ray 28 mm
+  // off needs the next one 21 mm farther). >= 0.
+  double ray_ambiguity_ratio = 0.75;
   // Rays of two cameras agree when both pass within this of the point they
   // give; else only the nearer is used. mm, > 0.
   double ray_consistency_mm = 6.0;
@@ -396,8 +401,9 @@ class MarkerInventory {
   // this capture, LabelHistory::LastLocal): in every camera the
   // free centroids (owner -1) whose rays pass within ray_gate_mm of its
   // position; a camera whose second such centroid is within
-  // ray_ambiguity_mm of being as near is ambiguous and skipped, as is a
-  // centroid whose ray passes as near (within ray_ambiguity_mm) another
+  // ray_ambiguity_mm (or ray_ambiguity_ratio of the nearest ray's distance,
+  // if more) of being as near is ambiguous and skipped, as is a
+  // centroid whose ray passes as near (within that margin) another
   // label with a position (its unused image), or that 2-D tracking links to
   // another label's centroid of f-1 (`linked_labels`, may be null). Only
   // labels measured by stereo in this capture before

@@ -125,7 +125,7 @@ TEST(MarkerInventoryTest, PlacedMarkersMoveOntoTheRaysOfTheCamerasThatSeeThem) {
       truth[0] + Eigen::Vector3d(5.0, -6.0, 4.0),
       truth[1] + Eigen::Vector3d(-4.0, 3.0, 5.0),
       truth[2] + Eigen::Vector3d(3.0, 3.0, 3.0),
-      truth[3] + 30.0 * across(0, truth[3]),
+      truth[3] + 40.0 * across(0, truth[3]),
       truth[4],
       truth[4] + 10.0 * across(1, truth[4]),
       truth[6] + Eigen::Vector3d(3.0, -3.0, 3.0)};
@@ -214,6 +214,50 @@ TEST(MarkerInventoryTest, PlacedMarkersMoveOntoTheRaysOfTheCamerasThatSeeThem) {
   EXPECT_EQ(MarkerInventory(cameras, off)
                 .PlaceOnRays(obs, body, history, nullptr, placed, &fresh, &before),
             0);
+}
+
+// A placement far from its ray needs a clearer lead over the next ray: a
+// marker placed 16 mm beside its image's ray, a ghost's ray on the other
+// side, 11 mm farther. The fixed 8 mm margin takes the nearer; the margin of
+// 0.75 times the distance (12 mm) leaves the marker where it was.
+TEST(MarkerInventoryTest, AFarRayNeedsAClearerLeadOverTheNext) {
+  const std::vector<Camera> cameras = testing::RingRig(4);
+  const Eigen::Vector3d joint(0.0, 0.0, 1000.0);
+  const Eigen::Vector3d truth(-300.0, 0.0, 1000.0);
+  const Eigen::Vector3d across = Eigen::Vector3d((truth - cameras[0].CenterInWorld())
+                                                     .normalized()
+                                                     .cross(Eigen::Vector3d::UnitZ()))
+                                     .normalized();
+  const Eigen::Vector3d placed_at = truth + 16.0 * across;
+  auto frame = testing::Centroids(cameras, {truth, truth - 11.0 * across}, {{0}, {0}});
+  const FrameObservations obs = MakeFrameObservations(cameras, frame, 0);
+  BodyState body;
+  body.valid = true;
+  body.joint_in_world_mm = {joint};
+  body.joint_parent = {-1};
+  MarkerAnchor anchor = Anchor(0, joint, (truth - joint).norm());
+  anchor.offset_reliable = true;
+  anchor.has_segment_frame = true;
+  anchor.segment_origin_in_world_mm = joint;
+  body.anchors = {anchor};
+  LabelHistory history(1);
+  history.Push({Observed(truth, MarkerSource::kTrinocular, 3)}, body);
+  auto place = [&](double ratio) {
+    InventoryOptions options;
+    options.ray_ambiguity_ratio = ratio;
+    std::vector<LabelEstimate> labels = {
+        Observed(placed_at, MarkerSource::kPredicted, 0)};
+    CentroidOwners owners = obs.EmptyOwners();
+    MarkerInventory(cameras, options)
+        .PlaceOnRays(obs, body, history, nullptr, {0}, &owners, &labels);
+    return labels[0];
+  };
+  const LabelEstimate fixed_margin = place(0.0);
+  EXPECT_EQ(fixed_margin.source, MarkerSource::kMonocular);
+  EXPECT_LT((fixed_margin.position_in_world_mm - truth).norm(), 1.0);
+  const LabelEstimate relative_margin = place(InventoryOptions{}.ray_ambiguity_ratio);
+  EXPECT_EQ(relative_margin.source, MarkerSource::kPredicted);
+  EXPECT_EQ(relative_margin.position_in_world_mm, placed_at);
 }
 
 // Shoulder (joint 0) and elbow (joint 1, 300 mm below); label 0 on the

@@ -178,9 +178,18 @@ void ShowRuns(const std::vector<std::string>& names,
 
 // Without the calibrated distances' refinement of placements (then the
 // checks that fall back on the offsets and on reassignment do the work).
-SkeletonTrackerOptions WithoutCalibratedPlacement() {
-  SkeletonTrackerOptions options;
+SkeletonTrackerOptions WithoutCalibratedPlacement(SkeletonTrackerOptions options = {}) {
   options.inventory.calibrated_placement_sigma_mm = 0.0;
+  return options;
+}
+
+// The ray placement of before 2026-12-13 (20 mm gate, fixed 8 mm margin),
+// under which the episodes the checks below mend began; the wider default
+// gate avoids some of them upstream.
+SkeletonTrackerOptions NarrowRays() {
+  SkeletonTrackerOptions options;
+  options.inventory.ray_gate_mm = 20.0;
+  options.inventory.ray_ambiguity_ratio = 0.0;
   return options;
 }
 
@@ -192,19 +201,24 @@ TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
   const RealCase c = MakeRealCase(trial_path, trial_path, 3000, 1200, 6, 2, 2);
   ASSERT_FALSE(c.calibration.fit_frames.empty());
   const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
-  const Evaluation no_placement = TrackAndScore(c, WithoutCalibratedPlacement());
+  const Evaluation narrow = TrackAndScore(c, NarrowRays());
+  const Evaluation no_placement =
+      TrackAndScore(c, WithoutCalibratedPlacement(NarrowRays()));
   // ... and the segment swap check with reliable offsets only.
-  SkeletonTrackerOptions reliable_only = WithoutCalibratedPlacement();
+  SkeletonTrackerOptions reliable_only = WithoutCalibratedPlacement(NarrowRays());
   reliable_only.inventory.segment_swap_max_spread_mm = 0.0;
   const Evaluation before = TrackAndScore(c, reliable_only);
-  ShowRuns({"skeleton", "no calibrated placement", "+ reliable offsets only"},
-           {now, no_placement, before});
+  ShowRuns({"skeleton", "20 mm ray gate", "+ no calibrated placement",
+            "+ reliable offsets only"},
+           {now, narrow, no_placement, before});
 
-  // Measured 94.67 % / 52 swaps; 94.49 % / 87 without the calibrated
-  // placement; 91.18 % / 1576 without either (LWRA and LWRB exchanged from
-  // frame 232 to the end).
-  EXPECT_GE(now.accuracy, 0.94);
-  EXPECT_LT(now.overall.swap, 150);
+  // Measured 95.19 % / 3 swaps; with the 20 mm ray gate 94.67 % / 52, 94.49 %
+  // / 87 without the calibrated placement, 91.18 % / 1576 without either
+  // (LWRA and LWRB exchanged from frame 232 to the end).
+  EXPECT_GE(now.accuracy, 0.945);
+  EXPECT_LT(now.overall.swap, 50);
+  EXPECT_GE(narrow.accuracy, 0.94);
+  EXPECT_LT(narrow.overall.swap, 150);
   EXPECT_GT(no_placement.accuracy, before.accuracy + 0.03);
   EXPECT_LT(5 * no_placement.overall.swap, before.overall.swap);
   EXPECT_EQ(now.overall.ghost, 0);
@@ -235,8 +249,8 @@ TEST(SkeletonTrackerRealDataTest, KaratesLostWristBarEndTakesItsPointBack) {
   ShowRuns({"skeleton", "no calibrated placement", "+ no reassignment"},
            {now, no_placement, before});
 
-  // Measured 95.03 % / 67 swaps; 93.29 % / 650 without the calibrated
-  // placement; 90.10 % / 1487 without either (the hand's episodes start and
+  // Measured 95.15 % / 67 swaps; 93.31 % / 670 without the calibrated
+  // placement; 90.21 % / 1537 without either (the hand's episodes start and
   // end on small differences: a model that differs in the 11th digit gave
   // 91.65 % / 943 there). One label-frame on a ghost without the placement.
   EXPECT_GE(now.accuracy, 0.945);
@@ -258,19 +272,23 @@ TEST(SkeletonTrackerRealDataTest, AnotherTakesHandAndWristBarStayApart) {
   ASSERT_FALSE(c.calibration.fit_frames.empty());
   ASSERT_FALSE(c.calibration.model.marker_pairs.empty());
   const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
-  SkeletonTrackerOptions no_pairs;
+  const Evaluation narrow = TrackAndScore(c, NarrowRays());
+  SkeletonTrackerOptions no_pairs = NarrowRays();
   no_pairs.inventory.pair_swap_check = false;
   const Evaluation before = TrackAndScore(c, no_pairs);
-  ShowRuns({"skeleton", "without the pair check"}, {now, before});
+  ShowRuns({"skeleton", "20 mm ray gate", "+ no pair check"}, {now, narrow, before});
 
-  // Measured 98.08 % / 16 swaps against 97.39 % / 312. Both runs give LBWT a
-  // binocular point with a ghost's centroid in 2 frames (the pair check does
-  // not touch it; tests/bench/RESULTS.md).
-  EXPECT_GE(now.accuracy, 0.975);
-  EXPECT_GT(now.accuracy, before.accuracy + 0.003);
+  // Measured 98.26 % / 11 swaps; with the 20 mm ray gate 98.08 % / 16 against
+  // 97.39 % / 312 without the pair check. The runs give LBWT a binocular point
+  // with a ghost's centroid in 2 frames (the pair check does not touch it;
+  // tests/bench/RESULTS.md).
+  EXPECT_GE(now.accuracy, 0.978);
   EXPECT_LT(now.overall.swap, 60);
-  EXPECT_LT(4 * now.overall.swap, before.overall.swap);
   EXPECT_LE(now.overall.ghost, 2);
+  EXPECT_GE(narrow.accuracy, 0.975);
+  EXPECT_GT(narrow.accuracy, before.accuracy + 0.003);
+  EXPECT_LT(narrow.overall.swap, 60);
+  EXPECT_LT(4 * narrow.overall.swap, before.overall.swap);
 }
 
 }  // namespace
