@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 
 #include "core/identification/inventory_geometry.h"
@@ -191,6 +192,9 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
       {"ray-ambiguity-ratio",
        "... or within this fraction of the nearest ray's distance from the marker", "",
        &O::ray_ambiguity_ratio, 0.0, 100.0},
+      {"ray-partner-depth",
+       "A marker on one camera's ray takes its depth from its rigid partners' distances",
+       "", &O::ray_partner_depth, 0.0, 1.0},
       {"ray-consistency",
        "Two cameras' rays agree when both pass this close to their point", "mm",
        &O::ray_consistency_mm, 0.1, 1000.0},
@@ -403,11 +407,12 @@ int MarkerInventory::Monocular(const FrameObservations& obs, const BodyState& bo
   return accepted;
 }
 
-int MarkerInventory::PlaceOnRays(const FrameObservations& obs, const BodyState& body,
-                                 const LabelHistory& history,
-                                 const CentroidLabels* linked_labels,
-                                 const std::vector<int>& placed, CentroidOwners* owners,
-                                 std::vector<LabelEstimate>* labels) const {
+int MarkerInventory::PlaceOnRays(
+    const FrameObservations& obs, const BodyState& body, const LabelHistory& history,
+    const CentroidLabels* linked_labels, const std::vector<int>& placed,
+    CentroidOwners* owners, std::vector<LabelEstimate>* labels,
+    const PartnerDistances* partners,
+    const std::vector<std::vector<RigidPartner>>* calibrated) const {
   if (!options_.ray_placement || !body.valid) return 0;
   const int num_labels = static_cast<int>(labels->size());
   const int num_cameras = std::min(obs.NumCameras(), static_cast<int>(cameras_.size()));
@@ -493,6 +498,28 @@ int MarkerInventory::PlaceOnRays(const FrameObservations& obs, const BodyState& 
     (*owners)[k.camera][k.index] = kMonocularOwner;
     taken[k.label].push_back(CentroidRef{k.camera, k.index});
   }
+  const bool use_partner_depth = partners != nullptr && options_.ray_partner_depth &&
+                                 partners->NumLabels() == num_labels;
+  // Pairs the calibration motion kept rigid, where the model lists them: a
+  // pair across a joint learned while the joint stayed still is rigid only
+  // if the calibration confirms it (a pair of one segment always is).
+  std::vector<std::vector<uint8_t>> listed;
+  if (calibrated != nullptr && static_cast<int>(calibrated->size()) == num_labels) {
+    for (int l = 0; l < num_labels; ++l) {
+      for (const RigidPartner& p : (*calibrated)[l]) {
+        if (listed.empty())
+          listed.assign(num_labels, std::vector<uint8_t>(num_labels, 0));
+        listed[l][p.label] = 1;
+      }
+    }
+  }
+  // As PlaceFromModel weighs the partners and the skeleton's placement.
+  constexpr double kPartnerSigmaMm = 10.0;
+  constexpr double kAlongSigmaMm = 30.0;
+  constexpr double kAcrossSigmaMm = 0.5;
+  std::vector<bool> measured_now(num_labels, false);
+  for (int n = 0; n < num_labels; ++n)
+    measured_now[n] = PartnerDistances::Measured((*labels)[n]);
   int moved = 0;
   for (int l = 0; l < num_labels; ++l) {
     std::vector<CentroidRef>& refs = taken[l];
@@ -533,6 +560,32 @@ int MarkerInventory::PlaceOnRays(const FrameObservations& obs, const BodyState& 
           (*owners)[refs[i].camera][refs[i].index] = -1;
         refs.resize(1);
         point = nearest(refs);
+      }
+    }
+    if (refs.size() == 1 && use_partner_depth) {
+      // One ray: across it the image fixes the point; along it, the
+      // distances to the rigid partners measured now, the skeleton's depth
+      // as the prior.
+      std::vector<Eigen::Vector3d> at;
+      std::vector<double> distance, sigma;
+      for (const int n : partners->Rigid(l)) {
+        if (!measured_now[n]) continue;
+        const PartnerDistances::Stat& stat = partners->Get(l, n);
+        if (stat.across_joint && !listed.empty() && !listed[l][n]) continue;
+        at.push_back((*labels)[n].position_in_world_mm);
+        distance.push_back(stat.mean_mm);
+        sigma.push_back(kPartnerSigmaMm + stat.spread_mm);
+      }
+      if (!at.empty()) {
+        const Eigen::Vector3d along =
+            cameras_[refs[0].camera]
+                .BackProject(obs.pixels[refs[0].camera][refs[0].index])
+                .direction_in_world;
+        const Eigen::Matrix3d information =
+            (Eigen::Matrix3d::Identity() - along * along.transpose()) /
+                (kAcrossSigmaMm * kAcrossSigmaMm) +
+            along * along.transpose() / (kAlongSigmaMm * kAlongSigmaMm);
+        point = RefineByPartnerDistances(point, information, at, distance, sigma);
       }
     }
     if (estimate.source == MarkerSource::kMonocular) {

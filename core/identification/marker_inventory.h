@@ -144,6 +144,11 @@ struct InventoryOptions {
   // Rays of two cameras agree when both pass within this of the point they
   // give; else only the nearer is used. mm, > 0.
   double ray_consistency_mm = 6.0;
+  // A label on one ray takes its depth along it from its rigid partners'
+  // distances (PartnerDistances, learned in this capture; a pair across a
+  // joint only when the model's marker_pairs list it, if the model lists
+  // any). Switchable.
+  bool ray_partner_depth = true;
 
   // Beyond the paper: a placed marker whose offset is unreliable is refined
   // by its calibrated distances (RigidPartner) to the partners measured now
@@ -419,10 +424,17 @@ class MarkerInventory {
   // placed_on_rays, its
   // centroids kMonocularOwner in `owners`. Returns the labels moved; no-op
   // when ray_placement is off.
-  int PlaceOnRays(const FrameObservations& obs, const BodyState& body,
-                  const LabelHistory& history, const CentroidLabels* linked_labels,
-                  const std::vector<int>& placed, CentroidOwners* owners,
-                  std::vector<LabelEstimate>* labels) const;
+  // With `partners` (may be null), a label on one ray takes its depth along
+  // it from the distances to its rigid partners measured now, as far as they
+  // tell it (RefineByPartnerDistances, the skeleton's depth as the prior);
+  // `calibrated` (may be null: every rigid pair counts) admits the pairs
+  // across a joint.
+  int PlaceOnRays(
+      const FrameObservations& obs, const BodyState& body, const LabelHistory& history,
+      const CentroidLabels* linked_labels, const std::vector<int>& placed,
+      CentroidOwners* owners, std::vector<LabelEstimate>* labels,
+      const PartnerDistances* partners = nullptr,
+      const std::vector<std::vector<RigidPartner>>* calibrated = nullptr) const;
 
   // Beyond the paper: two found labels that are rigid partners of each
   // other and whose points fit their other rigid partners' learned

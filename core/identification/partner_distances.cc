@@ -158,15 +158,23 @@ Eigen::Vector3d RefineByPartnerDistances(
     const Eigen::Vector3d& prior_in_world_mm, double prior_sigma_mm,
     const std::vector<Eigen::Vector3d>& partner_in_world_mm,
     const std::vector<double>& distance_mm, const std::vector<double>& sigma_mm) {
+  CHECK_GT(prior_sigma_mm, 0.0);
+  return RefineByPartnerDistances(
+      prior_in_world_mm, Eigen::Matrix3d::Identity() / (prior_sigma_mm * prior_sigma_mm),
+      partner_in_world_mm, distance_mm, sigma_mm);
+}
+
+Eigen::Vector3d RefineByPartnerDistances(
+    const Eigen::Vector3d& prior_in_world_mm, const Eigen::Matrix3d& prior_information,
+    const std::vector<Eigen::Vector3d>& partner_in_world_mm,
+    const std::vector<double>& distance_mm, const std::vector<double>& sigma_mm) {
   CHECK_EQ(partner_in_world_mm.size(), distance_mm.size());
   CHECK_EQ(partner_in_world_mm.size(), sigma_mm.size());
-  CHECK_GT(prior_sigma_mm, 0.0);
   Eigen::Vector3d p = prior_in_world_mm;
-  const double prior_weight = 1.0 / (prior_sigma_mm * prior_sigma_mm);
   constexpr int kIterations = 8;
   for (int iteration = 0; iteration < kIterations; ++iteration) {
-    Eigen::Matrix3d normal = prior_weight * Eigen::Matrix3d::Identity();
-    Eigen::Vector3d rhs = prior_weight * (prior_in_world_mm - p);
+    Eigen::Matrix3d normal = prior_information;
+    Eigen::Vector3d rhs = prior_information * (prior_in_world_mm - p);
     for (size_t i = 0; i < partner_in_world_mm.size(); ++i) {
       const Eigen::Vector3d offset = p - partner_in_world_mm[i];
       const double length = offset.norm();

@@ -106,5 +106,11 @@ Eigen::Vector3d RefineByPartnerDistances(
     const Eigen::Vector3d& prior_in_world_mm, double prior_sigma_mm,
     const std::vector<Eigen::Vector3d>& partner_in_world_mm,
     const std::vector<double>& distance_mm, const std::vector<double>& sigma_mm);
+// ... with the prior's weight a matrix (its information, 1/mm^2: a point
+// held on a camera ray moves along it only).
+Eigen::Vector3d RefineByPartnerDistances(
+    const Eigen::Vector3d& prior_in_world_mm, const Eigen::Matrix3d& prior_information,
+    const std::vector<Eigen::Vector3d>& partner_in_world_mm,
+    const std::vector<double>& distance_mm, const std::vector<double>& sigma_mm);
 
 }  // namespace skeltrack

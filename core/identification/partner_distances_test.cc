@@ -121,6 +121,105 @@ TEST(PartnerDistancesTest, RefineMovesAPriorOntoThePartnerDistances) {
   EXPECT_GT((prior - truth).norm(), 30.0);
 }
 
+// A prior held tight across one direction moves along it only.
+TEST(PartnerDistancesTest, RefineWithAMatrixPriorMovesAlongItsLooseDirection) {
+  const Eigen::Vector3d truth(100.0, 50.0, 1200.0);
+  const std::vector<Eigen::Vector3d> at = {
+      {160.0, 50.0, 1200.0}, {100.0, 130.0, 1210.0}, {50.0, 70.0, 1240.0}};
+  std::vector<double> distance, sigma;
+  for (const Eigen::Vector3d& p : at) {
+    distance.push_back((p - truth).norm());
+    sigma.push_back(1.0);
+  }
+  const Eigen::Vector3d loose = Eigen::Vector3d(1.0, 1.0, 0.0).normalized();
+  const Eigen::Matrix3d information =
+      (Eigen::Matrix3d::Identity() - loose * loose.transpose()) / (0.5 * 0.5) +
+      loose * loose.transpose() / (30.0 * 30.0);
+  const Eigen::Vector3d prior = truth + 25.0 * loose;
+  const Eigen::Vector3d refined =
+      RefineByPartnerDistances(prior, information, at, distance, sigma);
+  EXPECT_LT((refined - truth).norm(), 1.0);
+  EXPECT_LT((refined - prior).cross(loose).norm(), 0.05);
+  // The scalar prior is the identity matrix scaled.
+  const Eigen::Vector3d off = truth + Eigen::Vector3d(25.0, -20.0, 10.0);
+  EXPECT_LT((RefineByPartnerDistances(off, Eigen::Matrix3d::Identity() / 900.0, at,
+                                      distance, sigma) -
+             RefineByPartnerDistances(off, 30.0, at, distance, sigma))
+                .norm(),
+            1e-9);
+}
+
+// A marker that one camera sees, placed 25 mm too deep along its line of
+// sight (and 4 mm beside it, which the ray mends): its rigid partners,
+// measured now, give the depth. Without them or with the option off it
+// keeps the skeleton's depth; a pair across a joint counts only when the
+// calibration lists it (where it lists any pairs), one of a segment always.
+TEST(PartnerDistancesTest, ARayPlacementTakesItsDepthFromTheRigidPartners) {
+  constexpr int kFrame = 30;
+  const std::vector<Camera> cameras = testing::RingRig(4);
+  // `across_joint`: label 0 rides a child joint at the segment's origin.
+  auto body_at = [](int frame, bool across_joint) {
+    BodyState body = OneSegmentBody(frame);
+    body.anchors[0].offset_reliable = true;
+    if (across_joint) {
+      body.joint_in_world_mm.push_back(JointAt(frame));
+      body.joint_parent.push_back(0);
+      body.anchors[0].joint = 1;
+      body.anchors[0].segment = 1;
+    }
+    return body;
+  };
+  LabelHistory history(kLabels);
+  history.Push(FrameLabels(kFrame - 1),
+               std::vector<Eigen::Vector3d>(kLabels, JointAt(kFrame - 1)));
+  const Eigen::Vector3d truth = MarkerAt(0, kFrame);
+  const Eigen::Vector3d sight = (truth - cameras[0].CenterInWorld()).normalized();
+  const Eigen::Vector3d across = sight.cross(Eigen::Vector3d::UnitZ()).normalized();
+  std::vector<LabelEstimate> labels = FrameLabels(kFrame);
+  labels[0] = LabelEstimate{};
+  labels[0].found = true;
+  labels[0].source = MarkerSource::kPredicted;
+  labels[0].position_in_world_mm = truth + 25.0 * sight + 4.0 * across;
+  const FrameObservations obs =
+      MakeFrameObservations(cameras, testing::Centroids(cameras, {truth}, {{0}}), 0);
+  // The distance of the placement from the truth.
+  auto place = [&](const InventoryOptions& options, bool with_partners, bool across_joint,
+                   const std::vector<std::vector<RigidPartner>>* calibrated) {
+    PartnerDistances partners(kLabels);
+    for (int f = 0; f < kFrame; ++f)
+      partners.Update(FrameLabels(f), body_at(f, across_joint));
+    EXPECT_EQ(partners.Rigid(0).size(), static_cast<size_t>(kLabels - 1));
+    EXPECT_EQ(partners.Get(0, 1).across_joint, across_joint);
+    std::vector<LabelEstimate> out = labels;
+    CentroidOwners owners = obs.EmptyOwners();
+    EXPECT_EQ(
+        MarkerInventory(cameras, options)
+            .PlaceOnRays(obs, body_at(kFrame, across_joint), history, nullptr, {0},
+                         &owners, &out, with_partners ? &partners : nullptr, calibrated),
+        1);
+    EXPECT_EQ(out[0].source, MarkerSource::kMonocular);
+    EXPECT_LT((out[0].position_in_world_mm - truth).cross(sight).norm(), 0.05);
+    return (out[0].position_in_world_mm - truth).norm();
+  };
+  const InventoryOptions on;
+  EXPECT_NEAR(place(on, false, false, nullptr), 25.0, 0.1);
+  EXPECT_LT(place(on, true, false, nullptr), 3.0);
+  EXPECT_LT(place(on, true, true, nullptr), 3.0);
+  std::vector<std::vector<RigidPartner>> these(kLabels), others(kLabels);
+  for (int n = 1; n < kLabels; ++n) {
+    these[0].push_back(RigidPartner{n, (kOffsets[0] - kOffsets[n]).norm()});
+    these[n].push_back(RigidPartner{0, (kOffsets[0] - kOffsets[n]).norm()});
+  }
+  others[1].push_back(RigidPartner{2, (kOffsets[1] - kOffsets[2]).norm()});
+  others[2].push_back(RigidPartner{1, (kOffsets[1] - kOffsets[2]).norm()});
+  EXPECT_LT(place(on, true, true, &these), 3.0);
+  EXPECT_NEAR(place(on, true, true, &others), 25.0, 0.1);
+  EXPECT_LT(place(on, true, false, &others), 3.0);
+  InventoryOptions off;
+  off.ray_partner_depth = false;
+  EXPECT_NEAR(place(off, true, false, nullptr), 25.0, 0.1);
+}
+
 TEST(PartnerDistancesTest, InventoryResolvesASwapAndDropsAWrongPoint) {
   const PartnerDistances partners = Learned(30);
   const MarkerInventory inventory(testing::RingRig(4), InventoryOptions{});

@@ -732,7 +732,7 @@ class PlaceStep : public TrackStep {
     const bool has_links = LinkedLabels(context, &linked);
     const int on_rays = L.inventory.PlaceOnRays(
         current.observations, body, L.history, has_links ? &linked : nullptr,
-        without_point, &current.owners, &L.labels);
+        without_point, &current.owners, &L.labels, &L.partners, &L.calibrated_pairs);
     // A monocular point whose ray disagrees with the skeleton keeps its
     // sphere's depth (when its centroid was not taken meanwhile).
     int stayed_placed = 0;

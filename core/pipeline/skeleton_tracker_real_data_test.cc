@@ -193,6 +193,14 @@ SkeletonTrackerOptions NarrowRays() {
   return options;
 }
 
+// A ray's depth from the skeleton alone (before 2026-12-21), under which the
+// episode the reassignment and the calibrated placement mend began; the
+// rigid partners' depth avoids it upstream.
+SkeletonTrackerOptions SkeletonDepth(SkeletonTrackerOptions options = {}) {
+  options.inventory.ray_partner_depth = false;
+  return options;
+}
+
 TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
   const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kKarate;
   if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
@@ -242,20 +250,25 @@ TEST(SkeletonTrackerRealDataTest, KaratesLostWristBarEndTakesItsPointBack) {
   ASSERT_FALSE(c.calibration.fit_frames.empty());
   ThroughFiles("karate_hard", &c.sim);
   const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
-  const Evaluation no_placement = TrackAndScore(c, WithoutCalibratedPlacement());
-  SkeletonTrackerOptions neither = WithoutCalibratedPlacement();
+  const Evaluation skeleton_depth = TrackAndScore(c, SkeletonDepth());
+  const Evaluation no_placement =
+      TrackAndScore(c, WithoutCalibratedPlacement(SkeletonDepth()));
+  SkeletonTrackerOptions neither = WithoutCalibratedPlacement(SkeletonDepth());
   neither.inventory.pair_reassign = false;
   const Evaluation before = TrackAndScore(c, neither);
-  ShowRuns({"skeleton", "no calibrated placement", "+ no reassignment"},
-           {now, no_placement, before});
+  ShowRuns({"skeleton", "rays' depth from the skeleton", "+ no calibrated placement",
+            "+ no reassignment"},
+           {now, skeleton_depth, no_placement, before});
 
-  // Measured 95.15 % / 67 swaps; 93.31 % / 670 without the calibrated
-  // placement; 90.21 % / 1537 without either (the hand's episodes start and
-  // end on small differences: a model that differs in the 11th digit gave
-  // 91.65 % / 943 there). One label-frame on a ghost without the placement.
+  // Measured 95.39 % / 72 swaps; with the skeleton's depth on a ray 95.15 % /
+  // 67, 93.31 % / 670 without the calibrated placement, 90.21 % / 1537
+  // without either (the hand's episodes start and end on small differences:
+  // a model that differs in the 11th digit gave 91.65 % / 943 there). One
+  // label-frame on a ghost without the placement.
   EXPECT_GE(now.accuracy, 0.945);
   EXPECT_LT(now.overall.swap, 150);
-  EXPECT_GT(now.accuracy, before.accuracy + 0.025);
+  EXPECT_GE(skeleton_depth.accuracy, 0.945);
+  EXPECT_GT(skeleton_depth.accuracy, before.accuracy + 0.025);
   EXPECT_GT(no_placement.accuracy, before.accuracy + 0.01);
   EXPECT_LT(10 * no_placement.overall.swap, 8 * before.overall.swap);
   EXPECT_LE(now.overall.ghost, before.overall.ghost);
