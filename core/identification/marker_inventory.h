@@ -155,8 +155,10 @@ struct InventoryOptions {
   // that this capture confirmed (measured 10 times or more, their mean
   // within pair_reassign_tolerance_mm + 2 spreads of the calibration's,
   // their spread within 2 mm + 2 spreads), each weighing as a sigma of this
-  // plus two spreads (0: not used). mm, >= 0.
-  double calibrated_placement_sigma_mm = 4.0;
+  // plus two spreads (0: not used). mm, >= 0. Off by default since a ray's
+  // depth comes from the rigid partners (ray_partner_depth): on 32 captures
+  // it then lost more than it mended (RESULTS.md, 2026-12-21); 4 before.
+  double calibrated_placement_sigma_mm = 0.0;
 
   // Ghost guard: a point farther than its label's joint sphere by more than
   // this (plus spread_factor spreads) never carries the label. mm, > 0.

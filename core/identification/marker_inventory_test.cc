@@ -663,7 +663,9 @@ TEST(MarkerInventoryTest, CalibratedDistancesThisCaptureConfirmsRefineAPlacement
   body.anchors[0].offset_spread_mm = 15.0;
   std::vector<std::vector<RigidPartner>> pairs = {
       {{1, 100.0, 1.0}, {2, 100.0, 1.0}}, {{0, 100.0, 1.0}}, {{0, 100.0, 1.0}}};
-  const MarkerInventory inventory({}, InventoryOptions{});
+  InventoryOptions on;
+  on.calibrated_placement_sigma_mm = 4.0;
+  const MarkerInventory inventory({}, on);
   const LabelHistory history(3);
   auto placed_error = [&]() {
     std::vector<LabelEstimate> labels = OnPoints({truth, partner_at[0], partner_at[1]});
@@ -690,9 +692,8 @@ TEST(MarkerInventoryTest, CalibratedDistancesThisCaptureConfirmsRefineAPlacement
   }
   EXPECT_TRUE(pairs[0][0].Contradicted(10, 6.0));
   EXPECT_NEAR(placed_error(), 25.0, 1e-6);
-  // Nor with the refinement off.
-  InventoryOptions off;
-  off.calibrated_placement_sigma_mm = 0.0;
+  // Nor with the refinement off (the default).
+  const InventoryOptions off;
   for (std::vector<RigidPartner>& of_label : pairs)
     for (RigidPartner& p : of_label) p.seen = 0;
   for (int f = 0; f < 10; ++f)

@@ -176,10 +176,11 @@ void ShowRuns(const std::vector<std::string>& names,
                                   std::to_string(runs.front().overall.swap));
 }
 
-// Without the calibrated distances' refinement of placements (then the
-// checks that fall back on the offsets and on reassignment do the work).
-SkeletonTrackerOptions WithoutCalibratedPlacement(SkeletonTrackerOptions options = {}) {
-  options.inventory.calibrated_placement_sigma_mm = 0.0;
+// With the calibrated distances' refinement of placements, the default
+// until 2026-12-21 (without it the checks that fall back on the offsets and
+// on reassignment do the work).
+SkeletonTrackerOptions WithCalibratedPlacement(SkeletonTrackerOptions options = {}) {
+  options.inventory.calibrated_placement_sigma_mm = 4.0;
   return options;
 }
 
@@ -209,20 +210,20 @@ TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
   const RealCase c = MakeRealCase(trial_path, trial_path, 3000, 1200, 6, 2, 2);
   ASSERT_FALSE(c.calibration.fit_frames.empty());
   const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
-  const Evaluation narrow = TrackAndScore(c, NarrowRays());
-  const Evaluation no_placement =
-      TrackAndScore(c, WithoutCalibratedPlacement(NarrowRays()));
+  const Evaluation narrow = TrackAndScore(c, WithCalibratedPlacement(NarrowRays()));
+  const Evaluation no_placement = TrackAndScore(c, NarrowRays());
   // ... and the segment swap check with reliable offsets only.
-  SkeletonTrackerOptions reliable_only = WithoutCalibratedPlacement(NarrowRays());
+  SkeletonTrackerOptions reliable_only = NarrowRays();
   reliable_only.inventory.segment_swap_max_spread_mm = 0.0;
   const Evaluation before = TrackAndScore(c, reliable_only);
-  ShowRuns({"skeleton", "20 mm ray gate", "+ no calibrated placement",
+  ShowRuns({"skeleton", "20 mm ray gate, calibrated placement", "20 mm ray gate",
             "+ reliable offsets only"},
            {now, narrow, no_placement, before});
 
-  // Measured 95.19 % / 3 swaps; with the 20 mm ray gate 94.67 % / 52, 94.49 %
-  // / 87 without the calibrated placement, 91.18 % / 1576 without either
-  // (LWRA and LWRB exchanged from frame 232 to the end).
+  // Measured 95.83 % / 5 swaps; with the 20 mm ray gate and the calibrated
+  // placement 95.21 % / 52, 95.08 % / 88 without the placement, 91.70 % /
+  // 1629 with reliable offsets only too (LWRA and LWRB exchanged from frame
+  // 232 to the end).
   EXPECT_GE(now.accuracy, 0.945);
   EXPECT_LT(now.overall.swap, 50);
   EXPECT_GE(narrow.accuracy, 0.94);
@@ -250,21 +251,21 @@ TEST(SkeletonTrackerRealDataTest, KaratesLostWristBarEndTakesItsPointBack) {
   ASSERT_FALSE(c.calibration.fit_frames.empty());
   ThroughFiles("karate_hard", &c.sim);
   const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
-  const Evaluation skeleton_depth = TrackAndScore(c, SkeletonDepth());
-  const Evaluation no_placement =
-      TrackAndScore(c, WithoutCalibratedPlacement(SkeletonDepth()));
-  SkeletonTrackerOptions neither = WithoutCalibratedPlacement(SkeletonDepth());
+  const Evaluation skeleton_depth =
+      TrackAndScore(c, WithCalibratedPlacement(SkeletonDepth()));
+  const Evaluation no_placement = TrackAndScore(c, SkeletonDepth());
+  SkeletonTrackerOptions neither = SkeletonDepth();
   neither.inventory.pair_reassign = false;
   const Evaluation before = TrackAndScore(c, neither);
-  ShowRuns({"skeleton", "rays' depth from the skeleton", "+ no calibrated placement",
-            "+ no reassignment"},
+  ShowRuns({"skeleton", "skeleton's depth on a ray, calibrated placement",
+            "skeleton's depth on a ray", "+ no reassignment"},
            {now, skeleton_depth, no_placement, before});
 
-  // Measured 95.39 % / 72 swaps; with the skeleton's depth on a ray 95.15 % /
-  // 67, 93.31 % / 670 without the calibrated placement, 90.21 % / 1537
-  // without either (the hand's episodes start and end on small differences:
-  // a model that differs in the 11th digit gave 91.65 % / 943 there). One
-  // label-frame on a ghost without the placement.
+  // Measured 95.42 % / 72 swaps; with the skeleton's depth on a ray and the
+  // calibrated placement 95.15 % / 67, 93.31 % / 670 without the placement,
+  // 92.19 % / 963 without the reassignment too (the hand's episodes start and
+  // end on small differences: a model that differs in the 11th digit gave
+  // 91.65 % / 943 there). One label-frame on a ghost without the placement.
   EXPECT_GE(now.accuracy, 0.945);
   EXPECT_LT(now.overall.swap, 150);
   EXPECT_GE(skeleton_depth.accuracy, 0.945);
