@@ -142,6 +142,10 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
        &O::pair_swap_tolerance_mm, 0.1, 500.0},
       {"pair-swap-reach", "Labels farther apart are not looked at as a swap", "mm",
        &O::pair_swap_reach_mm, 0.1, 5000.0},
+      {"pair-swap-gain",
+       "Exchanged, the RMS miss of the two labels' other calibrated distances must "
+       "fall by this factor",
+       "", &O::pair_swap_gain, 0.0, 100.0},
       {"calibrated-placement-sigma",
        "A placed marker with an unreliable offset is refined by the calibrated "
        "distances this capture confirmed, each with this plus two spreads as its sigma "
@@ -1007,15 +1011,20 @@ int MarkerInventory::ResolvePairSwaps(
   auto measured = [&](int l) { return PartnerDistances::Measured((*labels)[l]); };
   // The calibrated distances of label l placed at `at` to its measured
   // partners (`other` placed at `other_at`): held and failed.
+  // `squared` sums the squared misses of the distances to labels other than
+  // `other` (the pair's own distance is the same either way round).
   auto count = [&](int l, const Eigen::Vector3d& at, int other,
-                   const Eigen::Vector3d& other_at, int* held, int* failed) {
+                   const Eigen::Vector3d& other_at, int* held, int* failed,
+                   double* squared) {
     for (const RigidPartner& p : partners[l]) {
       if (!measured(p.label)) continue;
       const Eigen::Vector3d& q =
           p.label == other ? other_at : (*labels)[p.label].position_in_world_mm;
       const double tolerance =
           options_.pair_swap_tolerance_mm + options_.spread_factor * p.spread_mm;
-      if (std::abs((at - q).norm() - p.distance_mm) <= tolerance) {
+      const double miss = std::abs((at - q).norm() - p.distance_mm);
+      if (p.label != other) *squared += miss * miss;
+      if (miss <= tolerance) {
         ++*held;
       } else {
         ++*failed;
@@ -1027,8 +1036,9 @@ int MarkerInventory::ResolvePairSwaps(
   for (int l = 0; l < num_labels; ++l) {
     if (!measured(l)) continue;
     int held = 0, failed = 0;
+    double squared = 0.0;
     count(l, (*labels)[l].position_in_world_mm, -1, Eigen::Vector3d::Zero(), &held,
-          &failed);
+          &failed, &squared);
     if (failed > 0) doubtful.push_back(l);
   }
   int exchanged = 0;
@@ -1041,12 +1051,21 @@ int MarkerInventory::ResolvePairSwaps(
         const Eigen::Vector3d& pb = (*labels)[b].position_in_world_mm;
         if ((pa - pb).norm() > options_.pair_swap_reach_mm) continue;
         int held_now = 0, failed_now = 0, held_after = 0, failed_after = 0;
-        count(a, pa, b, pb, &held_now, &failed_now);
-        count(b, pb, a, pa, &held_now, &failed_now);
+        double squared_now = 0.0, squared_after = 0.0;
+        count(a, pa, b, pb, &held_now, &failed_now, &squared_now);
+        count(b, pb, a, pa, &held_now, &failed_now, &squared_now);
         if (failed_now < 2) continue;
-        count(a, pb, b, pa, &held_after, &failed_after);
-        count(b, pa, a, pb, &held_after, &failed_after);
+        count(a, pb, b, pa, &held_after, &failed_after, &squared_after);
+        count(b, pa, a, pb, &held_after, &failed_after, &squared_after);
         if (failed_after > 0 || held_after < 2) continue;
+        // Exchanged, the distances must fit clearly better, not only within
+        // their tolerance: a wrist bar's two ends lie nearly as far from the
+        // forearm's marker, and a forearm's twist in another motion takes
+        // both distances just past it (HDM05 bd: LFRM-LWRA 13.4 mm and
+        // LFRM-LWRB 17.2 mm off, exchanged 7.7 and 4.0, the elbow's 8.6 ->
+        // 13 and 7.3 -> 14.3: RMS 12.3 -> 10.6 mm).
+        const double gain = options_.pair_swap_gain;
+        if (gain * gain * squared_after > squared_now) continue;
         if (failed_now > best_mended) {
           best_mended = failed_now;
           best_a = a;

@@ -86,6 +86,9 @@ struct InventoryOptions {
   double pair_swap_tolerance_mm = 8.0;
   // Labels farther apart than this are not looked at as a swap. mm, > 0.
   double pair_swap_reach_mm = 300.0;
+  // ... and the exchange must bring the RMS miss of their other calibrated
+  // distances down by this factor (1: any fall; 0: not asked). >= 0.
+  double pair_swap_gain = 2.0;
   // ... and a lost label whose calibrated partners carry the wrong points
   // is given a point with them (ReassignByPairs).
   bool pair_reassign = true;

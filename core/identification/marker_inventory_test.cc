@@ -580,6 +580,39 @@ TEST(MarkerInventoryTest, CalibratedDistancesExchangeLabelsOfTwoSegments) {
             0);
 }
 
+TEST(MarkerInventoryTest, ADistancesDriftPastTheirToleranceIsNoSwap) {
+  // HDM05 bd's left wrist bar, frame 1001 of frames 4200-: its ends A (label
+  // 0) and B (1) nearly as far from the forearm's marker R (2) and the elbow
+  // E (3), whose calibrated distances the forearm's twist in this motion
+  // takes just past their tolerance. Exchanged they all hold, but hardly
+  // better: the RMS miss falls 12.3 -> 10.6 mm, which is no swap.
+  const std::vector<std::vector<RigidPartner>> partners = {
+      {{1, 133.4, 0.85}, {2, 131.6, 1.6}, {3, 249.4, 4.2}},
+      {{0, 133.4, 0.85}, {2, 122.2, 2.2}, {3, 255.1, 3.2}},
+      {{0, 131.6, 1.6}, {1, 122.2, 2.2}},
+      {{0, 249.4, 4.2}, {1, 255.1, 3.2}}};
+  // The point at distances `da` from A and `db` from B, on one side of AB.
+  const double base = 129.7;
+  auto apex = [&](double da, double db, double side) {
+    const double x = (da * da - db * db + base * base) / (2.0 * base);
+    return Eigen::Vector3d(x, side * std::sqrt(da * da - x * x), 1000.0);
+  };
+  const std::vector<Eigen::Vector3d> at = {
+      {0, 0, 1000}, {base, 0, 1000}, apex(118.2, 139.3, 1.0), apex(242.1, 263.7, -1.0)};
+  std::vector<LabelEstimate> labels = OnPoints(at);
+  std::vector<int> point_label = {0, 1, 2, 3};
+  EXPECT_EQ(MarkerInventory({}, InventoryOptions{})
+                .ResolvePairSwaps(partners, &labels, &point_label),
+            0);
+  EXPECT_EQ(labels[0].position_in_world_mm, at[0]);
+  // Without the gain asked, the two misses past tolerance exchange them.
+  InventoryOptions no_gain;
+  no_gain.pair_swap_gain = 0.0;
+  EXPECT_EQ(
+      MarkerInventory({}, no_gain).ResolvePairSwaps(partners, &labels, &point_label), 1);
+  EXPECT_EQ(labels[0].position_in_world_mm, at[1]);
+}
+
 TEST(MarkerInventoryTest, ALostBarEndAndItsPartnersTakeThePointsTheirDistancesFit) {
   // Wrist bar ends A (label 0) and B (1), finger F (2); the calibration kept
   // A-B at 150 mm and A-F at 97 mm. A is lost (the skeleton expects it 40 mm

@@ -292,8 +292,8 @@ TEST(SkeletonTrackerRealDataTest, AnotherTakesHandAndWristBarStayApart) {
   const Evaluation before = TrackAndScore(c, no_pairs);
   ShowRuns({"skeleton", "20 mm ray gate", "+ no pair check"}, {now, narrow, before});
 
-  // Measured 98.26 % / 11 swaps; with the 20 mm ray gate 98.08 % / 16 against
-  // 97.39 % / 312 without the pair check. The runs give LBWT a binocular point
+  // Measured 98.07 % / 39 swaps; with the 20 mm ray gate 98.41 % / 21 against
+  // 97.35 % / 320 without the pair check. The runs give LBWT a binocular point
   // with a ghost's centroid in 2 frames (the pair check does not touch it;
   // tests/bench/RESULTS.md).
   EXPECT_GE(now.accuracy, 0.978);
@@ -303,6 +303,31 @@ TEST(SkeletonTrackerRealDataTest, AnotherTakesHandAndWristBarStayApart) {
   EXPECT_GT(narrow.accuracy, before.accuracy + 0.003);
   EXPECT_LT(narrow.overall.swap, 60);
   EXPECT_LT(4 * narrow.overall.swap, before.overall.swap);
+}
+
+TEST(SkeletonTrackerRealDataTest, HdmWristBarsTwistIsNoSwap) {
+  // HDM05 bd, another part of the take (frames 4200-5399, 8 cameras, rig and
+  // corruption draw 11): from frame 1001 the forearm's twist takes LFRM's
+  // calibrated distances to both ends of the left wrist bar just past their
+  // tolerance, and the pair check exchanged LWRA and LWRB, both tracked on
+  // trinocular points all along, to the end.
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kTrial;
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  RealCase c = MakeRealCase(trial_path, trial_path, 4200, 1200, 8, 11, 11);
+  ASSERT_FALSE(c.calibration.model.marker_pairs.empty());
+  ThroughFiles("hdm_4200", &c.sim);
+  const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
+  SkeletonTrackerOptions no_gain;
+  no_gain.inventory.pair_swap_gain = 0.0;
+  const Evaluation before = TrackAndScore(c, no_gain);
+  ShowRuns({"skeleton", "pair check without the gain"}, {now, before});
+
+  // Measured 99.68 % / 0 swaps; 98.87 % / 398 without the gain.
+
+  EXPECT_GE(now.accuracy, 0.99);
+  EXPECT_LT(now.overall.swap, 20);
+  EXPECT_GT(before.overall.swap, 200);
+  EXPECT_EQ(now.overall.ghost, 0);
 }
 
 }  // namespace
