@@ -330,5 +330,48 @@ TEST(SkeletonTrackerRealDataTest, HdmWristBarsTwistIsNoSwap) {
   EXPECT_EQ(now.overall.ghost, 0);
 }
 
+TEST(SkeletonTrackerRealDataTest, PlugInGaitServeWithTheModelBeatsTheBaseline) {
+  // Another marker set and lab: an OptiTrack Plug-in-Gait tennis serve (39
+  // markers, 50 Hz, the racket hand moving up to 260 mm a frame). The model
+  // from every 2nd of its frames 0-599, a capture of frames 600-1091.
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) /
+                              "kineticstoolkit/data/kinematics_tennis_serve.c3d";
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  const fs::path marker_set_path =
+      fs::path(SKELTRACK_RESOURCE_DIR) / "markersets" / "plugin_gait.toml";
+  MarkerSet marker_set = LoadMarkerSet(marker_set_path);
+  const MarkerTrajectories trial = ReadTrajectories(trial_path);
+  MarkerSet calibration_set = marker_set;
+  const CalibrationResult calibration =
+      Calibrate(EveryOther(SelectTrialMarkers(trial, &calibration_set, 0, 600)),
+                calibration_set, DefaultSkeleton(), CalibrationOptions{},
+                trial_path.string(), marker_set_path.string());
+  ASSERT_FALSE(calibration.fit_frames.empty());
+  const MarkerTrajectories markers = SelectTrialMarkers(trial, &marker_set, 600, 492);
+  RigOptions rig;
+  rig.num_cameras = 8;
+  const Simulation sim = Simulate(
+      markers, marker_set,
+      GenerateRig(ComputeMotionVolume(markers, DetectUpAxis(markers, &marker_set)), rig),
+      SimulatorOptions{});
+  SkeletonTracker tracker(sim.capture, DefaultSkeleton(), calibration.model,
+                          SkeletonTrackerOptions{});
+  const Evaluation with_skeleton = Evaluate(tracker.Run(sim.seed), sim.truth_markers,
+                                            &sim.truth_centroids, &sim.capture, {});
+  TrackController baseline(sim.capture, tracker.labels(), TrackControllerOptions{});
+  const Evaluation without = Evaluate(baseline.Run(sim.seed), sim.truth_markers,
+                                      &sim.truth_centroids, &sim.capture, {});
+  ShowRuns({"skeleton", "baseline"}, {with_skeleton, without});
+
+  // Measured 86.17 % / 995 swaps against the baseline's 67.54 % / 546, far
+  // from the CMU and HDM05 takes: the calibration's fit misses its own frames
+  // by ~75 mm RMS there (the upper arm's twist on its bounds overhead; no
+  // shoulder girdle; tests/bench/RESULTS.md). One label-frame on a ghost's
+  // centroid (the baseline: 3).
+  EXPECT_GE(with_skeleton.accuracy, 0.84);
+  EXPECT_GT(with_skeleton.accuracy, without.accuracy + 0.15);
+  EXPECT_LE(with_skeleton.overall.ghost, 2);
+}
+
 }  // namespace
 }  // namespace skeltrack
