@@ -37,6 +37,32 @@ void SortCandidates(std::vector<Candidate>* candidates) {
             });
 }
 
+// RefineByPartnerDistances for a placement: the placement's prior, and each
+// learned partner distance about as heavy (tighter distances made placements
+// worse: HDM05 bd 8 cameras 99.35 -> 99.26 %). mm.
+constexpr double kPlacementPriorSigmaMm = 30.0;
+constexpr double kLearnedDistanceSigmaMm = 10.0;
+
+// The learned distances of `label` to those of its rigid partners `use`
+// admits, at their positions in `labels`: RefineByPartnerDistances' terms.
+struct PartnerTerms {
+  std::vector<Eigen::Vector3d> at;
+  std::vector<double> distance, sigma;
+};
+PartnerTerms LearnedPartnerTerms(const PartnerDistances& partners, int label,
+                                 const std::vector<LabelEstimate>& labels,
+                                 const std::function<bool(int)>& use) {
+  PartnerTerms terms;
+  for (const int n : partners.Rigid(label)) {
+    if (!use(n)) continue;
+    const PartnerDistances::Stat& stat = partners.Get(label, n);
+    terms.at.push_back(labels[n].position_in_world_mm);
+    terms.distance.push_back(stat.mean_mm);
+    terms.sigma.push_back(kLearnedDistanceSigmaMm + stat.spread_mm);
+  }
+  return terms;
+}
+
 bool HasAnchor(const BodyState& body, int label) {
   return body.valid && label < body.NumLabels() && body.anchors[label].joint >= 0;
 }
@@ -504,26 +530,21 @@ int MarkerInventory::PlaceOnRays(
   }
   const bool use_partner_depth = partners != nullptr && options_.ray_partner_depth &&
                                  partners->NumLabels() == num_labels;
-  // Pairs the calibration motion kept rigid, where the model lists them: a
-  // pair across a joint learned while the joint stayed still is rigid only
-  // if the calibration confirms it (a pair of one segment always is).
-  std::vector<std::vector<uint8_t>> listed;
-  if (calibrated != nullptr && static_cast<int>(calibrated->size()) == num_labels) {
-    for (int l = 0; l < num_labels; ++l) {
-      for (const RigidPartner& p : (*calibrated)[l]) {
-        if (listed.empty())
-          listed.assign(num_labels, std::vector<uint8_t>(num_labels, 0));
-        listed[l][p.label] = 1;
-      }
-    }
-  }
-  // As PlaceFromModel weighs the partners and the skeleton's placement.
-  constexpr double kPartnerSigmaMm = 10.0;
-  constexpr double kAlongSigmaMm = 30.0;
+  // A pair across a joint learned while the joint stayed still is rigid
+  // only if the calibration motion kept it too, where the model lists pairs
+  // (a pair of one segment always is).
+  const bool lists_pairs =
+      calibrated != nullptr && static_cast<int>(calibrated->size()) == num_labels &&
+      std::any_of(calibrated->begin(), calibrated->end(),
+                  [](const std::vector<RigidPartner>& of) { return !of.empty(); });
+  auto admitted = [&](int l, int n) {
+    if (!PartnerDistances::Measured((*labels)[n])) return false;
+    if (!lists_pairs || !partners->Get(l, n).across_joint) return true;
+    return std::any_of((*calibrated)[l].begin(), (*calibrated)[l].end(),
+                       [n](const RigidPartner& p) { return p.label == n; });
+  };
+  // Across the ray the image holds the point; along it, the placement's prior.
   constexpr double kAcrossSigmaMm = 0.5;
-  std::vector<bool> measured_now(num_labels, false);
-  for (int n = 0; n < num_labels; ++n)
-    measured_now[n] = PartnerDistances::Measured((*labels)[n]);
   int moved = 0;
   for (int l = 0; l < num_labels; ++l) {
     std::vector<CentroidRef>& refs = taken[l];
@@ -570,17 +591,9 @@ int MarkerInventory::PlaceOnRays(
       // One ray: across it the image fixes the point; along it, the
       // distances to the rigid partners measured now, the skeleton's depth
       // as the prior.
-      std::vector<Eigen::Vector3d> at;
-      std::vector<double> distance, sigma;
-      for (const int n : partners->Rigid(l)) {
-        if (!measured_now[n]) continue;
-        const PartnerDistances::Stat& stat = partners->Get(l, n);
-        if (stat.across_joint && !listed.empty() && !listed[l][n]) continue;
-        at.push_back((*labels)[n].position_in_world_mm);
-        distance.push_back(stat.mean_mm);
-        sigma.push_back(kPartnerSigmaMm + stat.spread_mm);
-      }
-      if (!at.empty()) {
+      const PartnerTerms terms = LearnedPartnerTerms(
+          *partners, l, *labels, [&](int n) { return admitted(l, n); });
+      if (!terms.at.empty()) {
         const Eigen::Vector3d along =
             cameras_[refs[0].camera]
                 .BackProject(obs.pixels[refs[0].camera][refs[0].index])
@@ -588,8 +601,9 @@ int MarkerInventory::PlaceOnRays(
         const Eigen::Matrix3d information =
             (Eigen::Matrix3d::Identity() - along * along.transpose()) /
                 (kAcrossSigmaMm * kAcrossSigmaMm) +
-            along * along.transpose() / (kAlongSigmaMm * kAlongSigmaMm);
-        point = RefineByPartnerDistances(point, information, at, distance, sigma);
+            along * along.transpose() / (kPlacementPriorSigmaMm * kPlacementPriorSigmaMm);
+        point = RefineByPartnerDistances(point, information, terms.at, terms.distance,
+                                         terms.sigma);
       }
     }
     if (estimate.source == MarkerSource::kMonocular) {
@@ -831,7 +845,6 @@ int MarkerInventory::PlaceFromModel(
   int placed = 0;
   constexpr int kMinSeen = 10;
   constexpr double kSteadyMm = 2.0;
-  constexpr double kPriorSigmaMm = 30.0;
   const bool use_calibrated = calibrated != nullptr &&
                               options_.calibrated_placement_sigma_mm > 0.0 &&
                               calibrated->size() == labels->size();
@@ -869,25 +882,17 @@ int MarkerInventory::PlaceFromModel(
       // postures calibration did not show).
       const std::vector<int>& rigid = partners->Rigid(l);
       constexpr double kMinPartnerSpreadMm = 15.0;
-      // Each learned distance weighs about as much as the prior (tighter
-      // made placements worse: HDM05 bd 8 cameras 99.35 -> 99.26 %).
-      constexpr double kPartnerSigmaMm = 10.0;
       if (const std::optional<Eigen::Vector3d> carried = partners->Carried(
               l, rigid, now_in_world_mm, reliable_now, kMinPartnerSpreadMm)) {
         position = carried;
       }
-      std::vector<Eigen::Vector3d> at;
-      std::vector<double> distance, sigma;
-      for (int n : rigid) {
-        if (!reliable_now[n]) continue;
-        const PartnerDistances::Stat& stat = partners->Get(l, n);
-        at.push_back(now_in_world_mm[n]);
-        distance.push_back(stat.mean_mm);
-        sigma.push_back(kPartnerSigmaMm + stat.spread_mm);
-      }
-      if (at.size() >= 2)
-        *position =
-            RefineByPartnerDistances(*position, kPriorSigmaMm, at, distance, sigma);
+      // The measured labels are not moved by this loop: their positions in
+      // `labels` are those of now.
+      const PartnerTerms terms = LearnedPartnerTerms(
+          *partners, l, *labels, [&](int n) { return reliable_now[n]; });
+      if (terms.at.size() >= 2)
+        *position = RefineByPartnerDistances(*position, kPlacementPriorSigmaMm, terms.at,
+                                             terms.distance, terms.sigma);
     }
     if (use_calibrated && !anchor.offset_reliable) {
       // The distances the calibration motion kept, to the partners measured
@@ -908,8 +913,8 @@ int MarkerInventory::PlaceFromModel(
         sigma.push_back(options_.calibrated_placement_sigma_mm + 2.0 * p.spread_mm);
       }
       if (!at.empty())
-        *position =
-            RefineByPartnerDistances(*position, kPriorSigmaMm, at, distance, sigma);
+        *position = RefineByPartnerDistances(*position, kPlacementPriorSigmaMm, at,
+                                             distance, sigma);
     }
     estimate.found = true;
     estimate.position_in_world_mm = *position;
@@ -1011,8 +1016,8 @@ int MarkerInventory::ResolvePairSwaps(
   auto measured = [&](int l) { return PartnerDistances::Measured((*labels)[l]); };
   // The calibrated distances of label l placed at `at` to its measured
   // partners (`other` placed at `other_at`): held and failed.
-  // `squared` sums the squared misses of the distances to labels other than
-  // `other` (the pair's own distance is the same either way round).
+  // `squared` (may be null) sums the squared misses of the distances to
+  // labels other than `other` (the pair's own is the same either way round).
   auto count = [&](int l, const Eigen::Vector3d& at, int other,
                    const Eigen::Vector3d& other_at, int* held, int* failed,
                    double* squared) {
@@ -1023,7 +1028,7 @@ int MarkerInventory::ResolvePairSwaps(
       const double tolerance =
           options_.pair_swap_tolerance_mm + options_.spread_factor * p.spread_mm;
       const double miss = std::abs((at - q).norm() - p.distance_mm);
-      if (p.label != other) *squared += miss * miss;
+      if (squared != nullptr && p.label != other) *squared += miss * miss;
       if (miss <= tolerance) {
         ++*held;
       } else {
@@ -1036,9 +1041,8 @@ int MarkerInventory::ResolvePairSwaps(
   for (int l = 0; l < num_labels; ++l) {
     if (!measured(l)) continue;
     int held = 0, failed = 0;
-    double squared = 0.0;
     count(l, (*labels)[l].position_in_world_mm, -1, Eigen::Vector3d::Zero(), &held,
-          &failed, &squared);
+          &failed, nullptr);
     if (failed > 0) doubtful.push_back(l);
   }
   int exchanged = 0;
