@@ -105,46 +105,46 @@ TEST(PartnerDistancesTest, CarriesAnUnseenMarkerWithItsPartners) {
   EXPECT_FALSE(partners.Carried(0, partners.Partners(0, 20, 1.0), now, found, 15.0));
 }
 
-TEST(PartnerDistancesTest, RefineMovesAPriorOntoThePartnerDistances) {
-  const Eigen::Vector3d truth(100.0, 50.0, 1200.0);
-  const std::vector<Eigen::Vector3d> at = {
+// Three partners at their exact distances (sigma 1 mm) from `kTruth`.
+const Eigen::Vector3d kTruth(100.0, 50.0, 1200.0);
+struct Trilateration {
+  std::vector<Eigen::Vector3d> at = {
       {160.0, 50.0, 1200.0}, {100.0, 130.0, 1210.0}, {50.0, 70.0, 1240.0}};
   std::vector<double> distance, sigma;
-  for (const Eigen::Vector3d& p : at) {
-    distance.push_back((p - truth).norm());
-    sigma.push_back(1.0);
+  Trilateration() {
+    for (const Eigen::Vector3d& p : at) {
+      distance.push_back((p - kTruth).norm());
+      sigma.push_back(1.0);
+    }
   }
-  const Eigen::Vector3d prior = truth + Eigen::Vector3d(25.0, -20.0, 10.0);
+};
+
+TEST(PartnerDistancesTest, RefineMovesAPriorOntoThePartnerDistances) {
+  const Trilateration t;
+  const Eigen::Vector3d prior = kTruth + Eigen::Vector3d(25.0, -20.0, 10.0);
   const Eigen::Vector3d refined =
-      RefineByPartnerDistances(prior, 30.0, at, distance, sigma);
-  EXPECT_LT((refined - truth).norm(), 2.0);
-  EXPECT_GT((prior - truth).norm(), 30.0);
+      RefineByPartnerDistances(prior, 30.0, t.at, t.distance, t.sigma);
+  EXPECT_LT((refined - kTruth).norm(), 2.0);
+  EXPECT_GT((prior - kTruth).norm(), 30.0);
 }
 
 // A prior held tight across one direction moves along it only.
 TEST(PartnerDistancesTest, RefineWithAMatrixPriorMovesAlongItsLooseDirection) {
-  const Eigen::Vector3d truth(100.0, 50.0, 1200.0);
-  const std::vector<Eigen::Vector3d> at = {
-      {160.0, 50.0, 1200.0}, {100.0, 130.0, 1210.0}, {50.0, 70.0, 1240.0}};
-  std::vector<double> distance, sigma;
-  for (const Eigen::Vector3d& p : at) {
-    distance.push_back((p - truth).norm());
-    sigma.push_back(1.0);
-  }
+  const Trilateration t;
   const Eigen::Vector3d loose = Eigen::Vector3d(1.0, 1.0, 0.0).normalized();
   const Eigen::Matrix3d information =
       (Eigen::Matrix3d::Identity() - loose * loose.transpose()) / (0.5 * 0.5) +
       loose * loose.transpose() / (30.0 * 30.0);
-  const Eigen::Vector3d prior = truth + 25.0 * loose;
+  const Eigen::Vector3d prior = kTruth + 25.0 * loose;
   const Eigen::Vector3d refined =
-      RefineByPartnerDistances(prior, information, at, distance, sigma);
-  EXPECT_LT((refined - truth).norm(), 1.0);
+      RefineByPartnerDistances(prior, information, t.at, t.distance, t.sigma);
+  EXPECT_LT((refined - kTruth).norm(), 1.0);
   EXPECT_LT((refined - prior).cross(loose).norm(), 0.05);
   // The scalar prior is the identity matrix scaled.
-  const Eigen::Vector3d off = truth + Eigen::Vector3d(25.0, -20.0, 10.0);
-  EXPECT_LT((RefineByPartnerDistances(off, Eigen::Matrix3d::Identity() / 900.0, at,
-                                      distance, sigma) -
-             RefineByPartnerDistances(off, 30.0, at, distance, sigma))
+  const Eigen::Vector3d off = kTruth + Eigen::Vector3d(25.0, -20.0, 10.0);
+  EXPECT_LT((RefineByPartnerDistances(off, Eigen::Matrix3d::Identity() / 900.0, t.at,
+                                      t.distance, t.sigma) -
+             RefineByPartnerDistances(off, 30.0, t.at, t.distance, t.sigma))
                 .norm(),
             1e-9);
 }

@@ -47,94 +47,38 @@ MarkerTrajectories EveryOther(const MarkerTrajectories& in) {
   return out;
 }
 
-TEST(SkeletonTrackerRealDataTest, HdmTrialWithTheModelBeatsTheBaseline) {
-  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kTrial;
-  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
-  const fs::path marker_set_path =
-      fs::path(SKELTRACK_RESOURCE_DIR) / "markersets" / "cmu41.toml";
-  MarkerSet marker_set = LoadMarkerSet(marker_set_path);
-  const MarkerTrajectories trial = ReadTrajectories(trial_path);
-
-  // The model from the labelled calibration part (every 2nd of frames
-  // 0-2399, for time), as `skeltrack calibrate --markers TRIAL --start 0
-  // --frames 2400 --stride 2` makes it.
-  MarkerSet calibration_set = marker_set;
-  const MarkerTrajectories calibration_markers =
-      EveryOther(SelectTrialMarkers(trial, &calibration_set, 0, 2400));
-  const CalibrationResult calibration =
-      Calibrate(calibration_markers, calibration_set, DefaultSkeleton(),
-                CalibrationOptions{}, kTrial, marker_set_path.string());
-  ASSERT_FALSE(calibration.fit_frames.empty());
-
-  // Another part of the take, filmed.
-  const MarkerTrajectories markers = SelectTrialMarkers(trial, &marker_set, 3000, 600);
-  RigOptions rig;
-  rig.num_cameras = 8;
-  const std::vector<Camera> cameras =
-      GenerateRig(ComputeMotionVolume(markers, DetectUpAxis(markers, &marker_set)), rig);
-  const Simulation sim = Simulate(markers, marker_set, cameras, SimulatorOptions{});
-
-  SkeletonTracker tracker(sim.capture, DefaultSkeleton(), calibration.model,
-                          SkeletonTrackerOptions{});
-  const TrackResult with_skeleton = tracker.Run(sim.seed);
-  ASSERT_EQ(with_skeleton.num_frames, sim.capture.NumFrames());
-  TrackController baseline(sim.capture, tracker.labels(), TrackControllerOptions{});
-  const TrackResult without = baseline.Run(sim.seed);
-
-  const Evaluation skeleton_score =
-      Evaluate(with_skeleton, sim.truth_markers, &sim.truth_centroids, &sim.capture, {});
-  const Evaluation baseline_score =
-      Evaluate(without, sim.truth_markers, &sim.truth_centroids, &sim.capture, {});
-  // Without the placements on rays, the foreign-pair check and the binocular
-  // pass while a marker is lost.
-  SkeletonTrackerOptions plain;
-  plain.inventory.ray_placement = false;
-  plain.controller.reconstruction.foreign_pair_px = 0.0;
-  plain.binocular_for_missing = false;
-  SkeletonTracker plain_tracker(sim.capture, DefaultSkeleton(), calibration.model, plain);
-  const Evaluation plain_score = Evaluate(plain_tracker.Run(sim.seed), sim.truth_markers,
-                                          &sim.truth_centroids, &sim.capture, {});
-  std::cout << FormatComparisonTable({"skeleton", "without rays", "baseline"},
-                                     {skeleton_score, plain_score, baseline_score});
-  RecordProperty("skeleton_accuracy", fmt::format("{:.5f}", skeleton_score.accuracy));
-  RecordProperty("baseline_accuracy", fmt::format("{:.5f}", baseline_score.accuracy));
-  RecordProperty("skeleton_swaps", std::to_string(skeleton_score.overall.swap));
-  RecordProperty("without_rays_accuracy", fmt::format("{:.5f}", plain_score.accuracy));
-
-  // Measured 99.94 %, 0 swaps (99.97 % before the calibrated distances; 99.44 %
-  // without the rays, the foreign-pair check and the binocular pass while
-  // lost) against the baseline's 90.31 % (151 swaps); the bar leaves a little
-  // room for calibration changes.
-  EXPECT_GE(skeleton_score.accuracy, 0.998);
-  EXPECT_GT(skeleton_score.accuracy, plain_score.accuracy + 0.002);
-  EXPECT_GT(skeleton_score.accuracy, baseline_score.accuracy + 0.05);
-  EXPECT_EQ(skeleton_score.overall.swap, 0);
-  EXPECT_LT(skeleton_score.overall.swap, baseline_score.overall.swap);
-  EXPECT_EQ(skeleton_score.overall.ghost, 0);
-  EXPECT_LE(skeleton_score.overall.missing, 41);  // only before the first fit
-}
-
-// A model calibrated on frames 0-2399 of one labelled take (`skeltrack
-// calibrate --markers CALIBRATION --start 0 --frames 2400`) and a capture of
+// A model calibrated on frames 0-2399 (CalibrationPart) of one labelled take
+// (`skeltrack calibrate --markers CALIBRATION --start 0 --frames 2400`) and a capture of
 // another take or part (`simulate --trial TRIAL --start START --frames FRAMES
 // --cameras N --rig-seed K --seed K`).
 struct RealCase {
   CalibrationResult calibration;
   Simulation sim;
 };
+
+// The marker set and the calibration's frames (from frame 0; every 2nd of
+// them: `--stride 2`).
+struct CalibrationPart {
+  std::string marker_set = "cmu41.toml";
+  int frames = 2400;
+  bool every_other = false;
+};
+
 RealCase MakeRealCase(const fs::path& calibration_trial, const fs::path& trial_path,
                       int start, int frames, int cameras, int rig_seed, int seed,
-                      SimulatorOptions simulator = {}) {
+                      SimulatorOptions simulator = {}, const CalibrationPart& part = {}) {
   const fs::path marker_set_path =
-      fs::path(SKELTRACK_RESOURCE_DIR) / "markersets" / "cmu41.toml";
+      fs::path(SKELTRACK_RESOURCE_DIR) / "markersets" / part.marker_set;
   MarkerSet marker_set = LoadMarkerSet(marker_set_path);
   RealCase out;
   {
     MarkerSet calibration_set = marker_set;
-    out.calibration = Calibrate(SelectTrialMarkers(ReadTrajectories(calibration_trial),
-                                                   &calibration_set, 0, 2400),
-                                calibration_set, DefaultSkeleton(), CalibrationOptions{},
-                                calibration_trial.string(), marker_set_path.string());
+    MarkerTrajectories calibration_markers = SelectTrialMarkers(
+        ReadTrajectories(calibration_trial), &calibration_set, 0, part.frames);
+    if (part.every_other) calibration_markers = EveryOther(calibration_markers);
+    out.calibration = Calibrate(calibration_markers, calibration_set, DefaultSkeleton(),
+                                CalibrationOptions{}, calibration_trial.string(),
+                                marker_set_path.string());
   }
   const MarkerTrajectories markers =
       SelectTrialMarkers(ReadTrajectories(trial_path), &marker_set, start, frames);
@@ -162,6 +106,16 @@ void ThroughFiles(const std::string& name, Simulation* sim) {
 Evaluation TrackAndScore(const RealCase& c, const SkeletonTrackerOptions& options) {
   SkeletonTracker tracker(c.sim.capture, DefaultSkeleton(), c.calibration.model, options);
   return Evaluate(tracker.Run(c.sim.seed), c.sim.truth_markers, &c.sim.truth_centroids,
+                  &c.sim.capture, {});
+}
+
+// The paper's baseline (`track --no-skeleton`) on the model's labels.
+Evaluation BaselineScore(const RealCase& c) {
+  std::vector<std::string> labels;
+  for (const MarkerAttachment& marker : c.calibration.model.marker_model.markers)
+    labels.push_back(marker.label);
+  TrackController baseline(c.sim.capture, labels, TrackControllerOptions{});
+  return Evaluate(baseline.Run(c.sim.seed), c.sim.truth_markers, &c.sim.truth_centroids,
                   &c.sim.capture, {});
 }
 
@@ -200,6 +154,42 @@ SkeletonTrackerOptions NarrowRays() {
 SkeletonTrackerOptions SkeletonDepth(SkeletonTrackerOptions options = {}) {
   options.inventory.ray_partner_depth = false;
   return options;
+}
+
+TEST(SkeletonTrackerRealDataTest, HdmTrialWithTheModelBeatsTheBaseline) {
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kTrial;
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  // The model from the labelled calibration part (every 2nd of frames
+  // 0-2399, for time), as `skeltrack calibrate --markers TRIAL --start 0
+  // --frames 2400 --stride 2` makes it; another part of the take, filmed.
+  const RealCase c = MakeRealCase(trial_path, trial_path, 3000, 600, 8, 1, 1, {},
+                                  {"cmu41.toml", 2400, true});
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  const Evaluation skeleton_score = TrackAndScore(c, SkeletonTrackerOptions{});
+  const Evaluation baseline_score = BaselineScore(c);
+  // Without the placements on rays, the foreign-pair check and the binocular
+  // pass while a marker is lost.
+  SkeletonTrackerOptions plain;
+  plain.inventory.ray_placement = false;
+  plain.controller.reconstruction.foreign_pair_px = 0.0;
+  plain.binocular_for_missing = false;
+  const Evaluation plain_score = TrackAndScore(c, plain);
+  ShowRuns({"skeleton", "without rays", "baseline"},
+           {skeleton_score, plain_score, baseline_score});
+  RecordProperty("baseline_accuracy", fmt::format("{:.5f}", baseline_score.accuracy));
+  RecordProperty("without_rays_accuracy", fmt::format("{:.5f}", plain_score.accuracy));
+
+  // Measured 99.94 %, 0 swaps (99.97 % before the calibrated distances; 99.44 %
+  // without the rays, the foreign-pair check and the binocular pass while
+  // lost) against the baseline's 90.31 % (151 swaps); the bar leaves a little
+  // room for calibration changes.
+  EXPECT_GE(skeleton_score.accuracy, 0.998);
+  EXPECT_GT(skeleton_score.accuracy, plain_score.accuracy + 0.002);
+  EXPECT_GT(skeleton_score.accuracy, baseline_score.accuracy + 0.05);
+  EXPECT_EQ(skeleton_score.overall.swap, 0);
+  EXPECT_LT(skeleton_score.overall.swap, baseline_score.overall.swap);
+  EXPECT_EQ(skeleton_score.overall.ghost, 0);
+  EXPECT_LE(skeleton_score.overall.missing, 41);  // only before the first fit
 }
 
 TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
@@ -323,7 +313,6 @@ TEST(SkeletonTrackerRealDataTest, HdmWristBarsTwistIsNoSwap) {
   ShowRuns({"skeleton", "pair check without the gain"}, {now, before});
 
   // Measured 99.68 % / 0 swaps; 98.87 % / 398 without the gain.
-
   EXPECT_GE(now.accuracy, 0.99);
   EXPECT_LT(now.overall.swap, 20);
   EXPECT_GT(before.overall.swap, 200);
@@ -337,38 +326,19 @@ TEST(SkeletonTrackerRealDataTest, PlugInGaitServeWithTheModelBeatsTheBaseline) {
   const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) /
                               "kineticstoolkit/data/kinematics_tennis_serve.c3d";
   if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
-  const fs::path marker_set_path =
-      fs::path(SKELTRACK_RESOURCE_DIR) / "markersets" / "plugin_gait.toml";
-  MarkerSet marker_set = LoadMarkerSet(marker_set_path);
-  const MarkerTrajectories trial = ReadTrajectories(trial_path);
-  MarkerSet calibration_set = marker_set;
-  const CalibrationResult calibration =
-      Calibrate(EveryOther(SelectTrialMarkers(trial, &calibration_set, 0, 600)),
-                calibration_set, DefaultSkeleton(), CalibrationOptions{},
-                trial_path.string(), marker_set_path.string());
-  ASSERT_FALSE(calibration.fit_frames.empty());
-  const MarkerTrajectories markers = SelectTrialMarkers(trial, &marker_set, 600, 492);
-  RigOptions rig;
-  rig.num_cameras = 8;
-  const Simulation sim = Simulate(
-      markers, marker_set,
-      GenerateRig(ComputeMotionVolume(markers, DetectUpAxis(markers, &marker_set)), rig),
-      SimulatorOptions{});
-  SkeletonTracker tracker(sim.capture, DefaultSkeleton(), calibration.model,
-                          SkeletonTrackerOptions{});
-  const Evaluation with_skeleton = Evaluate(tracker.Run(sim.seed), sim.truth_markers,
-                                            &sim.truth_centroids, &sim.capture, {});
-  TrackController baseline(sim.capture, tracker.labels(), TrackControllerOptions{});
-  const Evaluation without = Evaluate(baseline.Run(sim.seed), sim.truth_markers,
-                                      &sim.truth_centroids, &sim.capture, {});
+  const RealCase c = MakeRealCase(trial_path, trial_path, 600, 492, 8, 1, 1, {},
+                                  {"plugin_gait.toml", 600, true});
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  const Evaluation with_skeleton = TrackAndScore(c, SkeletonTrackerOptions{});
+  const Evaluation without = BaselineScore(c);
   ShowRuns({"skeleton", "baseline"}, {with_skeleton, without});
 
-  // Measured 86.17 % / 995 swaps against the baseline's 67.54 % / 546, far
+  // Measured 89.54 % / 1006 swaps against the baseline's 67.54 % / 546, far
   // from the CMU and HDM05 takes: the calibration's fit misses its own frames
   // by ~75 mm RMS there (the upper arm's twist on its bounds overhead; no
   // shoulder girdle; tests/bench/RESULTS.md). One label-frame on a ghost's
   // centroid (the baseline: 3).
-  EXPECT_GE(with_skeleton.accuracy, 0.84);
+  EXPECT_GE(with_skeleton.accuracy, 0.87);
   EXPECT_GT(with_skeleton.accuracy, without.accuracy + 0.15);
   EXPECT_LE(with_skeleton.overall.ghost, 2);
 }
