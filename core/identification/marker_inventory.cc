@@ -63,6 +63,49 @@ PartnerTerms LearnedPartnerTerms(const PartnerDistances& partners, int label,
   return terms;
 }
 
+// Whether a learned rigid pair may place label l at `expected` (where the
+// fitted skeleton or the placement puts it) from partner n at `partner`: a
+// pair on two segments was learned while the joint between them stayed
+// still; where the model lists the pairs the calibration motion kept rigid,
+// an unlisted one places the label only while the skeleton agrees the joint
+// still keeps the distance (a pelvis marker learned with the chest or the
+// thigh while the subject stood is not carried along when the trunk bends or
+// the hip flexes). A pair of one segment always may.
+class AdmittedPairs {
+ public:
+  AdmittedPairs(const PartnerDistances* partners,
+                const std::vector<std::vector<RigidPartner>>* calibrated, int num_labels)
+      : partners_(partners),
+        calibrated_(calibrated),
+        lists_pairs_(calibrated != nullptr &&
+                     static_cast<int>(calibrated->size()) == num_labels &&
+                     std::any_of(calibrated->begin(), calibrated->end(),
+                                 [](const std::vector<RigidPartner>& of) {
+                                   return !of.empty();
+                                 })) {}
+  // Without the skeleton's say: a pair on two bones' ends only if listed.
+  bool operator()(int l, int n) const {
+    return !lists_pairs_ || !partners_->Get(l, n).across_joint || Listed(l, n);
+  }
+  bool operator()(int l, int n, const Eigen::Vector3d& expected,
+                  const Eigen::Vector3d& partner) const {
+    const PartnerDistances::Stat& stat = partners_->Get(l, n);
+    if (!lists_pairs_ || !stat.two_segments || Listed(l, n)) return true;
+    return std::abs((expected - partner).norm() - stat.mean_mm) <=
+           kUnlistedPairGateSigmas * kLearnedDistanceSigmaMm + 2.0 * stat.spread_mm;
+  }
+
+ private:
+  bool Listed(int l, int n) const {
+    return std::any_of((*calibrated_)[l].begin(), (*calibrated_)[l].end(),
+                       [n](const RigidPartner& p) { return p.label == n; });
+  }
+  static constexpr double kUnlistedPairGateSigmas = 3.0;
+  const PartnerDistances* partners_;
+  const std::vector<std::vector<RigidPartner>>* calibrated_;
+  bool lists_pairs_;
+};
+
 bool HasAnchor(const BodyState& body, int label) {
   return body.valid && label < body.NumLabels() && body.anchors[label].joint >= 0;
 }
@@ -530,18 +573,9 @@ int MarkerInventory::PlaceOnRays(
   }
   const bool use_partner_depth = partners != nullptr && options_.ray_partner_depth &&
                                  partners->NumLabels() == num_labels;
-  // A pair across a joint learned while the joint stayed still is rigid
-  // only if the calibration motion kept it too, where the model lists pairs
-  // (a pair of one segment always is).
-  const bool lists_pairs =
-      calibrated != nullptr && static_cast<int>(calibrated->size()) == num_labels &&
-      std::any_of(calibrated->begin(), calibrated->end(),
-                  [](const std::vector<RigidPartner>& of) { return !of.empty(); });
+  const AdmittedPairs admitted_pair(partners, calibrated, num_labels);
   auto admitted = [&](int l, int n) {
-    if (!PartnerDistances::Measured((*labels)[n])) return false;
-    if (!lists_pairs || !partners->Get(l, n).across_joint) return true;
-    return std::any_of((*calibrated)[l].begin(), (*calibrated)[l].end(),
-                       [n](const RigidPartner& p) { return p.label == n; });
+    return PartnerDistances::Measured((*labels)[n]) && admitted_pair(l, n);
   };
   // Across the ray the image holds the point; along it, the placement's prior.
   constexpr double kAcrossSigmaMm = 0.5;
@@ -850,6 +884,8 @@ int MarkerInventory::PlaceFromModel(
                               calibrated->size() == labels->size();
   const bool use_partners = partners != nullptr && options_.partners &&
                             partners->NumLabels() == static_cast<int>(labels->size());
+  const AdmittedPairs admitted_pair(partners, calibrated,
+                                    static_cast<int>(labels->size()));
   std::vector<Eigen::Vector3d> now_in_world_mm;
   std::vector<bool> reliable_now;
   if (use_partners || use_calibrated) {
@@ -880,7 +916,13 @@ int MarkerInventory::PlaceFromModel(
       // The marker's rigid partners seen now place it better than the
       // fitted skeleton where they can (the model's offsets are biased in
       // postures calibration did not show).
-      const std::vector<int>& rigid = partners->Rigid(l);
+      const Eigen::Vector3d fitted = *position;
+      auto usable = [&](int n) {
+        return reliable_now[n] && admitted_pair(l, n, fitted, now_in_world_mm[n]);
+      };
+      std::vector<int> rigid;
+      for (const int n : partners->Rigid(l))
+        if (usable(n)) rigid.push_back(n);
       constexpr double kMinPartnerSpreadMm = 15.0;
       if (const std::optional<Eigen::Vector3d> carried = partners->Carried(
               l, rigid, now_in_world_mm, reliable_now, kMinPartnerSpreadMm)) {
@@ -888,8 +930,7 @@ int MarkerInventory::PlaceFromModel(
       }
       // The measured labels are not moved by this loop: their positions in
       // `labels` are those of now.
-      const PartnerTerms terms = LearnedPartnerTerms(
-          *partners, l, *labels, [&](int n) { return reliable_now[n]; });
+      const PartnerTerms terms = LearnedPartnerTerms(*partners, l, *labels, usable);
       if (terms.at.size() >= 2)
         *position = RefineByPartnerDistances(*position, kPlacementPriorSigmaMm, terms.at,
                                              terms.distance, terms.sigma);

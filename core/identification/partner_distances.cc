@@ -40,8 +40,15 @@ void PartnerDistances::Update(const std::vector<LabelEstimate>& labels,
         // between them is still, and the learned spread of such a pair is
         // small exactly then: they need half the spread.
         const bool across = !same_segment && !same_joint;
-        stats_[static_cast<size_t>(a) * num_labels_ + b].across_joint = across;
-        stats_[static_cast<size_t>(b) * num_labels_ + a].across_joint = across;
+        // Two markers of one joint on two segments (a pelvis marker and a
+        // thigh marker of the hip) move apart with it all the same.
+        const bool two_segments =
+            !same_segment && (across || (x.segment >= 0 && y.segment >= 0));
+        for (const size_t i : {static_cast<size_t>(a) * num_labels_ + b,
+                               static_cast<size_t>(b) * num_labels_ + a}) {
+          stats_[i].across_joint = across;
+          stats_[i].two_segments = two_segments;
+        }
         pairs_.emplace_back(a, b);
         related_[a].push_back(b);
         related_[b].push_back(a);
@@ -63,7 +70,7 @@ void PartnerDistances::Update(const std::vector<LabelEstimate>& labels,
         stats_[static_cast<size_t>(b) * num_labels_ + a] = s;
         continue;
       }
-      s = Stat{.across_joint = s.across_joint};
+      s = Stat{.across_joint = s.across_joint, .two_segments = s.two_segments};
     }
     s.rejected_in_row = 0;
     ++s.samples;

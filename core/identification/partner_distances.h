@@ -32,6 +32,9 @@ class PartnerDistances {
     // On the two ends of one bone (not one segment, not one joint): a rigid
     // pair only with half the spread.
     bool across_joint = false;
+    // On two segments (across a joint, or two of one joint's segments): the
+    // pair is rigid only while the joint between them is still.
+    bool two_segments = false;
   };
   static constexpr int kWindow = 50;
   // Samples in a row off the learned distance after which it is learnt anew.

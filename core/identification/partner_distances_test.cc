@@ -220,6 +220,55 @@ TEST(PartnerDistancesTest, ARayPlacementTakesItsDepthFromTheRigidPartners) {
   EXPECT_NEAR(place(off, true, false, nullptr), 25.0, 0.1);
 }
 
+// A marker on the other segment of its joint (a pelvis marker and the
+// thigh's of one hip), learned rigid with that segment's markers while the
+// joint stood still, where the model lists no such pair: while the skeleton
+// agrees the joint is still, the partners place it (the skeleton's placement
+// 12 mm off); once the fitted joint has turned it 90 degrees, the partners'
+// old distances do not drag it back, the skeleton's placement stands.
+TEST(PartnerDistancesTest, APairOnTwoSegmentsOfAJointPlacesOnlyWhileTheSkeletonAgrees) {
+  constexpr int kFrame = 30;
+  auto body_at = [](int frame, const Eigen::Vector3d& fitted) {
+    BodyState body = OneSegmentBody(frame);
+    body.anchors[0].segment = 1;  // joint 0's other segment
+    for (MarkerAnchor& anchor : body.anchors) {
+      anchor.offset_reliable = true;
+      anchor.offset_spread_mm = 2.0;
+    }
+    body.anchors[0].model_in_world_mm = fitted;
+    return body;
+  };
+  PartnerDistances partners(kLabels);
+  for (int f = 0; f < kFrame; ++f)
+    partners.Update(FrameLabels(f), body_at(f, MarkerAt(0, f)));
+  ASSERT_EQ(partners.Rigid(0).size(), static_cast<size_t>(kLabels - 1));
+  EXPECT_TRUE(partners.Get(0, 1).two_segments);
+  EXPECT_FALSE(partners.Get(0, 1).across_joint);
+  EXPECT_FALSE(partners.Get(1, 2).two_segments);
+  std::vector<std::vector<RigidPartner>> others(kLabels);
+  others[1].push_back(RigidPartner{2, (kOffsets[1] - kOffsets[2]).norm()});
+  others[2].push_back(RigidPartner{1, (kOffsets[1] - kOffsets[2]).norm()});
+  const LabelHistory history(kLabels);
+  auto place = [&](const Eigen::Vector3d& fitted) {
+    std::vector<LabelEstimate> labels = FrameLabels(kFrame);
+    labels[0] = LabelEstimate{};
+    EXPECT_EQ(MarkerInventory({}, InventoryOptions{})
+                  .PlaceFromModel(body_at(kFrame, fitted), history, {0}, &labels,
+                                  &partners, &others),
+              1);
+    return labels[0].position_in_world_mm;
+  };
+  const Eigen::Vector3d still = MarkerAt(0, kFrame);
+  EXPECT_LT((place(still + Eigen::Vector3d(0, 0, 12)) - still).norm(), 1.0);
+  const Eigen::AngleAxisd turn(0.03 * kFrame,
+                               Eigen::Vector3d(0.2, 0.3, 1.0).normalized());
+  const Eigen::Vector3d turned =
+      JointAt(kFrame) +
+      turn * (Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()) * kOffsets[0]);
+  EXPECT_GT((turned - still).norm(), 80.0);
+  EXPECT_LT((place(turned) - turned).norm(), 1e-6);
+}
+
 TEST(PartnerDistancesTest, InventoryResolvesASwapAndDropsAWrongPoint) {
   const PartnerDistances partners = Learned(30);
   const MarkerInventory inventory(testing::RingRig(4), InventoryOptions{});
