@@ -268,6 +268,10 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
       {"ray-partner-depth",
        "A marker on one camera's ray takes its depth from its rigid partners' distances",
        "", &O::ray_partner_depth, 0.0, 1.0},
+      {"ray-unclaimed-pairs",
+       "A placed marker's ray may take an image only a two-camera point no label took "
+       "holds",
+       "", &O::ray_takes_unclaimed_pairs, 0.0, 1.0},
       {"ray-consistency",
        "Two cameras' rays agree when both pass this close to their point", "mm",
        &O::ray_consistency_mm, 0.1, 1000.0},

@@ -152,6 +152,11 @@ struct InventoryOptions {
   // joint only when the model's marker_pairs list it, if the model lists
   // any). Switchable.
   bool ray_partner_depth = true;
+  // A placed marker's ray may take an image a two-camera point no label
+  // took holds (that point a stereo match of the marker's image with another
+  // marker's or a ghost's; the image goes back to it when no ray takes it).
+  // Switchable.
+  bool ray_takes_unclaimed_pairs = true;
 
   // Beyond the paper: a placed marker whose offset is unreliable is refined
   // by its calibrated distances (RigidPartner) to the partners measured now

@@ -449,6 +449,41 @@ class MonocularStep : public TrackStep {
   Loop& loop_;
 };
 
+// A centroid a 3-D point holds.
+struct HeldImage {
+  int camera = -1;
+  int index = -1;
+  int point = -1;
+};
+
+// Frees in `owners` the images of the two-camera points no label took (a
+// stereo match of a marker's image with another marker's or a ghost's: a
+// marker one camera sees loses its only image to it); returns them so that
+// those no ray takes go back to their points. A point of three or more
+// cameras keeps its images (a marker whose label is lost, more likely).
+std::vector<HeldImage> FreeUnclaimedPairs(const std::vector<ReconstructedPoint>& points,
+                                          const std::vector<LabelEstimate>& labels,
+                                          CentroidOwners* owners) {
+  std::vector<bool> kept(points.size());
+  for (size_t p = 0; p < points.size(); ++p) kept[p] = points[p].centroids.size() > 2;
+  for (const LabelEstimate& estimate : labels) {
+    if (estimate.found && estimate.point >= 0 &&
+        estimate.point < static_cast<int>(kept.size()))
+      kept[estimate.point] = true;
+  }
+  std::vector<HeldImage> freed;
+  for (int c = 0; c < static_cast<int>(owners->size()); ++c) {
+    for (int i = 0; i < static_cast<int>((*owners)[c].size()); ++i) {
+      int& owner = (*owners)[c][i];
+      if (owner >= 0 && owner < static_cast<int>(kept.size()) && !kept[owner]) {
+        freed.push_back({c, i, owner});
+        owner = -1;
+      }
+    }
+  }
+  return freed;
+}
+
 // 2-D tracking's word: the label a centroid's link leads to in f-1 (-1 for
 // none). False when the frame has no links.
 bool LinkedLabels(const TrackContext& context, CentroidLabels* linked) {
@@ -730,9 +765,17 @@ class PlaceStep : public TrackStep {
     }
     CentroidLabels linked;
     const bool has_links = LinkedLabels(context, &linked);
+    const std::vector<HeldImage> freed =
+        L.options.inventory.ray_takes_unclaimed_pairs
+            ? FreeUnclaimedPairs(current.points, L.labels, &current.owners)
+            : std::vector<HeldImage>{};
     const int on_rays = L.inventory.PlaceOnRays(
         current.observations, body, L.history, has_links ? &linked : nullptr,
         without_point, &current.owners, &L.labels, &L.partners, &L.calibrated_pairs);
+    for (const HeldImage& image : freed) {
+      int& owner = current.owners[image.camera][image.index];
+      if (owner == -1) owner = image.point;
+    }
     // A monocular point whose ray disagrees with the skeleton keeps its
     // sphere's depth (when its centroid was not taken meanwhile).
     int stayed_placed = 0;

@@ -202,24 +202,31 @@ TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
   const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
   const Evaluation narrow = TrackAndScore(c, WithCalibratedPlacement(NarrowRays()));
   const Evaluation no_placement = TrackAndScore(c, NarrowRays());
-  // ... and the segment swap check with reliable offsets only.
+  // ... and the segment swap check with reliable offsets only; and the
+  // placed markers' rays kept off the images of two-camera points no label
+  // took.
   SkeletonTrackerOptions reliable_only = NarrowRays();
   reliable_only.inventory.segment_swap_max_spread_mm = 0.0;
+  const Evaluation reliable = TrackAndScore(c, reliable_only);
+  reliable_only.inventory.ray_takes_unclaimed_pairs = false;
   const Evaluation before = TrackAndScore(c, reliable_only);
   ShowRuns({"skeleton", "20 mm ray gate, calibrated placement", "20 mm ray gate",
-            "+ reliable offsets only"},
-           {now, narrow, no_placement, before});
+            "+ reliable offsets only", "+ unclaimed pairs kept"},
+           {now, narrow, no_placement, reliable, before});
 
-  // Measured 95.83 % / 5 swaps; with the 20 mm ray gate and the calibrated
-  // placement 95.21 % / 52, 95.08 % / 88 without the placement, 91.70 % /
-  // 1629 with reliable offsets only too (LWRA and LWRB exchanged from frame
-  // 232 to the end).
+  // Measured 95.88 % / 2 swaps; with the 20 mm ray gate and the calibrated
+  // placement 95.37 % / 49, 95.18 % / 75 without the placement, the same
+  // with reliable offsets only too, 91.71 % / 1629 with the unclaimed pairs'
+  // images kept from the rays as well (LWRA and LWRB exchanged from frame
+  // 232 to the end; either check alone prevents it).
   EXPECT_GE(now.accuracy, 0.945);
   EXPECT_LT(now.overall.swap, 50);
   EXPECT_GE(narrow.accuracy, 0.94);
   EXPECT_LT(narrow.overall.swap, 150);
   EXPECT_GT(no_placement.accuracy, before.accuracy + 0.03);
   EXPECT_LT(5 * no_placement.overall.swap, before.overall.swap);
+  EXPECT_GT(reliable.accuracy, before.accuracy + 0.03);
+  EXPECT_LT(5 * reliable.overall.swap, before.overall.swap);
   EXPECT_EQ(now.overall.ghost, 0);
 }
 

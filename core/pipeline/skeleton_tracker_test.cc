@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -263,6 +264,91 @@ TEST_F(SkeletonTrackerTest, AMarkerOneCameraSeesIsPlacedOnItsRay) {
   const Placement fitted_to_rays = run(true, true);
   EXPECT_GE(fitted_to_rays.within_15_mm, kept_rows * 98 / 100);
   EXPECT_LT(fitted_to_rays.mean_error_mm, 5.0);
+}
+
+// As above, and in every frame a ghost in another camera lies on the
+// epipolar line of the marker's only image, 60 mm deeper along its ray: the
+// two-camera point they make holds the marker's image, and no label takes
+// that point. The placed marker's ray takes the image all the same.
+TEST_F(SkeletonTrackerTest, AMarkerOneCameraSeesTakesItsImageFromAGhostPair) {
+  const std::string target = "RWRA";
+  constexpr int kFirst = 150;
+  constexpr int kLast = 249;
+  constexpr double kGhostDepthMm = 60.0;
+  Capture kept;
+  TruthCentroids kept_truth;
+  std::vector<std::vector<int>> seen_by;
+  ASSERT_GE(KeepCameras(*scene_, target, kFirst, kLast, 1, &kept, &kept_truth, &seen_by),
+            90);
+  const int label = scene_->truth_markers.Find(target);
+  ASSERT_GE(label, 0);
+  // The ghost of frame f: camera and pixel, in the camera seeing most
+  // across the marker's ray.
+  std::vector<std::pair<int, Eigen::Vector2d>> ghost(
+      kept.NumFrames(), std::make_pair(-1, Eigen::Vector2d(Eigen::Vector2d::Zero())));
+  for (int f = kFirst; f <= kLast; ++f) {
+    if (seen_by[f].size() != 1 || !scene_->truth_markers.Valid(f, label)) continue;
+    const Camera& seeing = kept.cameras[seen_by[f][0]];
+    const Eigen::Vector3d marker = scene_->truth_markers.Position(f, label);
+    const Eigen::Vector3d sight = (marker - seeing.CenterInWorld()).normalized();
+    const Eigen::Vector3d deeper = marker + kGhostDepthMm * sight;
+    double best = 0.0;
+    for (int c = 0; c < kept.NumCameras(); ++c) {
+      if (c == seen_by[f][0]) continue;
+      const std::optional<Eigen::Vector2d> pixel = kept.cameras[c].Project(deeper);
+      if (!pixel || !kept.cameras[c].InImage(*pixel)) continue;
+      const double across =
+          sight.cross((deeper - kept.cameras[c].CenterInWorld()).normalized()).norm();
+      if (across > best) {
+        best = across;
+        ghost[f] = {c, *pixel};
+      }
+    }
+  }
+  Capture capture = kept;
+  TruthCentroids truth;
+  truth.camera_names = kept_truth.camera_names;
+  int ghosts = 0;
+  for (size_t r = 0; r < kept_truth.rows.size(); ++r) {
+    const TruthCentroid& row = kept_truth.rows[r];
+    truth.rows.push_back(row);
+    const bool group_ends = r + 1 == kept_truth.rows.size() ||
+                            kept_truth.rows[r + 1].frame != row.frame ||
+                            kept_truth.rows[r + 1].camera != row.camera;
+    const int camera = capture.CameraIndex(truth.camera_names[row.camera]);
+    if (!group_ends || ghost[row.frame].first != camera) continue;
+    capture.frames[row.frame][camera].push_back(ghost[row.frame].second);
+    truth.rows.push_back({row.frame, row.camera, ghost[row.frame].second, "ghost"});
+    ++ghosts;
+  }
+  ASSERT_GE(ghosts, 90);
+  auto run = [&](bool takes_unclaimed) {
+    SkeletonTrackerOptions options;
+    options.inventory.ray_takes_unclaimed_pairs = takes_unclaimed;
+    SkeletonTracker tracker(capture, DefaultSkeleton(), scene_->model, options);
+    tracker.SetTruthCentroids(truth);
+    const TrackResult result = tracker.Run(scene_->seed);
+    const int l = result.FindLabel(target);
+    EXPECT_GE(l, 0);
+    int on_ray = 0, within_15_mm = 0;
+    for (int f = kFirst; f <= kLast; ++f) {
+      if (seen_by[f].size() != 1 || !scene_->truth_markers.Valid(f, label)) continue;
+      const LabelledPoint& point = result.At(f, l);
+      on_ray += point.source == MarkerSource::kMonocular && point.cameras.size() == 1 &&
+                point.cameras[0] == seen_by[f][0];
+      within_15_mm +=
+          (point.position_mm - scene_->truth_markers.Position(f, label)).norm() <= 15.0;
+    }
+    std::cout << target << " with a ghost pairing its image, unclaimed pairs "
+              << (takes_unclaimed ? "taken" : "kept") << ": on its ray " << on_ray
+              << " frames, within 15 mm " << within_15_mm << "\n";
+    return std::make_pair(on_ray, within_15_mm);
+  };
+  const auto [on_ray, within] = run(true);
+  const auto [kept_on_ray, kept_within] = run(false);
+  EXPECT_GE(on_ray, ghosts * 9 / 10);
+  EXPECT_GE(within, ghosts * 95 / 100);
+  EXPECT_LT(kept_on_ray, on_ray / 2);
 }
 
 // A marker hidden for half a second, then seen by two cameras only, is
