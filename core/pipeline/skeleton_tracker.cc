@@ -62,6 +62,10 @@ const OptionRegistry<SkeletonTrackerOptions>& SkeletonTrackerOptions::Registry()
        "A monocular marker enters the skeleton fit as its camera ray, not its sphere "
        "point",
        "", &O::fit_monocular_rays, 0.0, 1.0},
+      {"tracking-margins",
+       "The fit may take a DOF past its limits by the skeleton's tracking margin "
+       "(the shoulder's internal rotation)",
+       "", &O::tracking_margins, 0.0, 1.0},
       {"binocular-for-missing",
        "Binocular reconstruction also while a label was not measured in the previous "
        "frame",
@@ -85,10 +89,10 @@ const OptionRegistry<SkeletonTrackerOptions>& SkeletonTrackerOptions::Registry()
 
 // Everything the skeleton-based steps share over one run.
 struct SkeletonTracker::Loop {
-  Loop(const Capture& capture, const SkeletonDefinition& skeleton,
+  Loop(const Capture& capture, const SkeletonDefinition& given,
        const CalibrationModel& model, const SkeletonTrackerOptions& options)
       : capture(capture),
-        skeleton(skeleton),
+        skeleton(options.tracking_margins ? given.WithTrackingMargins() : given),
         calibrated_marker_model(model.marker_model),
         marker_model(model.marker_model),
         bone_lengths_mm(model.BoneLengths(skeleton)),
@@ -200,7 +204,7 @@ struct SkeletonTracker::Loop {
   }
 
   const Capture& capture;
-  const SkeletonDefinition& skeleton;
+  const SkeletonDefinition skeleton;  // with its tracking margins
   const MarkerModel& calibrated_marker_model;
   MarkerModel marker_model;  // the calibrated one plus the spheres discovered
   Eigen::VectorXd bone_lengths_mm;

@@ -55,6 +55,9 @@ struct SkeletonTrackerOptions {
   // missing (HDM05 bd: LSHO, seen by two cameras for 50 frames). Labels never
   // measured (not in the seed) do not count.
   bool binocular_for_missing = true;
+  // The fit may take a DOF past its limits by its tracking margin
+  // (DofDefinition::tracking_margin_rad). Switchable.
+  bool tracking_margins = true;
   // Fewer identified markers than this: no fit, the posture is extrapolated.
   int min_fit_markers = 6;
   // Fit at least every this many frames; a frame where a marker was not

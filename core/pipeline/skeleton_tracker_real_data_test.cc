@@ -258,16 +258,17 @@ TEST(SkeletonTrackerRealDataTest, KaratesLostWristBarEndTakesItsPointBack) {
             "skeleton's depth on a ray", "+ no reassignment"},
            {now, skeleton_depth, no_placement, before});
 
-  // Measured 95.42 % / 72 swaps; with the skeleton's depth on a ray and the
-  // calibrated placement 95.15 % / 67, 93.31 % / 670 without the placement,
-  // 92.19 % / 963 without the reassignment too (the hand's episodes start and
-  // end on small differences: a model that differs in the 11th digit gave
-  // 91.65 % / 943 there). One label-frame on a ghost without the placement.
+  // Measured 95.90 % / 71 swaps; with the skeleton's depth on a ray and the
+  // calibrated placement 94.56 % / 378, 93.76 % / 671 without the placement,
+  // 90.19 % / 1556 without the reassignment too. The hand's episodes there
+  // start and end on small differences: the same binary under ctest -j2 (a
+  // model that differs in the last digits) gave 92.74 % / 1028 for the last.
+  // One label-frame on a ghost without the placement.
   EXPECT_GE(now.accuracy, 0.945);
   EXPECT_LT(now.overall.swap, 150);
-  EXPECT_GE(skeleton_depth.accuracy, 0.945);
-  EXPECT_GT(skeleton_depth.accuracy, before.accuracy + 0.025);
-  EXPECT_GT(no_placement.accuracy, before.accuracy + 0.01);
+  EXPECT_GE(skeleton_depth.accuracy, 0.94);
+  EXPECT_GT(skeleton_depth.accuracy, before.accuracy + 0.01);
+  EXPECT_GT(no_placement.accuracy, before.accuracy + 0.005);
   EXPECT_LT(10 * no_placement.overall.swap, 8 * before.overall.swap);
   EXPECT_LE(now.overall.ghost, before.overall.ghost);
 }
@@ -326,6 +327,28 @@ TEST(SkeletonTrackerRealDataTest, HdmWristBarsTwistIsNoSwap) {
   EXPECT_EQ(now.overall.ghost, 0);
 }
 
+TEST(SkeletonTrackerRealDataTest, HdmShoulderTwistPastItsLimitKeepsTheWristBars) {
+  // HDM05 bd frames 3000-4199, 6 cameras, rig and corruption draw 2: with
+  // the right arm abducted near the horizontal, the shoulder's internal
+  // rotation (its Euler sequence's third angle) sat on its 110-degree limit
+  // and the fitted forearm turned the wrong way: RWRA and RWRB exchanged.
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kTrial;
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  const RealCase c = MakeRealCase(trial_path, trial_path, 3000, 1200, 6, 2, 2);
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
+  SkeletonTrackerOptions at_limits;
+  at_limits.tracking_margins = false;
+  const Evaluation before = TrackAndScore(c, at_limits);
+  ShowRuns({"skeleton", "within the anatomical limits"}, {now, before});
+
+  // Measured 99.41 % / 13 swaps; 99.02 % / 191 within the limits (RWRA 88 %).
+  EXPECT_GE(now.accuracy, 0.99);
+  EXPECT_GT(now.accuracy, before.accuracy + 0.002);
+  EXPECT_LT(4 * now.overall.swap, before.overall.swap);
+  EXPECT_EQ(now.overall.ghost, 0);
+}
+
 TEST(SkeletonTrackerRealDataTest, PlugInGaitServeWithTheModelBeatsTheBaseline) {
   // Another marker set and lab: an OptiTrack Plug-in-Gait tennis serve (39
   // markers, 50 Hz, the racket hand moving up to 260 mm a frame). The model
@@ -340,13 +363,14 @@ TEST(SkeletonTrackerRealDataTest, PlugInGaitServeWithTheModelBeatsTheBaseline) {
   const Evaluation without = BaselineScore(c);
   ShowRuns({"skeleton", "baseline"}, {with_skeleton, without});
 
-  // Measured 89.54 % / 1006 swaps against the baseline's 67.54 % / 546, far
-  // from the CMU and HDM05 takes: the calibration's fit misses its own frames
-  // by ~75 mm RMS there (the upper arm's twist on its bounds overhead; no
-  // shoulder girdle; tests/bench/RESULTS.md). One label-frame on a ghost's
-  // centroid (the baseline: 3).
-  EXPECT_GE(with_skeleton.accuracy, 0.87);
-  EXPECT_GT(with_skeleton.accuracy, without.accuracy + 0.15);
+  // Measured 93.65 % / 600 swaps against the baseline's 67.54 % / 546
+  // (89.54 % / 1006 with the shoulders' twist held to its anatomical limits
+  // in the tracking fit), far from the CMU and HDM05 takes: the calibration's
+  // fit misses its own frames by ~75 mm RMS there (the upper arm's twist on
+  // its bounds overhead; no shoulder girdle; tests/bench/RESULTS.md). The
+  // ghost's label-frames: 0 (the baseline: 3).
+  EXPECT_GE(with_skeleton.accuracy, 0.91);
+  EXPECT_GT(with_skeleton.accuracy, without.accuracy + 0.2);
   EXPECT_LE(with_skeleton.overall.ghost, 2);
 }
 

@@ -332,6 +332,15 @@ SkeletonDefinition SkeletonDefinition::Load(const std::filesystem::path& path) {
         }
         dof.min_rad = min_deg * kDegToRad;
         dof.max_rad = max_deg * kDegToRad;
+        if (dt->get("tracking_margin_deg") != nullptr) {
+          const double margin_deg =
+              reader.Number(*dt, "tracking_margin_deg", dfield + ".tracking_margin_deg");
+          if (!(margin_deg >= 0.0 && margin_deg <= 90.0)) {
+            reader.Fail(dt->get("tracking_margin_deg"), dfield + ".tracking_margin_deg",
+                        "must be within [0, 90] degrees");
+          }
+          dof.tracking_margin_rad = margin_deg * kDegToRad;
+        }
         joint.dofs.push_back(dof);
       }
     }
@@ -509,6 +518,21 @@ const SkeletonDefinition& DefaultSkeleton() {
 
 Eigen::VectorXd RestDofs(const SkeletonDefinition& skeleton) {
   return Eigen::VectorXd::Zero(skeleton.NumDofs());
+}
+
+SkeletonDefinition SkeletonDefinition::WithTrackingMargins() const {
+  SkeletonDefinition widened = *this;
+  for (JointDefinition& joint : widened.joints_) {
+    for (size_t k = 0; k < joint.dofs.size(); ++k) {
+      DofDefinition& dof = joint.dofs[k];
+      dof.min_rad -= dof.tracking_margin_rad;
+      dof.max_rad += dof.tracking_margin_rad;
+      dof.tracking_margin_rad = 0.0;
+      widened.dof_lower_[joint.first_dof + static_cast<int>(k)] = dof.min_rad;
+      widened.dof_upper_[joint.first_dof + static_cast<int>(k)] = dof.max_rad;
+    }
+  }
+  return widened;
 }
 
 Eigen::VectorXd ClampToLimits(const SkeletonDefinition& skeleton,

@@ -23,6 +23,14 @@ struct DofDefinition {
   double sign = 1.0;     // +1 or -1: a positive value is the named motion
   double min_rad = 0.0;  // joint limit, rad
   double max_rad = 0.0;  // joint limit, rad
+  // How far past its limits the per-frame tracking fit may take this DOF
+  // (rad, >= 0; SkeletonDefinition::WithTrackingMargins). An Euler angle
+  // near its sequence's singularity is not the anatomical motion it names:
+  // with the arm abducted to the horizontal, the shoulder's third angle also
+  // carries what the first would, and a real posture needs more of it than
+  // the anatomical range. Calibration keeps the limits themselves, which
+  // rule out the mirrored solutions of an unconstrained posture.
+  double tracking_margin_rad = 0.0;
 };
 
 // A joint of the kinematic tree. Its rest offset from the parent joint is
@@ -126,6 +134,9 @@ class SkeletonDefinition {
   // The segment a marker attached to `joint` sits on when its marker set does
   // not say: the segment moving with that joint.
   int DefaultSegmentOfJoint(int joint) const { return joints_[joint].segment; }
+
+  // A copy whose DOF limits are widened by their tracking margins.
+  SkeletonDefinition WithTrackingMargins() const;
 
   // Builds from a TOML file; throws InputError naming file, line and field.
   static SkeletonDefinition Load(const std::filesystem::path& path);

@@ -65,6 +65,30 @@ TEST(SkeletonTest, DofNamesAndLimitsInRadians) {
   EXPECT_DOUBLE_EQ(clamped[knee], 165.0 * kDeg);
 }
 
+// The tracking fit's copy: the shoulders' internal rotation 25 degrees past
+// its limits each way, every other limit as loaded.
+TEST(SkeletonTest, TrackingMarginsWidenOnlyTheirDofs) {
+  const SkeletonDefinition& s = DefaultSkeleton();
+  const SkeletonDefinition widened = s.WithTrackingMargins();
+  const int twist = s.FindDof("r_shoulder.internal_rotation");
+  ASSERT_GE(twist, 0);
+  EXPECT_NEAR(s.DofUpperBounds()[twist], 110.0 * kDeg, 1e-12);
+  EXPECT_NEAR(widened.DofLowerBounds()[twist], -135.0 * kDeg, 1e-12);
+  EXPECT_NEAR(widened.DofUpperBounds()[twist], 135.0 * kDeg, 1e-12);
+  const JointDefinition& shoulder = widened.joint(widened.FindJoint("r_shoulder"));
+  EXPECT_NEAR(shoulder.dofs[2].max_rad, 135.0 * kDeg, 1e-12);
+  int widened_dofs = 0;
+  for (int d = 0; d < s.NumDofs(); ++d) {
+    if (d < kNumRootDofs) continue;
+    widened_dofs += widened.DofUpperBounds()[d] != s.DofUpperBounds()[d];
+    EXPECT_NEAR(widened.DofUpperBounds()[d] - s.DofUpperBounds()[d],
+                s.DofLowerBounds()[d] - widened.DofLowerBounds()[d], 1e-12);
+  }
+  EXPECT_EQ(widened_dofs, 2);
+  // Applied once: the copy has no margins left.
+  EXPECT_EQ(widened.WithTrackingMargins().DofUpperBounds(), widened.DofUpperBounds());
+}
+
 TEST(SkeletonTest, AnthropometricBoneLengths) {
   const SkeletonDefinition& s = DefaultSkeleton();
   const Eigen::VectorXd lengths = s.DefaultBoneLengths(1800.0);
@@ -133,6 +157,18 @@ name = "base"
 dofs = [{ name = "a", axis = "w", min_deg = -10, max_deg = 10 }]
 )");
   EXPECT_THROW(LoadSkeleton(bad_axis), InputError);
+  const auto bad_margin = WriteScratch("bad_margin.toml", R"(anthropometry = "ratios.toml"
+[[joints]]
+name = "base"
+dofs = [{ name = "a", axis = "x", min_deg = -10, max_deg = 10, tracking_margin_deg = -5 }]
+)");
+  try {
+    LoadSkeleton(bad_margin);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 4);
+    EXPECT_EQ(e.field(), "joints[0].dofs[0].tracking_margin_deg");
+  }
   const auto bad_ratio = WriteScratch("bad_ratio.toml", R"(anthropometry = "ratios.toml"
 [[joints]]
 name = "base"
