@@ -13,7 +13,10 @@ namespace {
 // default), which leaves errors of a few 1e-3 px for strong lenses. We run the
 // same iteration to convergence and polish with Newton steps, so the result is
 // the exact inverse of Distort where cv::undistortPoints is only close to it.
+// The fixed-point iteration converges linearly, Newton quadratically once
+// close: the first hands over to the second at kNewtonFromTolerance.
 constexpr int kMaxFixedPointIterations = 20;
+constexpr double kNewtonFromTolerance = 1e-3;  // in normalised coordinates
 constexpr int kMaxNewtonIterations = 10;
 constexpr double kUndistortTolerance = 1e-14;  // in normalised coordinates
 
@@ -71,7 +74,8 @@ Eigen::Vector2d Camera::Undistort(const Eigen::Vector2d& distorted_normalized) c
   if (!HasDistortion()) return distorted_normalized;
   const double k1 = distortion[0], k2 = distortion[1], p1 = distortion[2],
                p2 = distortion[3], k3 = distortion[4];
-  // The iteration of cv::undistortPoints (cvUndistortPointsInternal).
+  // The iteration of cv::undistortPoints (cvUndistortPointsInternal), robust
+  // far from the centre, until Newton's quadratic convergence takes over.
   Eigen::Vector2d point = distorted_normalized;
   for (int i = 0; i < kMaxFixedPointIterations; ++i) {
     const double x = point.x(), y = point.y();
@@ -84,21 +88,20 @@ Eigen::Vector2d Camera::Undistort(const Eigen::Vector2d& distorted_normalized) c
                                (distorted_normalized.y() - delta_y) * icdist);
     const double step = (next - point).squaredNorm();
     point = next;
-    if (step < kUndistortTolerance * kUndistortTolerance) break;
+    if (step < kNewtonFromTolerance * kNewtonFromTolerance) break;
   }
   // Newton polish; falls back to the fixed-point result if it does not help.
+  Eigen::Vector2d residual = Distort(point) - distorted_normalized;
   for (int i = 0; i < kMaxNewtonIterations; ++i) {
-    const Eigen::Vector2d residual = Distort(point) - distorted_normalized;
     if (residual.squaredNorm() < kUndistortTolerance * kUndistortTolerance) break;
     const Eigen::Matrix2d jacobian = DistortJacobian(point);
     const double det = jacobian.determinant();
     if (std::abs(det) < 1e-12) break;
     const Eigen::Vector2d candidate = point - jacobian.inverse() * residual;
-    if ((Distort(candidate) - distorted_normalized).squaredNorm() >=
-        residual.squaredNorm()) {
-      break;
-    }
+    const Eigen::Vector2d candidate_residual = Distort(candidate) - distorted_normalized;
+    if (candidate_residual.squaredNorm() >= residual.squaredNorm()) break;
     point = candidate;
+    residual = candidate_residual;
   }
   return point;
 }
