@@ -349,6 +349,29 @@ TEST(SkeletonTrackerRealDataTest, HdmShoulderTwistPastItsLimitKeepsTheWristBars)
   EXPECT_EQ(now.overall.ghost, 0);
 }
 
+TEST(SkeletonTrackerRealDataTest, KaratesSeedInTheMiddleOfAStrike) {
+  // CMU 135_02 from frame 2500, 6 cameras, rig and corruption draw 13: the
+  // seed frame is in the middle of a strike, the left hand moving 65-75 mm a
+  // frame. The first 2-D link had only the radius of a centroid without a
+  // history (12 px, zero displacement): LWRB took LFIN's images, LWRA and
+  // LFIN were lost, and the hand's labels stayed exchanged for 100 frames.
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kKarate;
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  const RealCase c = MakeRealCase(trial_path, trial_path, 2500, 1200, 6, 13, 13);
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
+  SkeletonTrackerOptions narrow_start;
+  narrow_start.controller.tracking_2d.start_radius_px =
+      narrow_start.controller.tracking_2d.default_radius_px;
+  const Evaluation before = TrackAndScore(c, narrow_start);
+  ShowRuns({"skeleton", "first link within the default radius"}, {now, before});
+
+  // Measured 96.15 % / 87 swaps; 95.35 % / 289 with the narrow first link.
+  EXPECT_GT(now.accuracy, before.accuracy + 0.005);
+  EXPECT_LT(2 * now.overall.swap, before.overall.swap);
+  EXPECT_EQ(now.overall.ghost, 0);
+}
+
 TEST(SkeletonTrackerRealDataTest, PlugInGaitServeWithTheModelBeatsTheBaseline) {
   // Another marker set and lab: an OptiTrack Plug-in-Gait tennis serve (39
   // markers, 50 Hz, the racket hand moving up to 260 mm a frame). The model

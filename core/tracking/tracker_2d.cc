@@ -29,6 +29,10 @@ const OptionRegistry<Tracking2dOptions>& Tracking2dOptions::Registry() {
       {"default-radius-2d",
        "2-D tracking: radius for a centroid with no motion history (zero displacement)",
        "px", &O::default_radius_px, 0.01, 1000.0},
+      {"start-radius-2d",
+       "2-D tracking: radius at the first link of a trial (no centroid has a history "
+       "yet)",
+       "px", &O::start_radius_px, 0.01, 1000.0},
       {"correlation-radius-2d",
        "2-D tracking: linked centroids this close lend their motion to an unlinked one",
        "px", &O::correlation_radius_px, 0.0, 10000.0},
@@ -89,7 +93,8 @@ Links2d Tracker2d::Link(const FrameObservations* before_previous,
         segments[i].end = p[i] + sum / n;
         segments[i].radius = options_.search_radius_px;
       } else {
-        segments[i].radius = options_.default_radius_px;
+        segments[i].radius = before_previous == nullptr ? options_.start_radius_px
+                                                        : options_.default_radius_px;
       }
     }
     candidates.clear();
@@ -120,8 +125,10 @@ Links2d Tracker2d::Link(const FrameObservations* before_previous,
       const Eigen::Vector2d& x0 = p[cand.from];
       const Eigen::Vector2d& x1 = q[cand.to];
       const double radius = segments[cand.from].radius;
-      // Smoothness now: departure from the linear prediction.
-      double cost = (x1 - segments[cand.from].end).norm();
+      // Smoothness now: departure from the linear prediction; at the first
+      // link nothing predicts, and the look-ahead alone decides.
+      double cost =
+          before_previous == nullptr ? 0.0 : (x1 - segments[cand.from].end).norm();
       const Eigen::Vector2d extended = 2.0 * x1 - x0;
       int found = -1;
       if (next != nullptr && !next->pixels[c].empty()) {

@@ -17,6 +17,10 @@ struct Tracking2dOptions {
   // Radius for a centroid with no link and no linked neighbour (default
   // displacement: zero). px, > 0.
   double default_radius_px = 12.0;
+  // Radius at the first link of a trial (the seed frame into the next), where
+  // no centroid has a history: the seed frame may be in the middle of a fast
+  // movement, and the f+1 look-ahead chooses among the candidates. px, > 0.
+  double start_radius_px = 40.0;
   // Linked centroids within this distance lend their motion to an unlinked
   // one (Malik's correlation neighbourhood). px, >= 0.
   double correlation_radius_px = 80.0;

@@ -81,11 +81,47 @@ TEST(Tracker2dTest, LookAheadResolvesOverlappingNeighbourhoods) {
   EXPECT_GT(stats.ambiguous, 0);
 }
 
+// The seed frame in the middle of a fast movement: two centroids of a bar
+// 20 px apart move 25 px a frame along it. At the first link nothing has a
+// velocity; within the default radius the front centroid's nearest
+// continuation is the rear one's, and the wider start radius with the f+1
+// look-ahead keeps each on its own straight path.
+TEST(Tracker2dTest, FirstLinkFollowsAFastStartByTheLookAhead) {
+  Camera camera;
+  camera.K << 1000, 0, 500, 0, 1000, 500, 0, 0, 1;
+  camera.width_px = camera.height_px = 1000;
+  const std::vector<Camera> cameras = {camera};
+  auto rear = [](int f) { return Eigen::Vector2d(100 + 25 * f, 300); };
+  auto front = [](int f) { return Eigen::Vector2d(120 + 25 * f, 300); };
+  std::vector<FrameObservations> obs;
+  for (int f = 0; f < 3; ++f) {
+    obs.push_back(MakeFrameObservations(
+        cameras,
+        {f % 2 ? CameraCentroids{front(f), rear(f)} : CameraCentroids{rear(f), front(f)}},
+        f));
+  }
+  // Frame 1 lists front first: links[0][0] is the front centroid's.
+  const Tracker2d tracker({});
+  const Links2d links = tracker.Link(nullptr, {}, obs[0], obs[1], &obs[2]);
+  EXPECT_EQ(links[0][0], 1);  // front of frame 0
+  EXPECT_EQ(links[0][1], 0);  // rear of frame 0
+
+  Tracking2dOptions narrow;
+  narrow.start_radius_px = narrow.default_radius_px;
+  const Links2d narrow_links =
+      Tracker2d(narrow).Link(nullptr, {}, obs[0], obs[1], &obs[2]);
+  EXPECT_EQ(narrow_links[0][0], -1);  // the front moved beyond the radius
+  EXPECT_EQ(narrow_links[0][1], 1);   // the rear took the front's place
+}
+
 TEST(Tracker2dTest, OptionsCheck) {
   Tracking2dOptions options;
   EXPECT_EQ(options.Check(), "");
   options.search_radius_px = 0.0;
   EXPECT_NE(options.Check().find("search-radius-2d"), std::string::npos);
+  options = {};
+  options.start_radius_px = -1.0;
+  EXPECT_NE(options.Check().find("start-radius-2d"), std::string::npos);
 }
 
 }  // namespace
