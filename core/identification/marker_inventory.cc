@@ -202,6 +202,14 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
        "Offsets whose calibrated spread is at most this take part in the segment swap "
        "check (its RMS bound grows by their spreads)",
        "mm", &O::segment_swap_max_spread_mm, 0.0, 500.0},
+      {"segment-fill",
+       "Place a label, and identify one by the fitted skeleton, where the rigid motion "
+       "of its segment's measured markers puts it",
+       "", &O::segment_fill, 0.0, 1.0},
+      {"segment-fill-rms",
+       "The segment's measured markers fill in when their rigid fit's RMS is at most "
+       "this plus the RMS of their spreads",
+       "mm", &O::segment_fill_rms_mm, 0.1, 500.0},
       {"pair-swap-check",
        "Exchange two measured labels when the distances the calibration motion kept "
        "fail for them and hold after the exchange",
@@ -344,8 +352,11 @@ bool MarkerInventory::Reliable(const LabelEstimate& estimate) {
           estimate.source == MarkerSource::kTracked);
 }
 
-std::optional<Eigen::Vector3d> MarkerInventory::ModelPosition(
-    int label, const BodyState& body, const LabelHistory& history) const {
+std::optional<Eigen::Vector3d> MarkerInventory::ModelPosition(int label,
+                                                              const BodyState& body,
+                                                              const LabelHistory& history,
+                                                              bool* carried_local) const {
+  if (carried_local != nullptr) *carried_local = false;
   if (!HasAnchor(body, label)) return std::nullopt;
   const MarkerAnchor& anchor = body.anchors[label];
   const std::optional<Eigen::Vector3d> local =
@@ -360,12 +371,44 @@ std::optional<Eigen::Vector3d> MarkerInventory::ModelPosition(
     const double bound = (anchor.offset_reliable ? 1.0 : 2.0) * options_.fit_reject_mm +
                          options_.spread_factor * anchor.offset_spread_mm;
     if (!has_offset || (carried - anchor.model_in_world_mm).norm() <= bound) {
+      if (carried_local != nullptr) *carried_local = true;
       return carried;
     }
     return anchor.model_in_world_mm;
   }
   if (anchor.offset_reliable) return anchor.model_in_world_mm;
   return std::nullopt;
+}
+
+std::optional<Eigen::Vector3d> MarkerInventory::SegmentFilled(
+    int label, const BodyState& body, const std::vector<LabelEstimate>& labels) const {
+  if (!options_.segment_fill || !HasAnchor(body, label)) return std::nullopt;
+  const int segment = body.anchors[label].segment;
+  if (segment < 0 || !body.anchors[label].offset_reliable) return std::nullopt;
+  constexpr int kMaxMembers = 16;
+  int members[kMaxMembers];
+  int n = 0;
+  const int num_labels = std::min(body.NumLabels(), static_cast<int>(labels.size()));
+  for (int l = 0; l < num_labels && n < kMaxMembers; ++l) {
+    const MarkerAnchor& anchor = body.anchors[l];
+    if (l == label || anchor.segment != segment || anchor.joint < 0 ||
+        !anchor.offset_reliable || !PartnerDistances::Measured(labels[l]))
+      continue;
+    members[n++] = l;
+  }
+  if (n < 3) return std::nullopt;
+  Eigen::Matrix3Xd model(3, n), seen(3, n);
+  for (int i = 0; i < n; ++i) {
+    model.col(i) = body.anchors[members[i]].model_in_world_mm;
+    seen.col(i) = labels[members[i]].position_in_world_mm;
+  }
+  const Eigen::Matrix4d seen_from_model = Eigen::umeyama(model, seen, false);
+  const Eigen::Matrix3d rotation = seen_from_model.topLeftCorner<3, 3>();
+  const Eigen::Vector3d translation = seen_from_model.topRightCorner<3, 1>();
+  const double rms = std::sqrt(
+      ((rotation * model).colwise() + translation - seen).colwise().squaredNorm().mean());
+  if (!std::isfinite(rms) || rms > options_.segment_fill_rms_mm) return std::nullopt;
+  return rotation * body.anchors[label].model_in_world_mm + translation;
 }
 
 std::optional<Eigen::Vector3d> MarkerInventory::Reference(
@@ -902,7 +945,9 @@ int MarkerInventory::PlaceFromModel(
     LabelEstimate& estimate = (*labels)[l];
     if (estimate.found || !HasAnchor(fitted_body, l)) continue;
     const MarkerAnchor& anchor = fitted_body.anchors[l];
-    std::optional<Eigen::Vector3d> position = ModelPosition(l, fitted_body, history);
+    bool carried_local = false;
+    std::optional<Eigen::Vector3d> position =
+        ModelPosition(l, fitted_body, history, &carried_local);
     if (!position && history.Depth(l) >= 1) {
       position =
           history.Position(l, 1) + (anchor.joint_in_world_mm - history.Joint(l, 1));
@@ -916,6 +961,17 @@ int MarkerInventory::PlaceFromModel(
     *position =
         ClampToJointDistance(*position, anchor.joint_in_world_mm,
                              options_.prediction_joint_factor * anchor.distance_mm);
+    // Where rigid partners learned in this capture cannot carry it, its
+    // segment's measured markers may (the model's offsets, SegmentFilled).
+    bool filled = false;
+    auto fill = [&]() {
+      if (carried_local) return;
+      if (const std::optional<Eigen::Vector3d> moved =
+              SegmentFilled(l, fitted_body, *labels)) {
+        *position = *moved;
+        filled = true;
+      }
+    };
     if (use_partners) {
       // The marker's rigid partners seen now place it better than the
       // fitted skeleton where they can (the model's offsets are biased in
@@ -931,6 +987,8 @@ int MarkerInventory::PlaceFromModel(
       if (const std::optional<Eigen::Vector3d> carried = partners->Carried(
               l, rigid, now_in_world_mm, reliable_now, kMinPartnerSpreadMm)) {
         position = carried;
+      } else {
+        fill();
       }
       // The measured labels are not moved by this loop: their positions in
       // `labels` are those of now.
@@ -938,8 +996,10 @@ int MarkerInventory::PlaceFromModel(
       if (terms.at.size() >= 2)
         *position = RefineByPartnerDistances(*position, kPlacementPriorSigmaMm, terms.at,
                                              terms.distance, terms.sigma);
+    } else {
+      fill();
     }
-    if (use_calibrated && !anchor.offset_reliable) {
+    if (use_calibrated && !anchor.offset_reliable && !filled) {
       // The distances the calibration motion kept, to the partners measured
       // now: a wrist bar's end 150 +- 4 mm from the other.
       std::vector<Eigen::Vector3d> at;
@@ -1407,8 +1467,14 @@ int MarkerInventory::IdentifyByFit(const std::vector<ReconstructedPoint>& points
     if (estimate.found && estimate.source != MarkerSource::kPredicted) continue;
     if (!HasAnchor(fitted_body, l)) continue;
     const MarkerAnchor& anchor = fitted_body.anchors[l];
-    const std::optional<Eigen::Vector3d> expected =
-        ModelPosition(l, fitted_body, history);
+    bool carried_local = false;
+    std::optional<Eigen::Vector3d> expected =
+        ModelPosition(l, fitted_body, history, &carried_local);
+    if (expected && !carried_local) {
+      if (const std::optional<Eigen::Vector3d> filled =
+              SegmentFilled(l, fitted_body, *labels))
+        expected = filled;
+    }
     const double gate =
         options_.fit_take_mm + options_.spread_factor * anchor.offset_spread_mm;
     // A label lost for long whose offset is unreliable (its expected

@@ -77,6 +77,13 @@ struct InventoryOptions {
   // unreliable offset still tells two markers a bar's width apart); the
   // RMS bound grows by the RMS of the members' spreads. mm, >= 0.
   double segment_swap_max_spread_mm = 25.0;
+  // Beyond the paper: a placed label, and the expected position by which
+  // the fitted skeleton identifies one, follow the rigid motion of its
+  // segment's measured markers (SegmentFilled). Switchable.
+  bool segment_fill = true;
+  // ... when that motion fits them within this plus the RMS of their
+  // offsets' spreads. mm, > 0.
+  double segment_fill_rms_mm = 3.0;
   // Beyond the paper: two labels exchanged across segments (a hand marker
   // and a wrist bar's end: no segment's chirality sees it) are found by the
   // distances the calibration motion kept (RigidPartner, ResolvePairSwaps).
@@ -403,7 +410,9 @@ class MarkerInventory {
   // `calibrated` (may be null) and an unreliable offset, last its confirmed
   // calibrated distances to the partners measured now refine it the same way
   // (calibrated_placement_sigma_mm; one is enough: a prior-weighted step
-  // onto its sphere).
+  // onto its sphere). A label the partners do not carry and whose position is
+  // its model offset's (no local position carried) is filled in by its
+  // segment's measured markers where they can (SegmentFilled).
   int PlaceFromModel(
       const BodyState& fitted_body, const LabelHistory& history,
       const std::vector<int>& deferred, std::vector<LabelEstimate>* labels,
@@ -527,8 +536,23 @@ class MarkerInventory {
   // position (a local position recorded from a wrong point that drifted
   // away is not carried on), else, without a local position, the model
   // position of a reliable offset, else nullopt.
+  // `carried_local` (may be null) tells whether it is the last seen local
+  // position.
   std::optional<Eigen::Vector3d> ModelPosition(int label, const BodyState& body,
-                                               const LabelHistory& history) const;
+                                               const LabelHistory& history,
+                                               bool* carried_local = nullptr) const;
+
+  // Beyond the paper, a segment's rigid-body fill: the model position of
+  // `label` (a reliable offset) moved by the rigid motion (Umeyama, no scale)
+  // that takes the fitted model positions of three or more other labels of
+  // its segment, with reliable offsets and measured now
+  // (PartnerDistances::Measured), onto their points, when that motion fits
+  // them within segment_fill_rms_mm. The whole skeleton's least-squares fit
+  // trades one segment against the rest (a pelvis 25-85 mm off its three
+  // measured markers in a deep squat); the segment's own markers do not.
+  // nullopt when the segment cannot tell.
+  std::optional<Eigen::Vector3d> SegmentFilled(
+      int label, const BodyState& body, const std::vector<LabelEstimate>& labels) const;
 
   // True when a label's estimate is reliable enough to stay untouched by
   // binding and to anchor the rigidity test: >= 3 cameras, trinocular or tracked.

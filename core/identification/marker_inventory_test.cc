@@ -897,6 +897,90 @@ TEST(MarkerInventoryTest, AnUnreliableOffsetStillBoundsADriftingLabel) {
       0.0, 1e-9);
 }
 
+// The whole skeleton's fit left a segment off its measured markers (turned
+// 0.3 rad and shifted 25 mm): a placed label follows the rigid motion of
+// its segment's other markers, as a rigid-body fill would, not the fit.
+TEST(MarkerInventoryTest, APlacedLabelFollowsItsSegmentsMeasuredMarkers) {
+  const Eigen::Vector3d origin(0, 0, 1000);
+  const BodyState fitted = RigidSegment(origin, kOffsets);
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).matrix();
+  const Eigen::Vector3d shift(20, -10, 12);
+  auto truth = [&](int l) {
+    return Eigen::Vector3d(turn * (origin + kOffsets[l]) + shift);
+  };
+  std::vector<Eigen::Vector3d> seen;
+  for (int l = 0; l < 4; ++l) seen.push_back(truth(l));
+  std::vector<LabelEstimate> labels = OnPoints(seen);
+  labels[0] = LabelEstimate{};
+  const MarkerInventory inventory({}, InventoryOptions{});
+  const std::optional<Eigen::Vector3d> filled =
+      inventory.SegmentFilled(0, fitted, labels);
+  ASSERT_TRUE(filled.has_value());
+  EXPECT_NEAR((*filled - truth(0)).norm(), 0.0, 1e-6);
+  EXPECT_EQ(
+      inventory.PlaceFromModel(fitted, LabelHistory(4), {0}, &labels, nullptr, nullptr),
+      1);
+  EXPECT_EQ(labels[0].source, MarkerSource::kPredicted);
+  EXPECT_NEAR((labels[0].position_in_world_mm - truth(0)).norm(), 0.0, 1e-6);
+
+  // Switched off: the fitted skeleton's position, 28 mm away.
+  InventoryOptions off;
+  off.segment_fill = false;
+  labels[0] = LabelEstimate{};
+  EXPECT_FALSE(MarkerInventory({}, off).SegmentFilled(0, fitted, labels).has_value());
+  MarkerInventory({}, off).PlaceFromModel(fitted, LabelHistory(4), {0}, &labels, nullptr,
+                                          nullptr);
+  EXPECT_NEAR((labels[0].position_in_world_mm - (origin + kOffsets[0])).norm(), 0.0,
+              1e-9);
+  EXPECT_GT((truth(0) - (origin + kOffsets[0])).norm(), 25.0);
+
+  // Two measured markers do not tell the segment's motion; a measured one
+  // 10 mm off its place (a wrong point) fails the rigid fit.
+  labels[0] = LabelEstimate{};
+  std::vector<LabelEstimate> two = labels;
+  two[3] = LabelEstimate{};
+  EXPECT_FALSE(inventory.SegmentFilled(0, fitted, two).has_value());
+  std::vector<LabelEstimate> wrong = labels;
+  wrong[2].position_in_world_mm += Eigen::Vector3d(0, 10, 0);
+  EXPECT_FALSE(inventory.SegmentFilled(0, fitted, wrong).has_value());
+  // A placed or monocular label is no measured marker of the segment.
+  std::vector<LabelEstimate> monocular = labels;
+  monocular[1].source = MarkerSource::kMonocular;
+  EXPECT_FALSE(inventory.SegmentFilled(0, fitted, monocular).has_value());
+
+  // The fitted skeleton identifies the label's anonymous point by the same
+  // expected position: 28 mm from the fit's, beyond its 20 + 3 x 1 mm gate.
+  auto points = [&]() {
+    std::vector<ReconstructedPoint> out(4);
+    for (int i = 0; i < 4; ++i) {
+      out[i].position_in_world_mm = seen[i];
+      for (int c = 0; c < 3; ++c) out[i].centroids.push_back({c, i});
+    }
+    return out;
+  };
+  for (const bool fill : {true, false}) {
+    InventoryOptions options;
+    options.segment_fill = fill;
+    std::vector<LabelEstimate> found = labels;
+    found[0] = LabelEstimate{};
+    std::vector<int> point_label = {-1, 1, 2, 3};
+    EXPECT_EQ(MarkerInventory({}, options)
+                  .IdentifyByFit(points(), fitted, LabelHistory(4), &point_label, &found),
+              fill ? 1 : 0);
+    EXPECT_EQ(point_label[0], fill ? 0 : -1);
+  }
+
+  // Its own local position seen in this capture rides the fitted segment as
+  // before (the model offsets may be biased where the capture's are not).
+  LabelHistory history(4);
+  std::vector<Eigen::Vector3d> before;
+  for (const Eigen::Vector3d& o : kOffsets) before.push_back(origin + o);
+  before[0] += Eigen::Vector3d(0, 6, 0);
+  history.Push(OnPoints(before), fitted);
+  inventory.PlaceFromModel(fitted, history, {0}, &labels, nullptr, nullptr);
+  EXPECT_NEAR((labels[0].position_in_world_mm - before[0]).norm(), 0.0, 1e-9);
+}
+
 // A joint walking and bobbing; a marker 60 mm from it turning slowly about it.
 struct Walk {
   static Eigen::Vector3d Joint(int f) {

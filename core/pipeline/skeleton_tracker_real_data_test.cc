@@ -372,6 +372,35 @@ TEST(SkeletonTrackerRealDataTest, KaratesSeedInTheMiddleOfAStrike) {
   EXPECT_EQ(now.overall.ghost, 0);
 }
 
+TEST(SkeletonTrackerRealDataTest, HdmSquatPlacesThePelvisMarkerByItsSegment) {
+  // HDM05 mm frames 2600-3799 (7 cameras, rig and corruption draw 13, noisier:
+  // 0.35 px, 2 % dropouts, 0.2 random ghosts a camera): squatting deep, the
+  // whole skeleton's fit leaves the pelvis 25-85 mm off its three measured
+  // markers, and LFWT, placed by it, was 80-120 mm off for 200 frames while a
+  // trinocular point sat on it.
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) /
+                              "mocaprecovery_numediart/HDM_mm_01-02_03_120.c3d";
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  SimulatorOptions noisier;
+  noisier.centroid_noise_px = 0.35;
+  noisier.dropout_probability = 0.02;
+  noisier.random_ghosts_per_frame = 0.2;
+  const RealCase c = MakeRealCase(trial_path, trial_path, 2600, 1200, 7, 13, 13, noisier);
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
+  SkeletonTrackerOptions by_the_fit;
+  by_the_fit.inventory.segment_fill = false;
+  const Evaluation before = TrackAndScore(c, by_the_fit);
+  ShowRuns({"skeleton", "placed by the whole fit"}, {now, before});
+
+  // Measured 98.15 % / 90 swaps (LFWT 99.0 %); 97.86 % / 90 placed by the
+  // whole fit (LFWT 90.5 %). Both runs give 5 label-frames to ghosts (this
+  // calibration; the CLI's, from every fourth frame, none).
+  EXPECT_GT(now.accuracy, before.accuracy + 0.0015);
+  EXPECT_LE(now.overall.swap, before.overall.swap);
+  EXPECT_LE(now.overall.ghost, before.overall.ghost);
+}
+
 TEST(SkeletonTrackerRealDataTest, PlugInGaitServeWithTheModelBeatsTheBaseline) {
   // Another marker set and lab: an OptiTrack Plug-in-Gait tennis serve (39
   // markers, 50 Hz, the racket hand moving up to 260 mm a frame). The model
