@@ -202,6 +202,10 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
        "Offsets whose calibrated spread is at most this take part in the segment swap "
        "check (its RMS bound grows by their spreads)",
        "mm", &O::segment_swap_max_spread_mm, 0.0, 500.0},
+      {"first-sighting-slack",
+       "A label's first point in the capture keeps its calibrated distances within this "
+       "much more than the pair check's tolerance (0: not asked)",
+       "mm", &O::first_sighting_slack_mm, 0.0, 1000.0},
       {"segment-fill",
        "Place a label, and identify one by the fitted skeleton, where the rigid motion "
        "of its segment's measured markers puts it",
@@ -747,9 +751,10 @@ bool MarkerInventory::RigidWithFound(int label, const Eigen::Vector3d& point_in_
   return true;
 }
 
-int MarkerInventory::CheckReacquired(const BodyState& body, const LabelHistory& history,
-                                     std::vector<LabelEstimate>* labels,
-                                     std::vector<int>* point_label) const {
+int MarkerInventory::CheckReacquired(
+    const BodyState& body, const LabelHistory& history,
+    std::vector<LabelEstimate>* labels, std::vector<int>* point_label,
+    const std::vector<std::vector<RigidPartner>>* calibrated) const {
   if (!options_.reacquisition_check || !body.valid) return 0;
   const int num_labels = static_cast<int>(labels->size());
   if (history.NumLabels() != num_labels) return 0;
@@ -766,8 +771,24 @@ int MarkerInventory::CheckReacquired(const BodyState& body, const LabelHistory& 
   std::vector<int> dropped;
   for (int l = 0; l < num_labels; ++l) {
     if (!reacquired(l) || !HasAnchor(body, l)) continue;
-    if (!RigidWithFound(l, (*labels)[l].position_in_world_mm, body, *labels, continuing))
+    const Eigen::Vector3d& at = (*labels)[l].position_in_world_mm;
+    if (!RigidWithFound(l, at, body, *labels, continuing)) {
       dropped.push_back(l);
+      continue;
+    }
+    if (calibrated == nullptr || static_cast<int>(calibrated->size()) != num_labels ||
+        history.EverMeasured(l) || options_.first_sighting_slack_mm <= 0.0)
+      continue;
+    for (const RigidPartner& p : (*calibrated)[l]) {
+      if (!continuing(p.label)) continue;
+      const double miss =
+          std::abs((at - (*labels)[p.label].position_in_world_mm).norm() - p.distance_mm);
+      if (miss > options_.pair_swap_tolerance_mm + options_.spread_factor * p.spread_mm +
+                     options_.first_sighting_slack_mm) {
+        dropped.push_back(l);
+        break;
+      }
+    }
   }
   return DropRejectedLabels(dropped, point_label, labels, kFlagRigidityFailure);
 }

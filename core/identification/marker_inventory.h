@@ -64,6 +64,10 @@ struct InventoryOptions {
   // has only that uncertain position behind it, as a closest-limb candidate
   // has; it must pass the same rigidity test (CheckReacquired). Switchable.
   bool reacquisition_check = true;
+  // ... and a label's first point in the capture keeps its calibrated
+  // distances within this much more than the pair check's tolerance
+  // (CheckReacquired; 0: not asked). mm, >= 0.
+  double first_sighting_slack_mm = 20.0;
   // Beyond the paper: two labels of one segment exchanged (the toe and fifth
   // metatarsal markers, equally far from the heel) are found by the chirality
   // of the segment: its origin and three or more reliable offsets fit the
@@ -334,11 +338,18 @@ class MarkerInventory {
   // tracked on from a measured point of f-1 and measured now; else it is
   // dropped (flag kFlagRigidityFailure, its point anonymous in
   // `point_label`) and left to the identification steps, which weigh every
-  // lost label's claim. Returns the count; no-op when reacquisition_check
-  // is off.
-  int CheckReacquired(const BodyState& body, const LabelHistory& history,
-                      std::vector<LabelEstimate>* labels,
-                      std::vector<int>* point_label) const;
+  // lost label's claim. With `calibrated` (may be null), a label never
+  // measured in this capture (not in the seed, or its seed not found) has no
+  // distance of its own to go by: its first point must also keep the
+  // distances the calibration motion kept to those labels within
+  // pair_swap_tolerance_mm plus spread_factor spreads plus
+  // first_sighting_slack_mm (a wrist bar's unseeded end on the hand's
+  // marker, 70 mm from the other end instead of 150). Returns the count;
+  // no-op when reacquisition_check is off.
+  int CheckReacquired(
+      const BodyState& body, const LabelHistory& history,
+      std::vector<LabelEstimate>* labels, std::vector<int>* point_label,
+      const std::vector<std::vector<RigidPartner>>* calibrated = nullptr) const;
 
   // Beyond the paper: for each segment of `fitted_body` with three or more
   // labels of reliable offset on measured points, the rigid motion of its

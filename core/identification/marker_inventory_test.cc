@@ -831,6 +831,69 @@ TEST_F(ClosestLimbTest, ALabelCarriedOnFromAPlacedPositionMustKeepTheLimbRigid) 
   EXPECT_EQ(inventory.CheckReacquired(body_, history_, &labels, &point_label), 0);
 }
 
+// A wrist bar's end not in the seed (never measured in the capture) is first
+// carried from its placed position onto the hand marker's point: 70 mm from
+// the bar's other end, where the calibration motion kept 150 +- 2 mm. The
+// segment rigidity test allows it (both within 160 mm of their joint); the
+// calibrated distance does not.
+TEST(MarkerInventoryTest, AnUnseededLabelsFirstPointKeepsItsCalibratedDistances) {
+  const Eigen::Vector3d origin(0, 0, 1000);
+  const std::vector<Eigen::Vector3d> offsets = {{75, 0, 0}, {-75, 0, 0}, {0, 0, -100}};
+  BodyState body = RigidSegment(origin, offsets);
+  for (MarkerAnchor& anchor : body.anchors) anchor.offset_reliable = false;
+  std::vector<std::vector<RigidPartner>> calibrated(3);
+  calibrated[0].push_back({1, 150.0, 2.0});
+  calibrated[1].push_back({0, 150.0, 2.0});
+  std::vector<Eigen::Vector3d> at = {origin + offsets[0], origin + offsets[1],
+                                     origin + offsets[2]};
+  // f-1: the bar's end placed, the other two measured.
+  std::vector<LabelEstimate> before = OnPoints(at);
+  before[0].source = MarkerSource::kPredicted;
+  before[0].point = -1;
+  before[0].centroids.clear();
+  LabelHistory history(3);
+  history.Push(before, body);
+  const MarkerInventory inventory({}, InventoryOptions{});
+  auto carried_to = [&](const Eigen::Vector3d& p) {
+    std::vector<Eigen::Vector3d> now = at;
+    now[0] = p;
+    std::vector<LabelEstimate> labels = OnPoints(now);
+    labels[0].source = MarkerSource::kTracked;
+    return labels;
+  };
+  const Eigen::Vector3d on_hand = origin + Eigen::Vector3d(-33, 0, -56);  // 70 mm from 1
+  ASSERT_NEAR((on_hand - at[1]).norm(), 70.0, 1.0);
+  std::vector<LabelEstimate> labels = carried_to(on_hand);
+  std::vector<int> point_label = {0, 1, 2};
+  EXPECT_EQ(inventory.CheckReacquired(body, history, &labels, &point_label, &calibrated),
+            1);
+  EXPECT_FALSE(labels[0].found);
+  EXPECT_TRUE(labels[0].flags & kFlagRigidityFailure);
+  EXPECT_EQ(point_label, (std::vector<int>{-1, 1, 2}));
+  // Without the calibrated distances, or with no slack asked, it stays; so
+  // does the end on its own place, 150 mm from the other.
+  labels = carried_to(on_hand);
+  point_label = {0, 1, 2};
+  EXPECT_EQ(inventory.CheckReacquired(body, history, &labels, &point_label), 0);
+  InventoryOptions not_asked;
+  not_asked.first_sighting_slack_mm = 0.0;
+  EXPECT_EQ(MarkerInventory({}, not_asked)
+                .CheckReacquired(body, history, &labels, &point_label, &calibrated),
+            0);
+  labels = carried_to(at[0]);
+  EXPECT_EQ(inventory.CheckReacquired(body, history, &labels, &point_label, &calibrated),
+            0);
+  // Measured once in the capture, its own record decides (the segment
+  // rigidity test only): the calibrated distance is not asked again.
+  LabelHistory seen_once(3);
+  seen_once.Push(OnPoints(at), body);
+  seen_once.Push(before, body);
+  labels = carried_to(on_hand);
+  point_label = {0, 1, 2};
+  EXPECT_EQ(
+      inventory.CheckReacquired(body, seen_once, &labels, &point_label, &calibrated), 0);
+}
+
 TEST(MarkerInventoryTest, ModelPositionRidesTheSegmentUnlessItLeftTheModel) {
   const Eigen::Vector3d origin(0, 0, 1000);
   const BodyState body = RigidSegment(origin, kOffsets);

@@ -394,8 +394,8 @@ class OffBodyStep : public TrackStep {
             : 0;
     // Labels carried on from an unmeasured position must keep the rigidity
     // of their limb, as a closest-limb candidate must.
-    const int unfounded = L.inventory.CheckReacquired(L.body, L.history, &L.labels,
-                                                      &current.label_of_point);
+    const int unfounded = L.inventory.CheckReacquired(
+        L.body, L.history, &L.labels, &current.label_of_point, &L.calibrated_pairs);
     for (int l = 0; l < L.num_labels; ++l) {
       if (!L.labels[l].found) current.point_of_label[l] = -1;
     }

@@ -401,6 +401,32 @@ TEST(SkeletonTrackerRealDataTest, HdmSquatPlacesThePelvisMarkerByItsSegment) {
   EXPECT_LE(now.overall.ghost, before.overall.ghost);
 }
 
+TEST(SkeletonTrackerRealDataTest, KaratesUnseededWristBarEndKeepsItsBar) {
+  // CMU 135_02 frames 4000-5199 (7 cameras, rig and corruption draw 13,
+  // noisier): RWRA, RFIN and LFWT are not in the seed. RWRA's first point was
+  // the hand marker's, 70 mm from RWRB where the calibration kept the bar
+  // 150 mm long, and RWRA and RFIN stayed exchanged for 150 frames.
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kKarate;
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  SimulatorOptions noisier;
+  noisier.centroid_noise_px = 0.35;
+  noisier.dropout_probability = 0.02;
+  noisier.random_ghosts_per_frame = 0.2;
+  const RealCase c = MakeRealCase(trial_path, trial_path, 4000, 1200, 7, 13, 13, noisier);
+  ASSERT_FALSE(c.calibration.model.marker_pairs.empty());
+  const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
+  SkeletonTrackerOptions not_asked;
+  not_asked.inventory.first_sighting_slack_mm = 0.0;
+  const Evaluation before = TrackAndScore(c, not_asked);
+  ShowRuns({"skeleton", "first points not held to calibrated distances"}, {now, before});
+
+  // Measured 98.43 % / 13 swaps (RWRA 91.8 %); 97.30 % / 345 without
+  // (RWRA 75.7 %).
+  EXPECT_GT(now.accuracy, before.accuracy + 0.007);
+  EXPECT_LT(5 * now.overall.swap, before.overall.swap);
+  EXPECT_LE(now.overall.ghost, before.overall.ghost);
+}
+
 TEST(SkeletonTrackerRealDataTest, PlugInGaitServeWithTheModelBeatsTheBaseline) {
   // Another marker set and lab: an OptiTrack Plug-in-Gait tennis serve (39
   // markers, 50 Hz, the racket hand moving up to 260 mm a frame). The model
