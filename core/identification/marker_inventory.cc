@@ -214,6 +214,10 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
        "The segment's measured markers fill in when their rigid fit's RMS is at most "
        "this plus the RMS of their spreads",
        "mm", &O::segment_fill_rms_mm, 0.1, 500.0},
+      {"segment-fill-over-local",
+       "A local position this capture saw yields to the segment's fill when they are "
+       "farther apart than this",
+       "mm", &O::segment_fill_over_local_mm, 0.0, 10000.0},
       {"pair-swap-check",
        "Exchange two measured labels when the distances the calibration motion kept "
        "fail for them and hold after the exchange",
@@ -983,12 +987,17 @@ int MarkerInventory::PlaceFromModel(
         ClampToJointDistance(*position, anchor.joint_in_world_mm,
                              options_.prediction_joint_factor * anchor.distance_mm);
     // Where rigid partners learned in this capture cannot carry it, its
-    // segment's measured markers may (the model's offsets, SegmentFilled).
+    // segment's measured markers may (the model's offsets, SegmentFilled);
+    // a local position this capture saw, carried by the fitted segment, is
+    // kept unless the two are far apart (the fitted segment off its
+    // markers).
     bool filled = false;
     auto fill = [&]() {
-      if (carried_local) return;
       if (const std::optional<Eigen::Vector3d> moved =
               SegmentFilled(l, fitted_body, *labels)) {
+        if (carried_local &&
+            (*moved - *position).norm() <= options_.segment_fill_over_local_mm)
+          return;
         *position = *moved;
         filled = true;
       }
@@ -1491,10 +1500,13 @@ int MarkerInventory::IdentifyByFit(const std::vector<ReconstructedPoint>& points
     bool carried_local = false;
     std::optional<Eigen::Vector3d> expected =
         ModelPosition(l, fitted_body, history, &carried_local);
-    if (expected && !carried_local) {
+    if (expected) {
       if (const std::optional<Eigen::Vector3d> filled =
-              SegmentFilled(l, fitted_body, *labels))
-        expected = filled;
+              SegmentFilled(l, fitted_body, *labels)) {
+        if (!carried_local ||
+            (*filled - *expected).norm() > options_.segment_fill_over_local_mm)
+          expected = filled;
+      }
     }
     const double gate =
         options_.fit_take_mm + options_.spread_factor * anchor.offset_spread_mm;

@@ -88,6 +88,11 @@ struct InventoryOptions {
   // ... when that motion fits them within this plus the RMS of their
   // offsets' spreads. mm, > 0.
   double segment_fill_rms_mm = 3.0;
+  // ... and a label's local position seen in this capture, carried by the
+  // fitted segment (ModelPosition), yields to the fill only when they are
+  // farther apart than this (the fitted segment is then off its markers; a
+  // closer difference is the model offsets' bias: a headband's 17-20 mm). mm.
+  double segment_fill_over_local_mm = 30.0;
   // Beyond the paper: two labels exchanged across segments (a hand marker
   // and a wrist bar's end: no segment's chirality sees it) are found by the
   // distances the calibration motion kept (RigidPartner, ResolvePairSwaps).
@@ -421,9 +426,10 @@ class MarkerInventory {
   // `calibrated` (may be null) and an unreliable offset, last its confirmed
   // calibrated distances to the partners measured now refine it the same way
   // (calibrated_placement_sigma_mm; one is enough: a prior-weighted step
-  // onto its sphere). A label the partners do not carry and whose position is
-  // its model offset's (no local position carried) is filled in by its
-  // segment's measured markers where they can (SegmentFilled).
+  // onto its sphere). A label the partners do not carry is filled in by its
+  // segment's measured markers where they can (SegmentFilled), unless its
+  // local position seen in this capture is within segment_fill_over_local_mm
+  // of the fill.
   int PlaceFromModel(
       const BodyState& fitted_body, const LabelHistory& history,
       const std::vector<int>& deferred, std::vector<LabelEstimate>* labels,
@@ -530,8 +536,8 @@ class MarkerInventory {
   // posture fitted to this frame rather than predicted): each label without
   // a point (missing or predicted) and with a reliable local offset takes the
   // anonymous point of three or more cameras nearest its ModelPosition in
-  // `fitted_body` within
-  // fit_take_mm plus spread_factor offset spreads, greedily by distance, one
+  // `fitted_body` (its segment's fill where PlaceFromModel would take that)
+  // within fit_take_mm plus spread_factor offset spreads, greedily by distance, one
   // point each, unless another such label is within fit_ambiguity_mm of
   // being as near. Source kClosestLimb. Returns the count.
   int IdentifyByFit(const std::vector<ReconstructedPoint>& points,

@@ -1034,7 +1034,8 @@ TEST(MarkerInventoryTest, APlacedLabelFollowsItsSegmentsMeasuredMarkers) {
   }
 
   // Its own local position seen in this capture rides the fitted segment as
-  // before (the model offsets may be biased where the capture's are not).
+  // before when it is within 30 mm of the fill (here 28 mm: the model
+  // offsets may be biased where the capture's are not).
   LabelHistory history(4);
   std::vector<Eigen::Vector3d> before;
   for (const Eigen::Vector3d& o : kOffsets) before.push_back(origin + o);
@@ -1042,6 +1043,13 @@ TEST(MarkerInventoryTest, APlacedLabelFollowsItsSegmentsMeasuredMarkers) {
   history.Push(OnPoints(before), fitted);
   inventory.PlaceFromModel(fitted, history, {0}, &labels, nullptr, nullptr);
   EXPECT_NEAR((labels[0].position_in_world_mm - before[0]).norm(), 0.0, 1e-9);
+  // ... unless the fitted segment carries it farther than 30 mm from the
+  // fill: the fit is then off the segment's markers (here 50 mm more).
+  const BodyState fitted_off =
+      RigidSegment(origin + Eigen::Vector3d(-50, 0, 0), kOffsets);
+  labels[0] = LabelEstimate{};
+  inventory.PlaceFromModel(fitted_off, history, {0}, &labels, nullptr, nullptr);
+  EXPECT_NEAR((labels[0].position_in_world_mm - truth(0)).norm(), 0.0, 1e-6);
 }
 
 // A joint walking and bobbing; a marker 60 mm from it turning slowly about it.
