@@ -195,8 +195,34 @@ Evaluation Evaluate(const TrackResult& result, const MarkerTrajectories& truth,
       }
     }
     if (capture == nullptr) return false;
-    int cameras_on_ghost = 0;
     const double tol2 = options.ghost_tolerance_px * options.ghost_tolerance_px;
+    // Read from markers.csv, a point names its cameras but not its
+    // centroids: the centroid of a listed camera nearest its projection is
+    // the one that made it; a ghost there is a ghost image in the point.
+    if (point.centroids.empty()) {
+      for (const int camera : point.cameras) {
+        if (camera < 0 || camera >= static_cast<int>(truth_camera_of.size())) continue;
+        const int tc = truth_camera_of[camera];
+        if (tc < 0 || tc >= static_cast<int>(capture_camera_of.size())) continue;
+        const int cc = capture_camera_of[tc];
+        const auto* cell = centroid_index->Cell(frame, tc);
+        if (cc < 0 || cell == nullptr) continue;
+        const std::optional<Eigen::Vector2d> px =
+            capture->cameras[cc].Project(point.position_mm);
+        if (!px) continue;
+        const TruthCentroid* nearest = nullptr;
+        double best = tol2;
+        for (const TruthCentroid* c : *cell) {
+          const double d2 = (*px - c->position_px).squaredNorm();
+          if (d2 <= best) {
+            best = d2;
+            nearest = c;
+          }
+        }
+        if (nearest != nullptr && nearest->label == "ghost") return true;
+      }
+    }
+    int cameras_on_ghost = 0;
     for (int tc = 0; tc < centroid_index->num_cameras; ++tc) {
       const int cc = capture_camera_of[tc];
       if (cc < 0) continue;

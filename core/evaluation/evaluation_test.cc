@@ -214,6 +214,57 @@ TEST(Evaluation, CountsPlantedSwapsGapsGhostsAndWrongPositionsExactly) {
   EXPECT_FALSE(blind.stereo.has_value());
 }
 
+// A binocular point made of a ghost's image in one camera and a marker's in
+// another (on the ghost's ray, nearest the marker), as `track` writes it to
+// markers.csv: its cameras, no centroid indices. It re-projects onto a ghost
+// in one camera only, but the centroid that made it there is the ghost: a
+// ghost row, not a wrong one.
+TEST(Evaluation, APointReadFromFilesWithAGhostImageIsAGhostRow) {
+  const Fixture fx = MakeFixture();
+  TrackResult result = ResultFromTruth(fx.sim);
+  const MarkerTrajectories& truth = fx.sim.truth_markers;
+  const int frame = 20, rank = truth.Find("RANK");
+  const TruthCentroid* ghost = nullptr;
+  const TruthCentroid* marker = nullptr;
+  for (const TruthCentroid& row : fx.sim.truth_centroids.rows) {
+    if (row.frame != frame) continue;
+    if (ghost == nullptr && row.label == "ghost") ghost = &row;
+  }
+  ASSERT_NE(ghost, nullptr);
+  for (const TruthCentroid& row : fx.sim.truth_centroids.rows) {
+    if (row.frame == frame && row.camera != ghost->camera && row.label == "LFHD") {
+      marker = &row;
+      break;
+    }
+  }
+  ASSERT_NE(marker, nullptr);
+  // Where the ghost's ray passes nearest the marker (a stereo match of the two
+  // images within a few pixels would lie there).
+  const Camera& camera = fx.sim.capture.cameras[ghost->camera];
+  const Ray3 ray = camera.BackProject(ghost->position_px);
+  const Eigen::Vector3d lfhd = truth.Position(frame, truth.Find("LFHD"));
+  const double depth = (lfhd - ray.origin_in_world).dot(ray.direction_in_world);
+  const std::vector<int> cameras = {ghost->camera, marker->camera};
+  LabelledPoint& row = result.At(frame, rank);
+  row.position_mm = ray.origin_in_world + depth * ray.direction_in_world;
+  row.source = MarkerSource::kBinocular;
+  row.cameras = cameras;
+  row.centroids.clear();
+  ASSERT_GT((row.position_mm - truth.Position(frame, rank)).norm(), 15.0);
+
+  const Evaluation e = Evaluate(result, truth, &fx.sim.truth_centroids, &fx.sim.capture,
+                                EvaluationOptions{});
+  EXPECT_EQ(e.overall.ghost, 1);
+  EXPECT_EQ(e.overall.wrong, 0);
+  // Its cameras not known either: only the re-projection onto ghosts in two
+  // cameras could tell, and one is not enough.
+  row.cameras.clear();
+  const Evaluation blind = Evaluate(result, truth, &fx.sim.truth_centroids,
+                                    &fx.sim.capture, EvaluationOptions{});
+  EXPECT_EQ(blind.overall.ghost, 0);
+  EXPECT_EQ(blind.overall.wrong, 1);
+}
+
 TEST(Evaluation, ScoresACalibrationModelAgainstSubjectTruth) {
   const nlohmann::json truth = {
       {"bones",
