@@ -212,7 +212,7 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
        "", &O::segment_fill, 0.0, 1.0},
       {"segment-fill-rms",
        "The segment's measured markers fill in when their rigid fit's RMS is at most "
-       "this plus the RMS of their spreads",
+       "this",
        "mm", &O::segment_fill_rms_mm, 0.1, 500.0},
       {"segment-fill-over-local",
        "A local position this capture saw yields to the segment's fill when they are "
@@ -991,7 +991,6 @@ int MarkerInventory::PlaceFromModel(
     // a local position this capture saw, carried by the fitted segment, is
     // kept unless the two are far apart (the fitted segment off its
     // markers).
-    bool filled = false;
     auto fill = [&]() {
       if (const std::optional<Eigen::Vector3d> moved =
               SegmentFilled(l, fitted_body, *labels)) {
@@ -999,7 +998,6 @@ int MarkerInventory::PlaceFromModel(
             (*moved - *position).norm() <= options_.segment_fill_over_local_mm)
           return;
         *position = *moved;
-        filled = true;
       }
     };
     if (use_partners) {
@@ -1029,7 +1027,7 @@ int MarkerInventory::PlaceFromModel(
     } else {
       fill();
     }
-    if (use_calibrated && !anchor.offset_reliable && !filled) {
+    if (use_calibrated && !anchor.offset_reliable) {
       // The distances the calibration motion kept, to the partners measured
       // now: a wrist bar's end 150 +- 4 mm from the other.
       std::vector<Eigen::Vector3d> at;

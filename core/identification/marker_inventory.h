@@ -85,8 +85,8 @@ struct InventoryOptions {
   // the fitted skeleton identifies one, follow the rigid motion of its
   // segment's measured markers (SegmentFilled). Switchable.
   bool segment_fill = true;
-  // ... when that motion fits them within this plus the RMS of their
-  // offsets' spreads. mm, > 0.
+  // ... when that motion fits them within this RMS (a trunk's scapula
+  // marker fits at 5-7 mm and is no rigid member). mm, > 0.
   double segment_fill_rms_mm = 3.0;
   // ... and a label's local position seen in this capture, carried by the
   // fitted segment (ModelPosition), yields to the fill only when they are
