@@ -92,6 +92,16 @@ RealCase MakeRealCase(const fs::path& calibration_trial, const fs::path& trial_p
   return out;
 }
 
+// The untuned suite's noisier corruption (`simulate --noise 0.35 --dropout 0.02
+// --random-ghosts 0.2`).
+SimulatorOptions Noisier() {
+  SimulatorOptions options;
+  options.centroid_noise_px = 0.35;
+  options.dropout_probability = 0.02;
+  options.random_ghosts_per_frame = 0.2;
+  return options;
+}
+
 // The capture and seed as `skeltrack simulate` writes them and `track` reads
 // them (centroids rounded to the file's precision: a run on them can part
 // from the run on the in-memory capture within a few hundred frames).
@@ -381,11 +391,8 @@ TEST(SkeletonTrackerRealDataTest, HdmSquatPlacesThePelvisMarkerByItsSegment) {
   const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) /
                               "mocaprecovery_numediart/HDM_mm_01-02_03_120.c3d";
   if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
-  SimulatorOptions noisier;
-  noisier.centroid_noise_px = 0.35;
-  noisier.dropout_probability = 0.02;
-  noisier.random_ghosts_per_frame = 0.2;
-  const RealCase c = MakeRealCase(trial_path, trial_path, 2600, 1200, 7, 13, 13, noisier);
+  const RealCase c =
+      MakeRealCase(trial_path, trial_path, 2600, 1200, 7, 13, 13, Noisier());
   ASSERT_FALSE(c.calibration.fit_frames.empty());
   const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
   SkeletonTrackerOptions by_the_fit;
@@ -408,11 +415,8 @@ TEST(SkeletonTrackerRealDataTest, KaratesUnseededWristBarEndKeepsItsBar) {
   // 150 mm long, and RWRA and RFIN stayed exchanged for 150 frames.
   const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kKarate;
   if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
-  SimulatorOptions noisier;
-  noisier.centroid_noise_px = 0.35;
-  noisier.dropout_probability = 0.02;
-  noisier.random_ghosts_per_frame = 0.2;
-  const RealCase c = MakeRealCase(trial_path, trial_path, 4000, 1200, 7, 13, 13, noisier);
+  const RealCase c =
+      MakeRealCase(trial_path, trial_path, 4000, 1200, 7, 13, 13, Noisier());
   ASSERT_FALSE(c.calibration.model.marker_pairs.empty());
   const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
   SkeletonTrackerOptions not_asked;

@@ -46,13 +46,18 @@ TEST(Tracker2dTest, LinksMovingCentroidsCorrectly) {
   EXPECT_GE(correct, continued * 97 / 100);
 }
 
-// Two centroids whose neighbourhoods overlap: the f+1 look-ahead keeps each
-// on its own straight path.
-TEST(Tracker2dTest, LookAheadResolvesOverlappingNeighbourhoods) {
+// A pinhole camera of 1000 x 1000 px, f = 1000 px.
+Camera OneCamera() {
   Camera camera;
   camera.K << 1000, 0, 500, 0, 1000, 500, 0, 0, 1;
   camera.width_px = camera.height_px = 1000;
-  const std::vector<Camera> cameras = {camera};
+  return camera;
+}
+
+// Two centroids whose neighbourhoods overlap: the f+1 look-ahead keeps each
+// on its own straight path.
+TEST(Tracker2dTest, LookAheadResolvesOverlappingNeighbourhoods) {
+  const std::vector<Camera> cameras = {OneCamera()};
   // A moves right 4 px/frame along y=100; B moves up-right along a line
   // crossing A's path near frame 2.
   auto a = [](int f) { return Eigen::Vector2d(100 + 4 * f, 100); };
@@ -87,10 +92,7 @@ TEST(Tracker2dTest, LookAheadResolvesOverlappingNeighbourhoods) {
 // continuation is the rear one's, and the wider start radius with the f+1
 // look-ahead keeps each on its own straight path.
 TEST(Tracker2dTest, FirstLinkFollowsAFastStartByTheLookAhead) {
-  Camera camera;
-  camera.K << 1000, 0, 500, 0, 1000, 500, 0, 0, 1;
-  camera.width_px = camera.height_px = 1000;
-  const std::vector<Camera> cameras = {camera};
+  const std::vector<Camera> cameras = {OneCamera()};
   auto rear = [](int f) { return Eigen::Vector2d(100 + 25 * f, 300); };
   auto front = [](int f) { return Eigen::Vector2d(120 + 25 * f, 300); };
   std::vector<FrameObservations> obs;
