@@ -419,6 +419,16 @@ std::optional<Eigen::Vector3d> MarkerInventory::SegmentFilled(
   return rotation * body.anchors[label].model_in_world_mm + translation;
 }
 
+std::optional<Eigen::Vector3d> MarkerInventory::FilledInstead(
+    int label, const Eigen::Vector3d& position, bool carried_local, const BodyState& body,
+    const std::vector<LabelEstimate>& labels) const {
+  const std::optional<Eigen::Vector3d> filled = SegmentFilled(label, body, labels);
+  if (!filled) return std::nullopt;
+  if (carried_local && (*filled - position).norm() <= options_.segment_fill_over_local_mm)
+    return std::nullopt;
+  return filled;
+}
+
 std::optional<Eigen::Vector3d> MarkerInventory::Reference(
     int label, const BodyState& body, const LabelHistory& history) const {
   if (std::optional<Eigen::Vector3d> predicted = history.Predict(label)) {
@@ -993,12 +1003,8 @@ int MarkerInventory::PlaceFromModel(
     // markers).
     auto fill = [&]() {
       if (const std::optional<Eigen::Vector3d> moved =
-              SegmentFilled(l, fitted_body, *labels)) {
-        if (carried_local &&
-            (*moved - *position).norm() <= options_.segment_fill_over_local_mm)
-          return;
+              FilledInstead(l, *position, carried_local, fitted_body, *labels))
         *position = *moved;
-      }
     };
     if (use_partners) {
       // The marker's rigid partners seen now place it better than the
@@ -1500,11 +1506,8 @@ int MarkerInventory::IdentifyByFit(const std::vector<ReconstructedPoint>& points
         ModelPosition(l, fitted_body, history, &carried_local);
     if (expected) {
       if (const std::optional<Eigen::Vector3d> filled =
-              SegmentFilled(l, fitted_body, *labels)) {
-        if (!carried_local ||
-            (*filled - *expected).norm() > options_.segment_fill_over_local_mm)
-          expected = filled;
-      }
+              FilledInstead(l, *expected, carried_local, fitted_body, *labels))
+        expected = filled;
     }
     const double gate =
         options_.fit_take_mm + options_.spread_factor * anchor.offset_spread_mm;

@@ -576,6 +576,13 @@ class MarkerInventory {
   static bool Reliable(const LabelEstimate& estimate);
 
  private:
+  // SegmentFilled in place of `position` (ModelPosition's; `carried_local`:
+  // a local position this capture saw), unless that local position is within
+  // segment_fill_over_local_mm of the fill. nullopt: keep `position`.
+  std::optional<Eigen::Vector3d> FilledInstead(
+      int label, const Eigen::Vector3d& position, bool carried_local,
+      const BodyState& body, const std::vector<LabelEstimate>& labels) const;
+
   // The segment rigidity test of step 4 for `label` at `point_in_world_mm`
   // against every found, not predicted label related to it for which
   // `counts` holds: bone length +- both marker-to-joint distances
