@@ -432,10 +432,19 @@ int Reconstructor::DropForeignPairs(const FrameObservations& obs,
     }
   }
   if (removed == 0) return 0;
+  return RemovePoints(foreign, points, owners, old_to_new);
+}
+
+int RemovePoints(const std::vector<uint8_t>& remove,
+                 std::vector<ReconstructedPoint>* points, CentroidOwners* owners,
+                 std::vector<int>* old_to_new) {
+  const int n = static_cast<int>(points->size());
+  CHECK_EQ(static_cast<int>(remove.size()), n);
+  old_to_new->resize(n);
   std::vector<ReconstructedPoint> kept;
-  kept.reserve(n - removed);
+  kept.reserve(n);
   for (int i = 0; i < n; ++i) {
-    if (foreign[i]) {
+    if (remove[i]) {
       for (const CentroidRef& ref : (*points)[i].centroids)
         (*owners)[ref.camera][ref.index] = -1;
       (*old_to_new)[i] = -1;
@@ -444,6 +453,7 @@ int Reconstructor::DropForeignPairs(const FrameObservations& obs,
     (*old_to_new)[i] = static_cast<int>(kept.size());
     kept.push_back(std::move((*points)[i]));
   }
+  const int removed = n - static_cast<int>(kept.size());
   *points = std::move(kept);
   for (int i = 0; i < static_cast<int>(points->size()); ++i) {
     for (const CentroidRef& ref : (*points)[i].centroids)

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -154,5 +155,13 @@ class Reconstructor {
   std::vector<double> focal_px_;
   std::vector<CameraPairGeometry> pairs_;  // a < b
 };
+
+// Removes the points flagged in `remove` (one entry per point), frees their
+// centroids in `owners` and renumbers the others' there; `old_to_new` gets
+// -1 for a removed point and the new index of every other. Returns the count
+// removed.
+int RemovePoints(const std::vector<uint8_t>& remove,
+                 std::vector<ReconstructedPoint>* points, CentroidOwners* owners,
+                 std::vector<int>* old_to_new);
 
 }  // namespace skeltrack
