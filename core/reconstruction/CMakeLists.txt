@@ -4,6 +4,7 @@ skeltrack_add_library(reconstruction
     frame_observations.cc
     reconstructed_point.cc
     reconstructor.cc
+    static_reflections.cc
   DEPS
     skeltrack::geometry
     skeltrack::util
@@ -24,4 +25,5 @@ skeltrack_add_test(reconstruction_test
   SOURCES
     epipolar_index_test.cc
     reconstructor_test.cc
+    static_reflections_test.cc
   DEPS skeltrack::reconstruction skeltrack::synthetic_scene)
