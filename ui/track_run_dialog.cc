@@ -291,6 +291,9 @@ TrackRunDialog::TrackRunDialog(std::shared_ptr<const CaptureSnapshot> capture,
                   &request_.skeleton.inventory);
     AddOptionRows(form, QStringLiteral("Discovery of unlabelled markers"),
                   DiscoveryOptions::Registry(), &request_.skeleton.discovery);
+    AddOptionRows(form, QStringLiteral("Static reflections"),
+                  StaticReflectionOptions::Registry(),
+                  &request_.skeleton.static_reflections);
     AddOptionRows(form, QStringLiteral("Skeleton fit"), FitterOptions::Registry(),
                   &request_.skeleton.fitter);
   } else if (kind == RunKind::kCalibrate) {

@@ -11,6 +11,7 @@
 #include "core/io/capture.h"
 #include "core/io/markerset.h"
 #include "core/io/trajectory_io.h"
+#include "core/io/truth.h"
 #include "core/skeleton/bvh.h"
 #include "core/util/error.h"
 
@@ -38,6 +39,16 @@ int RunTrackWithModel(const TrackCommandOptions& options, std::ostream& out,
   }
   SkeletonTracker tracker(capture, skeleton, model, tracker_options);
   const std::vector<std::string>& labels = tracker.labels();
+  // A simulated capture's truth scores the stereo matches (Herda et al.
+  // Fig. 8) and the static-reflection mask in report.json; nothing else
+  // reads it.
+  const std::filesystem::path truth_centroids =
+      std::filesystem::path(options.capture) / "truth" / "centroids.csv";
+  if (std::filesystem::exists(truth_centroids)) {
+    std::vector<std::string> names;
+    for (const Camera& c : capture.cameras) names.push_back(c.name);
+    tracker.SetTruthCentroids(ReadTruthCentroids(truth_centroids, names));
+  }
 
   if (!options.markerset.empty()) {
     const MarkerSet markerset = LoadMarkerSet(options.markerset);
@@ -130,6 +141,8 @@ void AddSkeletonTrackOptions(CLI::App* sub, SkeletonTrackerOptions* options) {
                      "Marker inventory");
   AddRegistryOptions(sub, DiscoveryOptions::Registry(), &options->discovery,
                      "Discovery of unlabelled markers");
+  AddRegistryOptions(sub, StaticReflectionOptions::Registry(),
+                     &options->static_reflections, "Static reflections");
   AddRegistryOptions(sub, FitterOptions::Registry(), &options->fitter, "Skeleton fit");
 }
 

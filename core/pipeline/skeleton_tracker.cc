@@ -43,7 +43,8 @@ FitterOptions PlainFitterOptions(FitterOptions options) {
 std::string SkeletonTrackerOptions::Check() const {
   for (const std::string& problem :
        {Registry().Check(*this), controller.Check(), visibility.Check(),
-        inventory.Check(), discovery.Check(), fitter.Check(), body_solids.Check()}) {
+        inventory.Check(), discovery.Check(), static_reflections.Check(), fitter.Check(),
+        body_solids.Check()}) {
     if (!problem.empty()) return problem;
   }
   return "";
@@ -181,6 +182,17 @@ struct SkeletonTracker::Loop {
     return last_fit && last_fit_rms_mm <= options.max_trusted_fit_rms_mm;
   }
 
+  // The marker a centroid came from by the truth (-1: a ghost, a merged
+  // blob, or no truth).
+  int TruthMarker(int frame, int camera, int index) const {
+    if (frame < 0 || frame >= static_cast<int>(truth_marker.size())) return -1;
+    const auto& cameras = truth_marker[frame];
+    return camera < static_cast<int>(cameras.size()) &&
+                   index < static_cast<int>(cameras[camera].size())
+               ? cameras[camera][index]
+               : -1;
+  }
+
   // Counts a frame's points that are correct stereo matches (Fig. 8).
   void ScoreMatches(int frame, const std::vector<ReconstructedPoint>& points,
                     StereoMatchCounts* counts) const {
@@ -191,11 +203,7 @@ struct SkeletonTracker::Loop {
       int marker = -2;
       bool correct = true;
       for (const CentroidRef& ref : point.centroids) {
-        const auto& cameras = truth_marker[frame];
-        const int m = ref.camera < static_cast<int>(cameras.size()) &&
-                              ref.index < static_cast<int>(cameras[ref.camera].size())
-                          ? cameras[ref.camera][ref.index]
-                          : -1;
+        const int m = TruthMarker(frame, ref.camera, ref.index);
         if (m < 0 || (marker != -2 && m != marker)) correct = false;
         marker = m;
       }
@@ -368,6 +376,117 @@ class ForeignPairStep : public TrackStep {
     if (removed > 0) current.RemapPoints(old_to_new);
     return removed;
   }
+};
+
+// Beyond the paper: the images of static reflections (StaticReflections)
+// leave the two-camera points they made and are held from the rays of the
+// inventory's later steps; the labels of the frame before tell which spots a
+// marker explains. Count: centroids held.
+class StaticReflectionStep : public TrackStep {
+ public:
+  explicit StaticReflectionStep(Loop& loop)
+      : loop_(loop), reflections_(loop.options.static_reflections) {}
+  std::string_view Name() const override { return "static_reflections"; }
+  int Run(TrackContext& context) override {
+    if (!reflections_.options().enabled) return 0;
+    FrameState& current = context.current;
+    if (context.previous != nullptr) {
+      const FrameState& previous = *context.previous;
+      for (const int p : previous.point_of_label) {
+        if (p < 0 || p >= static_cast<int>(previous.points.size())) continue;
+        for (const CentroidRef& ref : previous.points[p].centroids)
+          reflections_.MarkLabelled(ref.camera, ref.index);
+      }
+      Explain(previous);
+    }
+    reflections_.Update(current.observations, current.links_to_previous);
+    const std::vector<CentroidRef>& images = reflections_.ReflectionImages();
+    ReflectionMaskCounts& counts = loop_.stats.reflections;
+    std::vector<uint8_t> on_reflection;
+    for (const CentroidRef& ref : images) {
+      const int owner = current.owners[ref.camera][ref.index];
+      if (owner < 0 || current.points[owner].centroids.size() != 2) continue;
+      on_reflection.resize(current.points.size(), 0);
+      on_reflection[owner] = 1;
+    }
+    if (!on_reflection.empty()) {
+      std::vector<int> old_to_new;
+      counts.points_dropped +=
+          RemovePoints(on_reflection, &current.points, &current.owners, &old_to_new);
+      current.RemapPoints(old_to_new);
+    }
+    int held = 0;
+    for (const CentroidRef& ref : images) {
+      int& owner = current.owners[ref.camera][ref.index];
+      if (owner != -1) continue;
+      owner = kReflectionOwner;
+      ++held;
+      if (loop_.TruthMarker(current.frame, ref.camera, ref.index) >= 0)
+        ++counts.marker_images_held;
+    }
+    counts.images_held += held;
+    return held;
+  }
+
+ private:
+  // Whether a label explains each spot of the frame before: its point's
+  // image in that camera, or, for a label without one there, its position
+  // near the spot's ray (a marker standing still that this camera sees but
+  // whose point does not use the image, or placed near it: a foot in stance
+  // one camera sees, placed 20-40 mm off). Every kExplainEvery-th frame (the
+  // share is of the frames tested), spots some frames old that are not
+  // settled reflections.
+  void Explain(const FrameState& previous) {
+    constexpr int kExplainEvery = 4;
+    constexpr int kMinFramesToExplain = 10;
+    if (previous.frame % kExplainEvery != 0) return;
+    const StaticReflectionOptions& options = reflections_.options();
+    const FrameObservations& obs = previous.observations;
+    std::vector<int> images, spots;  // of one camera; those with no label's point
+    for (int c = 0; c < obs.NumCameras(); ++c) {
+      reflections_.SpotImages(c, kMinFramesToExplain, &images);
+      spots.clear();
+      for (const int i : images) {
+        const int owner = previous.owners[c][i];
+        if (owner >= 0 && owner < static_cast<int>(previous.label_of_point.size()) &&
+            previous.label_of_point[owner] >= 0) {
+          reflections_.RecordExplanation(c, i, true);
+        } else if (!reflections_.SettledReflection(c, i)) {
+          spots.push_back(i);
+        }
+      }
+      if (spots.empty()) continue;
+      std::vector<bool> explained(spots.size(), false);
+      const Camera& camera = loop_.capture.cameras[c];
+      const double focal_px = 0.5 * (camera.K(0, 0) + camera.K(1, 1));
+      for (const int p : previous.point_of_label) {
+        if (p < 0 || p >= static_cast<int>(previous.points.size())) continue;
+        const ReconstructedPoint& point = previous.points[p];
+        if (std::any_of(point.centroids.begin(), point.centroids.end(),
+                        [c](const CentroidRef& ref) { return ref.camera == c; }))
+          continue;
+        const Eigen::Vector3d in_camera =
+            camera.WorldToCamera(point.position_in_world_mm);
+        if (in_camera.z() <= 0.0) continue;
+        const double radius_px = point.centroids.empty()
+                                     ? options.explain_radius_placed_px
+                                     : options.explain_radius_px;
+        // The label's offset from the spot's ray against the radius at its depth.
+        const double reach = radius_px * in_camera.z() / focal_px;
+        for (size_t k = 0; k < spots.size(); ++k) {
+          const Eigen::Vector2d& n = obs.normalized[c][spots[k]];
+          const Eigen::Vector3d ray(n.x(), n.y(), 1.0);
+          if (in_camera.cross(ray).squaredNorm() <= reach * reach * ray.squaredNorm())
+            explained[k] = true;
+        }
+      }
+      for (size_t k = 0; k < spots.size(); ++k)
+        reflections_.RecordExplanation(c, spots[k], explained[k]);
+    }
+  }
+
+  Loop& loop_;
+  StaticReflections reflections_;
 };
 
 // Takes the labels tracking gave into the inventory and drops those off the
@@ -911,6 +1030,7 @@ TrackResult SkeletonTracker::Run(const std::vector<SeedMarker>& seed,
   steps.push_back(std::make_unique<VisibilityStep>(L));
   steps.push_back(std::make_unique<MergeDuplicatesStep>());
   steps.push_back(std::make_unique<ForeignPairStep>());
+  steps.push_back(std::make_unique<StaticReflectionStep>(L));
   steps.push_back(std::make_unique<SeedStep>());
   steps.push_back(std::make_unique<IdentifyStep>(1));
   steps.push_back(std::make_unique<IdentifyStep>(2));
@@ -932,6 +1052,8 @@ TrackResult SkeletonTracker::Run(const std::vector<SeedMarker>& seed,
   AppendSettings(VisibilityOptions::Registry(), options_.visibility, &report_.settings);
   AppendSettings(InventoryOptions::Registry(), options_.inventory, &report_.settings);
   AppendSettings(DiscoveryOptions::Registry(), options_.discovery, &report_.settings);
+  AppendSettings(StaticReflectionOptions::Registry(), options_.static_reflections,
+                 &report_.settings);
   AppendSettings(FitterOptions::Registry(), options_.fitter, &report_.settings);
 
   // The inventory's sources and flags (the controller writes points only).
@@ -1008,6 +1130,11 @@ void WriteSkeletonTrackReportJson(const std::filesystem::path& path,
     skeleton["stereo_matches"] = {{"without_tests", score(stats.without_tests)},
                                   {"with_tests", score(stats.with_tests)}};
   }
+  skeleton["static_reflections"] = {{"images_held", stats.reflections.images_held},
+                                    {"points_dropped", stats.reflections.points_dropped}};
+  if (stats.stereo_scored)
+    skeleton["static_reflections"]["marker_images_held"] =
+        stats.reflections.marker_images_held;
   const InventoryStepStats& s = stats.inventory;
   skeleton["inventory"] = {
       {"off_body_rejected", s.envelope_rejected},

@@ -17,6 +17,7 @@
 #include "core/io/markerset.h"
 #include "core/io/track_result.h"
 #include "core/io/truth.h"
+#include "core/reconstruction/static_reflections.h"
 #include "core/skeleton/body_solids.h"
 #include "core/skeleton/skeleton.h"
 #include "core/tracking/track_controller.h"
@@ -32,6 +33,7 @@ struct SkeletonTrackerOptions {
   VisibilityOptions visibility;
   InventoryOptions inventory;
   DiscoveryOptions discovery;
+  StaticReflectionOptions static_reflections;
   // The per-frame fit projects steps on the joint limits and skips the step
   // that only confirms convergence (the fast path).
   FitterOptions fitter{.project_joint_limits = true,
@@ -84,13 +86,23 @@ struct StereoMatchCounts {
   int64_t correct = 0;
 };
 
+// What the static-reflection mask did over a run (StaticReflections).
+struct ReflectionMaskCounts {
+  int64_t images_held = 0;     // centroid-frames on a static reflection, held
+  int64_t points_dropped = 0;  // two-camera points made with one
+  // Scored against truth when given: held images that were a marker's
+  // (the mask's mistakes).
+  int64_t marker_images_held = 0;
+};
+
 // What a skeleton-based run measured beyond the baseline report.
 struct SkeletonTrackStats {
   VisibilityStats visibility;       // Fig. 7
   bool stereo_scored = false;       // truth centroids were given
   StereoMatchCounts without_tests;  // Fig. 8, before the visibility tests
   StereoMatchCounts with_tests;     // Fig. 8, after them
-  InventoryStepStats inventory;     // totals of the inventory's decisions
+  ReflectionMaskCounts reflections;
+  InventoryStepStats inventory;  // totals of the inventory's decisions
   std::vector<std::string> dof_names;
   // Per frame: the skeleton's DOF (fitted, or extrapolated when no fit ran;
   // empty before the first fit) and whether a fit ran, with its RMS residual.

@@ -300,13 +300,13 @@ TEST(SkeletonTrackerRealDataTest, AnotherTakesHandAndWristBarStayApart) {
   const Evaluation before = TrackAndScore(c, no_pairs);
   ShowRuns({"skeleton", "20 mm ray gate", "+ no pair check"}, {now, narrow, before});
 
-  // Measured 98.07 % / 39 swaps; with the 20 mm ray gate 98.41 % / 21 against
-  // 97.35 % / 320 without the pair check. The runs give LBWT a binocular point
-  // with a ghost's centroid in 2 frames (the pair check does not touch it;
-  // tests/bench/RESULTS.md).
+  // Measured (2026-12-21) 98.65 % / 26 swaps; with the 20 mm ray gate
+  // 98.54 % / 20 against 97.41 % / 316 without the pair check. Before the
+  // static reflections were masked the runs gave LBWT a binocular point with
+  // a reflection's centroid in 2 frames (tests/bench/RESULTS.md).
   EXPECT_GE(now.accuracy, 0.978);
   EXPECT_LT(now.overall.swap, 60);
-  EXPECT_LE(now.overall.ghost, 2);
+  EXPECT_EQ(now.overall.ghost, 0);
   EXPECT_GE(narrow.accuracy, 0.975);
   EXPECT_GT(narrow.accuracy, before.accuracy + 0.003);
   EXPECT_LT(narrow.overall.swap, 60);
@@ -401,11 +401,48 @@ TEST(SkeletonTrackerRealDataTest, HdmSquatPlacesThePelvisMarkerByItsSegment) {
   ShowRuns({"skeleton", "placed by the whole fit"}, {now, before});
 
   // Measured 98.15 % / 90 swaps (LFWT 99.0 %); 97.86 % / 90 placed by the
-  // whole fit (LFWT 90.5 %). Both runs give 5 label-frames to ghosts (this
-  // calibration; the CLI's, from every fourth frame, none).
+  // whole fit (LFWT 90.5 %). Both runs gave 5 label-frames to ghosts before
+  // the static reflections were masked (HdmStaticReflectionsTakeNoLabel).
   EXPECT_GT(now.accuracy, before.accuracy + 0.0015);
   EXPECT_LE(now.overall.swap, before.overall.swap);
   EXPECT_LE(now.overall.ghost, before.overall.ghost);
+}
+
+TEST(SkeletonTrackerRealDataTest, HdmStaticReflectionsTakeNoLabel) {
+  // HDM05 mm frames 2600-3799, 7 cameras, noisier (the squat above): the
+  // room's static reflections sit at fixed pixels of some cameras for the
+  // whole take, and a label lost for a frame or two took a two-camera point
+  // of its marker's image in one camera and a reflection's in another.
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) /
+                              "mocaprecovery_numediart/HDM_mm_01-02_03_120.c3d";
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  const RealCase c =
+      MakeRealCase(trial_path, trial_path, 2600, 1200, 7, 13, 13, Noisier());
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  // The mask's own figures, scored against the simulator's truth.
+  SkeletonTracker tracker(c.sim.capture, DefaultSkeleton(), c.calibration.model,
+                          SkeletonTrackerOptions{});
+  tracker.SetTruthCentroids(c.sim.truth_centroids);
+  const Evaluation now = Evaluate(tracker.Run(c.sim.seed), c.sim.truth_markers,
+                                  &c.sim.truth_centroids, &c.sim.capture, {});
+  const ReflectionMaskCounts& mask = tracker.stats().reflections;
+  SkeletonTrackerOptions unmasked;
+  unmasked.static_reflections.enabled = false;
+  const Evaluation before = TrackAndScore(c, unmasked);
+  ShowRuns({"skeleton", "static reflections not masked"}, {now, before});
+  std::cout << fmt::format(
+      "reflection images held {}, two-camera points dropped {}, "
+      "marker images held {}\n",
+      mask.images_held, mask.points_dropped, mask.marker_images_held);
+
+  // Measured: 0 ghost label-frames, 5 without the mask; 3,590 images held,
+  // none a marker's.
+  EXPECT_GT(mask.images_held, 1000);
+  EXPECT_EQ(mask.marker_images_held, 0);
+  EXPECT_EQ(now.overall.ghost, 0);
+  EXPECT_GT(before.overall.ghost, 0);
+  EXPECT_GE(now.accuracy, before.accuracy - 0.0005);
+  EXPECT_LE(now.overall.swap, before.overall.swap);
 }
 
 TEST(SkeletonTrackerRealDataTest, KaratesUnseededWristBarEndKeepsItsBar) {

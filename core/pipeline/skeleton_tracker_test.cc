@@ -107,6 +107,10 @@ TEST_F(SkeletonTrackerTest, BeatsTheBaselineOnASimulatedCapture) {
   EXPECT_GT(stats.with_tests.points, 0);
   EXPECT_GE(double(stats.with_tests.correct) / stats.with_tests.points,
             double(stats.without_tests.correct) / stats.without_tests.points);
+  // The room's static reflections (the simulator's default three) were
+  // learned and held, and no marker's image with them.
+  EXPECT_GT(stats.reflections.images_held, 0);
+  EXPECT_EQ(stats.reflections.marker_images_held, 0);
   // The fitted skeleton follows the markers.
   double rms_sum = 0.0;
   int fits = 0;
@@ -129,6 +133,8 @@ TEST_F(SkeletonTrackerTest, BeatsTheBaselineOnASimulatedCapture) {
   EXPECT_EQ(report["mode"], "skeleton");
   EXPECT_EQ(report["skeleton"]["dofs"].size(), static_cast<size_t>(capture.NumFrames()));
   EXPECT_TRUE(report["skeleton"].contains("stereo_matches"));
+  EXPECT_EQ(report["skeleton"]["static_reflections"]["images_held"],
+            stats.reflections.images_held);
 }
 
 TEST_F(SkeletonTrackerTest, DiscoversAMarkerNoSeedLabelledAndCalibrationNeverSaw) {

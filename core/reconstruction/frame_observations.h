@@ -55,8 +55,14 @@ class PointIndex2d {
 };
 
 // Per-camera owner of each centroid of one frame: -1 when unused, otherwise
-// the index of the 3-D point that took it. [camera][centroid].
+// the index of the 3-D point that took it. [camera][centroid]. (The skeleton
+// inventory marks centroids a ray took, kMonocularOwner, and those of static
+// reflections, kReflectionOwner, once reconstruction is done.)
 using CentroidOwners = std::vector<std::vector<int>>;
+
+// Owner value of a centroid on a static reflection (StaticReflections) that
+// no point of three or more cameras took: no two-camera point, no ray.
+inline constexpr int kReflectionOwner = -3;
 
 // The centroids of one frame prepared once for reconstruction and tracking:
 // distorted pixels as reported, their undistorted normalised coordinates
