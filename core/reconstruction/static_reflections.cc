@@ -25,7 +25,7 @@ const OptionRegistry<StaticReflectionOptions>& StaticReflectionOptions::Registry
   static const OptionRegistry<O> registry{{
       {"static-reflections",
        "Learn the image spots of static reflections (a centroid that stays put and no "
-       "label uses) and keep them out of two-camera points and single-camera rays",
+       "label explains) and keep them out of two-camera points and single-camera rays",
        "", &O::enabled, 0.0, 1.0},
       {"static-radius", "A centroid this close to a spot's mean position sits on it",
        "px", &O::radius_px, 0.01, 100.0},
@@ -33,13 +33,15 @@ const OptionRegistry<StaticReflectionOptions>& StaticReflectionOptions::Registry
        "A spot is a static reflection once centroids sat on it in this many frames",
        "frames", &O::min_frames, 2.0, 1e6},
       {"static-explained-share",
-       "... and a label projected near them in at most this share of those frames", "",
-       &O::max_explained_share, 0.0, 1.0},
+       "... and labels explained it in at most this share of the frames tested (its "
+       "image "
+       "a label's point's, or a label without an image there near its ray)",
+       "", &O::max_explained_share, 0.0, 1.0},
       {"static-explain-radius",
-       "A label on an image projecting this close to a spot's centroid explains it in "
-       "that frame",
+       "A label without an image in the spot's camera, on images of others, explains the "
+       "spot when it projects this close to it",
        "px", &O::explain_radius_px, 0.0, 1000.0},
-      {"static-explain-radius-placed", "... a label placed without an image, this close",
+      {"static-explain-radius-placed", "... a label placed without any image, this close",
        "px", &O::explain_radius_placed_px, 0.0, 1000.0},
       {"static-forget-after",
        "A spot no centroid sat on for this many frames is forgotten", "frames",
