@@ -327,6 +327,10 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
       {"fit-ambiguity",
        "A point about as near (within this) to two labels' model positions is left", "mm",
        &O::fit_ambiguity_mm, 0.0, 1000.0},
+      {"fit-rival-ratio",
+       "... or nearer than this factor of its distance to another missing label's model "
+       "position beyond that label's gate (0 = off)",
+       "", &O::fit_rival_ratio, 0.0, 100.0},
   }};
   return registry;
 }
@@ -1496,6 +1500,7 @@ int MarkerInventory::IdentifyByFit(const std::vector<ReconstructedPoint>& points
   if (!options_.fit_check || !fitted_body.valid) return 0;
   const int num_labels = static_cast<int>(labels->size());
   std::vector<Candidate> candidates;
+  std::vector<Candidate> rivals;  // beyond their gate, within the rival ratio's reach
   for (int l = 0; l < num_labels; ++l) {
     const LabelEstimate& estimate = (*labels)[l];
     if (estimate.found && estimate.source != MarkerSource::kPredicted) continue;
@@ -1524,7 +1529,12 @@ int MarkerInventory::IdentifyByFit(const std::vector<ReconstructedPoint>& points
       const Eigen::Vector3d& p = points[i].position_in_world_mm;
       if (anchor.offset_reliable && expected) {
         const double distance = (p - *expected).norm();
-        if (distance <= gate) candidates.push_back({distance, l, -1, i, p});
+        if (distance <= gate) {
+          candidates.push_back({distance, l, -1, i, p});
+        } else if (options_.fit_rival_ratio > 0.0 &&
+                   distance < options_.fit_rival_ratio * gate) {
+          rivals.push_back({distance, l, -1, i, p});
+        }
         continue;
       }
       if (!lost) continue;
@@ -1546,6 +1556,14 @@ int MarkerInventory::IdentifyByFit(const std::vector<ReconstructedPoint>& points
       if (b.index == a.index && b.label != a.label &&
           b.cost < a.cost + options_.fit_ambiguity_mm &&
           a.cost < b.cost + options_.fit_ambiguity_mm) {
+        a.label = -1;
+        break;
+      }
+    }
+    if (a.label < 0 || a.cost >= kLostCost) continue;
+    for (const Candidate& b : rivals) {
+      if (b.index == a.index && b.label != a.label &&
+          b.cost < options_.fit_rival_ratio * a.cost) {
         a.label = -1;
         break;
       }

@@ -204,6 +204,11 @@ struct InventoryOptions {
   // ... unless another label's model position is within this of being as
   // near to that point (the identity is then ambiguous). mm, >= 0.
   double fit_ambiguity_mm = 5.0;
+  // ... or another label without a point, beyond its own gate, whose model
+  // position is within this factor of the taker's distance from the point
+  // (HDM05 mm: RTOE, unseen, took RMT5's point by a turned foot, 30.0 mm
+  // against RMT5's 46.6). >= 1, 0 = off.
+  double fit_rival_ratio = 1.6;
   // A label the fit disagrees with is kept when its distances to at least
   // two thirds (and two or more) of its rigid partners (BodyState::Related),
   // all measured in f-1 and f, changed by at most this since f-1: the points

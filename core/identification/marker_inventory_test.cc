@@ -784,6 +784,34 @@ TEST(MarkerInventoryTest, FitIdentifiesAnonymousPointsNearModelPositions) {
   EXPECT_FALSE(two[1].found);
 }
 
+TEST(MarkerInventoryTest, FitLeavesAPointAnotherMissingLabelNearlyAsNearWants) {
+  // Label 0's model position 18 mm from the point (within its 23 mm gate),
+  // label 1's 26 mm (beyond its own gate, and beyond the 5 mm of ambiguity,
+  // but within 1.6 times 18): a toe and a fifth metatarsal the fitted foot
+  // turned; the point is nobody's.
+  const Eigen::Vector3d origin(0, 0, 1000);
+  const BodyState fitted = RigidSegment(origin, {{0, 0, 0}, {44, 0, 0}});
+  auto point = [&](double x) {
+    ReconstructedPoint q;
+    q.position_in_world_mm = origin + Eigen::Vector3d(x, 0, 0);
+    q.centroids = {{0, 0}, {1, 0}, {2, 0}};
+    return q;
+  };
+  auto identify = [&](const InventoryOptions& options, double x) {
+    std::vector<LabelEstimate> labels(2);
+    std::vector<int> free = {-1};
+    MarkerInventory({}, options)
+        .IdentifyByFit({point(x)}, fitted, LabelHistory(2), &free, &labels);
+    return free[0];
+  };
+  InventoryOptions options;
+  EXPECT_EQ(identify(options, 18.0), -1);
+  // Nearer label 0 than 1.6 times: it is label 0's.
+  EXPECT_EQ(identify(options, 10.0), 0);
+  options.fit_rival_ratio = 0.0;
+  EXPECT_EQ(identify(options, 18.0), 0);
+}
+
 TEST_F(ClosestLimbTest, ALabelCarriedOnFromAPlacedPositionMustKeepTheLimbRigid) {
   const MarkerInventory inventory({}, InventoryOptions{});
   // f-1: the shoulder marker measured, the elbow marker placed by the model.

@@ -445,6 +445,30 @@ TEST(SkeletonTrackerRealDataTest, HdmStaticReflectionsTakeNoLabel) {
   EXPECT_LE(now.overall.swap, before.overall.swap);
 }
 
+TEST(SkeletonTrackerRealDataTest, HdmTurnedFootLeavesTheMetatarsalsPoint) {
+  // HDM05 mm frames 2600-3799, 7 cameras, noisier (the squat above): RTOE,
+  // unseen, took RMT5's point by a fitted foot turned about the heel, 30 mm
+  // from RTOE's model position (gate 33) and 46.6 mm from RMT5's (beyond
+  // its gate), and kept it on trinocular points.
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) /
+                              "mocaprecovery_numediart/HDM_mm_01-02_03_120.c3d";
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  const RealCase c =
+      MakeRealCase(trial_path, trial_path, 2600, 1200, 7, 13, 13, Noisier());
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
+  SkeletonTrackerOptions no_rivals;
+  no_rivals.inventory.fit_rival_ratio = 0.0;
+  const Evaluation before = TrackAndScore(c, no_rivals);
+  ShowRuns({"skeleton", "no rival labels beyond their gate"}, {now, before});
+
+  // Measured 98.16 % / 77 swaps (RTOE 76) against 98.16 % / 90 (RTOE 89):
+  // the entries go, the episode that 3-D tracking carries in from another
+  // one stays.
+  EXPECT_LT(now.overall.swap, before.overall.swap);
+  EXPECT_GE(now.accuracy, before.accuracy);
+}
+
 TEST(SkeletonTrackerRealDataTest, KaratesUnseededWristBarEndKeepsItsBar) {
   // CMU 135_02 frames 4000-5199 (7 cameras, rig and corruption draw 13,
   // noisier): RWRA, RFIN and LFWT are not in the seed. RWRA's first point was
