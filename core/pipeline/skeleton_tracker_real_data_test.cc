@@ -102,6 +102,14 @@ SimulatorOptions Noisier() {
   return options;
 }
 
+// HDM05 mm frames 2600-3799 with the model of its frames 0-2399, 7 cameras,
+// rig and corruption draw 13, noisier (0.35 px, 2 % dropouts, 0.2 random
+// ghosts a camera): the subject squats deep.
+constexpr char kHdmSquat[] = "mocaprecovery_numediart/HDM_mm_01-02_03_120.c3d";
+RealCase HdmSquatCase(const fs::path& trial_path) {
+  return MakeRealCase(trial_path, trial_path, 2600, 1200, 7, 13, 13, Noisier());
+}
+
 // The capture and seed as `skeltrack simulate` writes them and `track` reads
 // them (centroids rounded to the file's precision: a run on them can part
 // from the run on the in-memory capture within a few hundred frames).
@@ -388,11 +396,9 @@ TEST(SkeletonTrackerRealDataTest, HdmSquatPlacesThePelvisMarkerByItsSegment) {
   // whole skeleton's fit leaves the pelvis 25-85 mm off its three measured
   // markers, and LFWT, placed by it, was 80-120 mm off for 200 frames while a
   // trinocular point sat on it.
-  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) /
-                              "mocaprecovery_numediart/HDM_mm_01-02_03_120.c3d";
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kHdmSquat;
   if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
-  const RealCase c =
-      MakeRealCase(trial_path, trial_path, 2600, 1200, 7, 13, 13, Noisier());
+  const RealCase c = HdmSquatCase(trial_path);
   ASSERT_FALSE(c.calibration.fit_frames.empty());
   const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
   SkeletonTrackerOptions by_the_fit;
@@ -401,8 +407,9 @@ TEST(SkeletonTrackerRealDataTest, HdmSquatPlacesThePelvisMarkerByItsSegment) {
   ShowRuns({"skeleton", "placed by the whole fit"}, {now, before});
 
   // Measured 98.15 % / 90 swaps (LFWT 99.0 %); 97.86 % / 90 placed by the
-  // whole fit (LFWT 90.5 %). Both runs gave 5 label-frames to ghosts before
-  // the static reflections were masked (HdmStaticReflectionsTakeNoLabel).
+  // whole fit (LFWT 90.5 %); with the rival rule 98.16 % / 77 and 97.88 % / 77. Both runs
+  // gave 5 label-frames to ghosts before the static reflections were masked
+  // (HdmStaticReflectionsTakeNoLabel).
   EXPECT_GT(now.accuracy, before.accuracy + 0.0015);
   EXPECT_LE(now.overall.swap, before.overall.swap);
   EXPECT_LE(now.overall.ghost, before.overall.ghost);
@@ -413,11 +420,9 @@ TEST(SkeletonTrackerRealDataTest, HdmStaticReflectionsTakeNoLabel) {
   // room's static reflections sit at fixed pixels of some cameras for the
   // whole take, and a label lost for a frame or two took a two-camera point
   // of its marker's image in one camera and a reflection's in another.
-  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) /
-                              "mocaprecovery_numediart/HDM_mm_01-02_03_120.c3d";
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kHdmSquat;
   if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
-  const RealCase c =
-      MakeRealCase(trial_path, trial_path, 2600, 1200, 7, 13, 13, Noisier());
+  const RealCase c = HdmSquatCase(trial_path);
   ASSERT_FALSE(c.calibration.fit_frames.empty());
   // The mask's own figures, scored against the simulator's truth.
   SkeletonTracker tracker(c.sim.capture, DefaultSkeleton(), c.calibration.model,
@@ -450,11 +455,9 @@ TEST(SkeletonTrackerRealDataTest, HdmTurnedFootLeavesTheMetatarsalsPoint) {
   // unseen, took RMT5's point by a fitted foot turned about the heel, 30 mm
   // from RTOE's model position (gate 33) and 46.6 mm from RMT5's (beyond
   // its gate), and kept it on trinocular points.
-  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) /
-                              "mocaprecovery_numediart/HDM_mm_01-02_03_120.c3d";
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kHdmSquat;
   if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
-  const RealCase c =
-      MakeRealCase(trial_path, trial_path, 2600, 1200, 7, 13, 13, Noisier());
+  const RealCase c = HdmSquatCase(trial_path);
   ASSERT_FALSE(c.calibration.fit_frames.empty());
   const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
   SkeletonTrackerOptions no_rivals;
