@@ -379,6 +379,13 @@ class SkeletonViewTest : public QObject {
     std::string note;
     const auto skeleton = LoadSkeletonMotion(*outcome.result, capture->dir, {}, &note);
     QVERIFY(skeleton && skeleton->model);
+    // The simulated capture's truth scored the stereo matches (Fig. 8) and
+    // the static-reflection mask in report.json.
+    const nlohmann::json report = nlohmann::json::parse(
+        ReadFileToString(dialog.request().output_dir / "report.json"));
+    QVERIFY(report["skeleton"].contains("stereo_matches"));
+    QCOMPARE(report["skeleton"]["static_reflections"]["marker_images_held"].get<int>(),
+             0);
   }
 
   void RunDialogCalibratesAndCancels() {

@@ -201,14 +201,4 @@ bool StaticReflections::IsReflection(int camera, int index) const {
   return s >= 0 && Reflection(spots_[camera][s]);
 }
 
-int StaticReflections::NumReflections() const {
-  int n = 0;
-  for (const std::vector<Spot>& spots : spots_) {
-    n += static_cast<int>(std::count_if(spots.begin(), spots.end(), [&](const Spot& s) {
-      return options_.enabled && Reflection(s);
-    }));
-  }
-  return n;
-}
-
 }  // namespace skeltrack

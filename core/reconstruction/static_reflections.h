@@ -88,8 +88,6 @@ class StaticReflections {
   // After Update: whether centroid `index` of `camera` sits on a static
   // reflection.
   bool IsReflection(int camera, int index) const;
-  // Spots that are static reflections now (all cameras).
-  int NumReflections() const;
   // After Update: the centroids on static reflections.
   const std::vector<CentroidRef>& ReflectionImages() const { return reflection_images_; }
 

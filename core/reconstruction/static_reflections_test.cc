@@ -66,7 +66,8 @@ TEST(StaticReflectionsTest, ASpotNoLabelExplainsBecomesAReflection) {
         EXPECT_FALSE(m.IsReflection(0, 1)) << "frame " << f;
         EXPECT_FALSE(m.IsReflection(0, 2)) << "frame " << f;
       });
-  EXPECT_EQ(mask.NumReflections(), 1);
+  ASSERT_EQ(mask.ReflectionImages().size(), 1u);
+  EXPECT_EQ(mask.ReflectionImages()[0], (CentroidRef{0, 0}));
   EXPECT_FALSE(mask.IsReflection(0, 3));
   EXPECT_FALSE(mask.IsReflection(1, 0));
 }
@@ -84,7 +85,7 @@ TEST(StaticReflectionsTest, AStillMarkerItsLabelExplainsIsNoReflection) {
     mask.RecordExplanation(0, 0, f % 2 == 0);
     previous = std::move(current);
   }
-  EXPECT_EQ(mask.NumReflections(), 0);
+  EXPECT_TRUE(mask.ReflectionImages().empty());
 }
 
 TEST(StaticReflectionsTest, ALabelledMarkerStandingStillStartsNoSpot) {
@@ -151,7 +152,7 @@ TEST(StaticReflectionsTest, SwitchedOffItHoldsNothing) {
       [](int f, const StaticReflections& m, bool) {
         EXPECT_FALSE(m.IsReflection(0, 0)) << "frame " << f;
       });
-  EXPECT_EQ(mask.NumReflections(), 0);
+  EXPECT_TRUE(mask.ReflectionImages().empty());
 }
 
 }  // namespace
