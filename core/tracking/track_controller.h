@@ -55,6 +55,8 @@ struct FrameState {
   std::vector<int> point_of_label;         // per label: point, or -1 (missing)
   std::vector<bool> flagged;               // per label: something doubtful happened
   Links2d links_to_previous;               // 2-D links of this frame into f-1
+  // [camera][centroid] -> frames its 2-D track has lasted, this one included.
+  std::vector<std::vector<int>> track_frames;
 
   // Appends a point (owning its centroids) and returns its index.
   int AddPoint(ReconstructedPoint point, int hint);

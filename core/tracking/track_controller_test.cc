@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/reconstruction/synthetic_scene.h"
+#include "core/tracking/track_steps.h"
 
 namespace skeltrack {
 namespace {
@@ -226,6 +227,53 @@ TEST(TrackControllerTest, StopFlagReturnsWhatWasDone) {
   EXPECT_EQ(result.points.size(), 12u * 10u);
   EXPECT_TRUE(controller.report().stopped);
   EXPECT_EQ(controller.report().frames_processed, 12);
+}
+
+// Reads, after the baseline steps, how long each centroid's 2-D track has
+// lasted in frame `frame`.
+class TrackFramesProbe : public TrackStep {
+ public:
+  TrackFramesProbe(int frame, std::vector<std::vector<int>>* out)
+      : frame_(frame), out_(out) {}
+  std::string_view Name() const override { return "probe"; }
+  int Run(TrackContext& context) override {
+    if (context.current.frame == frame_) *out_ = context.current.track_frames;
+    return 0;
+  }
+
+ private:
+  int frame_;
+  std::vector<std::vector<int>>* out_;
+};
+
+// A centroid's 2-D track counts the frames it has lasted: since frame 0 for
+// a marker always seen, since it reappeared for one hidden in frames 20-22.
+TEST(TrackControllerTest, TwoDTracksCountTheFramesTheyLasted) {
+  Scene s = MakeScene(10, 4, 40, {}, 18);
+  Hide(&s, 0, 20, 22);
+  for (const auto& [frame, expect_hidden] : {std::pair{19, 20}, {30, 8}}) {
+    TrackController controller(s.rendered.capture, s.labels, {});
+    std::vector<std::unique_ptr<TrackStep>> steps = MakeBaselineSteps();
+    std::vector<std::vector<int>> track_frames;
+    steps.push_back(std::make_unique<TrackFramesProbe>(frame, &track_frames));
+    controller.SetSteps(std::move(steps));
+    controller.Run(s.seed, {});
+    ASSERT_EQ(track_frames.size(), 4u);
+    int hidden_seen = 0;
+    for (int c = 0; c < 4; ++c) {
+      const std::vector<int>& labels = s.rendered.labels[frame][c];
+      ASSERT_EQ(track_frames[c].size(), labels.size());
+      for (size_t i = 0; i < labels.size(); ++i) {
+        if (labels[i] == 0) {
+          EXPECT_EQ(track_frames[c][i], expect_hidden) << frame << " cam " << c;
+          ++hidden_seen;
+        } else {
+          EXPECT_EQ(track_frames[c][i], frame + 1) << frame << " cam " << c;
+        }
+      }
+    }
+    EXPECT_GT(hidden_seen, 0);
+  }
 }
 
 TEST(TrackControllerTest, WritesReportJson) {

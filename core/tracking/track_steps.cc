@@ -22,19 +22,33 @@ std::vector<std::unique_ptr<TrackStep>> MakeBaselineSteps() {
 
 int Track2dStep::Run(TrackContext& context) {
   FrameState& current = context.current;
+  const int num_cameras = current.observations.NumCameras();
+  current.track_frames.resize(num_cameras);
+  for (int c = 0; c < num_cameras; ++c)
+    current.track_frames[c].assign(current.observations.NumCentroids(c), 1);
   if (context.previous == nullptr) {
-    current.links_to_previous.assign(current.observations.NumCameras(), {});
-    for (int c = 0; c < current.observations.NumCameras(); ++c) {
+    current.links_to_previous.assign(num_cameras, {});
+    for (int c = 0; c < num_cameras; ++c) {
       current.links_to_previous[c].assign(current.observations.NumCentroids(c), -1);
     }
     return 0;
   }
   Tracking2dStats stats;
+  const FrameState& previous = *context.previous;
   current.links_to_previous = context.tracker_2d.Link(
       context.before_previous != nullptr ? &context.before_previous->observations
                                          : nullptr,
-      context.previous->links_to_previous, context.previous->observations,
-      current.observations, context.next, &stats);
+      previous.links_to_previous, previous.observations, current.observations,
+      context.next, &stats);
+  for (int c = 0; c < num_cameras && c < static_cast<int>(previous.track_frames.size());
+       ++c) {
+    const std::vector<int>& before = previous.track_frames[c];
+    for (size_t k = 0; k < current.links_to_previous[c].size(); ++k) {
+      const int i = current.links_to_previous[c][k];
+      if (i >= 0 && i < static_cast<int>(before.size()))
+        current.track_frames[c][k] = before[i] + 1;
+    }
+  }
   return stats.links;
 }
 
