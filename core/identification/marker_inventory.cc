@@ -26,6 +26,9 @@ struct Candidate {
 
 // Cost offset of candidates decided after all the better-founded ones.
 constexpr double kLostCost = 1e6;
+// ... and of images acquired by their 2-D distance (PlaceOnRays), after the
+// rays within the gate.
+constexpr double kAcquireCost = 1e3;
 
 void SortCandidates(std::vector<Candidate>* candidates) {
   std::sort(candidates->begin(), candidates->end(),
@@ -288,6 +291,16 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
        "A placed marker's ray may take an image only a two-camera point no label took "
        "holds",
        "", &O::ray_takes_unclaimed_pairs, 0.0, 1.0},
+      {"ray-acquire",
+       "A placed marker no ray passes near takes the lasting free image this near its "
+       "projection (0 = off)",
+       "px", &O::ray_acquire_px, 0.0, 1000.0},
+      {"ray-acquire-ratio",
+       "... when the next free image and every other label without an image there are "
+       "this many times as far",
+       "", &O::ray_acquire_ratio, 1.0, 100.0},
+      {"ray-acquire-track", "... and the image's 2-D track lasted this many frames",
+       "frames", &O::ray_acquire_track_frames, 1.0, 1000.0},
       {"ray-consistency",
        "Two cameras' rays agree when both pass this close to their point", "mm",
        &O::ray_consistency_mm, 0.1, 1000.0},
@@ -549,12 +562,72 @@ int MarkerInventory::Monocular(const FrameObservations& obs, const BodyState& bo
   return accepted;
 }
 
-int MarkerInventory::PlaceOnRays(
-    const FrameObservations& obs, const BodyState& body, const LabelHistory& history,
-    const CentroidLabels* linked_labels, const std::vector<int>& placed,
-    CentroidOwners* owners, std::vector<LabelEstimate>* labels,
-    const PartnerDistances* partners,
-    const std::vector<std::vector<RigidPartner>>* calibrated) const {
+int MarkerInventory::Acquire(const FrameObservations& obs,
+                             const std::vector<LabelEstimate>& labels,
+                             const CentroidLabels* track_frames,
+                             const CentroidLabels* linked_labels,
+                             const CentroidOwners& owners, int label, int camera,
+                             const Eigen::Vector2d& pixel) const {
+  if (options_.ray_acquire_px <= 0.0 || track_frames == nullptr ||
+      camera >= static_cast<int>(track_frames->size()))
+    return -1;
+  const std::vector<int>& frames = (*track_frames)[camera];
+  double best = std::numeric_limits<double>::infinity();
+  double second = best;
+  int best_index = -1;
+  obs.pixel_index[camera].ForEachWithin(
+      pixel, options_.ray_acquire_ratio * options_.ray_acquire_px,
+      [&](int index, double) {
+        const int linked =
+            linked_labels != nullptr &&
+                    camera < static_cast<int>(linked_labels->size()) &&
+                    index < static_cast<int>((*linked_labels)[camera].size())
+                ? (*linked_labels)[camera][index]
+                : -1;
+        if (owners[camera][index] != -1 || (linked >= 0 && linked != label)) return;
+        const double d = (obs.pixels[camera][index] - pixel).norm();
+        if (d < best) {
+          second = best;
+          best = d;
+          best_index = index;
+        } else if (d < second) {
+          second = d;
+        }
+      });
+  if (best_index < 0 || best > options_.ray_acquire_px ||
+      second < options_.ray_acquire_ratio * best ||
+      best_index >= static_cast<int>(frames.size()) ||
+      frames[best_index] < options_.ray_acquire_track_frames)
+    return -1;
+  // No other label without an image in this camera is as near the image.
+  const Eigen::Vector2d& image = obs.pixels[camera][best_index];
+  const Camera& cam = cameras_[camera];
+  for (int n = 0; n < static_cast<int>(labels.size()); ++n) {
+    const LabelEstimate& other = labels[n];
+    if (n == label || !other.found) continue;
+    if (std::any_of(other.centroids.begin(), other.centroids.end(),
+                    [camera](const CentroidRef& r) { return r.camera == camera; }))
+      continue;
+    const std::optional<Eigen::Vector2d> at = cam.Project(other.position_in_world_mm);
+    // A missing label's placement is as far off as its gap made it: one
+    // projecting anywhere within the gate may be the image's marker.
+    const double reach =
+        other.source == MarkerSource::kPredicted
+            ? std::max(options_.ray_acquire_ratio * best, options_.ray_acquire_px)
+            : options_.ray_acquire_ratio * best;
+    if (at && (*at - image).norm() < reach) return -1;
+  }
+  return best_index;
+}
+
+int MarkerInventory::PlaceOnRays(const FrameObservations& obs, const BodyState& body,
+                                 const LabelHistory& history,
+                                 const CentroidLabels* linked_labels,
+                                 const std::vector<int>& placed, CentroidOwners* owners,
+                                 std::vector<LabelEstimate>* labels,
+                                 const PartnerDistances* partners,
+                                 const std::vector<std::vector<RigidPartner>>* calibrated,
+                                 const CentroidLabels* track_frames) const {
   if (!options_.ray_placement || !body.valid) return 0;
   const int num_labels = static_cast<int>(labels->size());
   const int num_cameras = std::min(obs.NumCameras(), static_cast<int>(cameras_.size()));
@@ -617,7 +690,15 @@ int MarkerInventory::PlaceOnRays(
       // A far ray needs a clearer lead: the placement is that uncertain.
       const double margin =
           std::max(options_.ray_ambiguity_mm, options_.ray_ambiguity_ratio * best);
-      if (best_index < 0 || best > options_.ray_gate_mm || second < best + margin) {
+      if (best_index >= 0 && best <= options_.ray_gate_mm && second < best + margin)
+        continue;  // ambiguous
+      if (best_index < 0 || best > options_.ray_gate_mm) {
+        const int acquired =
+            Acquire(obs, *labels, track_frames, linked_labels, *owners, l, c, *pixel);
+        if (acquired >= 0) {
+          candidates.push_back({kAcquireCost + (obs.pixels[c][acquired] - *pixel).norm(),
+                                l, c, acquired, position});
+        }
         continue;
       }
       const Ray3 ray = camera.BackProject(obs.pixels[c][best_index]);

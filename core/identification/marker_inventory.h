@@ -173,6 +173,15 @@ struct InventoryOptions {
   // marker's or a ghost's; the image goes back to it when no ray takes it).
   // Switchable.
   bool ray_takes_unclaimed_pairs = true;
+  // A placed marker no ray within ray_gate_mm passes takes the free centroid
+  // nearest its image within this many pixels when that centroid's 2-D track
+  // lasted ray_acquire_track_frames frames (a ghost's lasts one), the next
+  // free centroid lies ray_acquire_ratio times as far or farther, and no
+  // other label without an image in that camera projects that near it.
+  // px, 0 = off.
+  double ray_acquire_px = 25.0;
+  double ray_acquire_ratio = 1.5;
+  int ray_acquire_track_frames = 3;
 
   // Beyond the paper: a placed marker whose offset is unreliable is refined
   // by its calibrated distances (RigidPartner) to the partners measured now
@@ -470,12 +479,13 @@ class MarkerInventory {
   // tell it (RefineByPartnerDistances, the skeleton's depth as the prior);
   // `calibrated` (may be null: every rigid pair counts) admits the pairs
   // across a joint.
-  int PlaceOnRays(
-      const FrameObservations& obs, const BodyState& body, const LabelHistory& history,
-      const CentroidLabels* linked_labels, const std::vector<int>& placed,
-      CentroidOwners* owners, std::vector<LabelEstimate>* labels,
-      const PartnerDistances* partners = nullptr,
-      const std::vector<std::vector<RigidPartner>>* calibrated = nullptr) const;
+  int PlaceOnRays(const FrameObservations& obs, const BodyState& body,
+                  const LabelHistory& history, const CentroidLabels* linked_labels,
+                  const std::vector<int>& placed, CentroidOwners* owners,
+                  std::vector<LabelEstimate>* labels,
+                  const PartnerDistances* partners = nullptr,
+                  const std::vector<std::vector<RigidPartner>>* calibrated = nullptr,
+                  const CentroidLabels* track_frames = nullptr) const;
 
   // Beyond the paper: two found labels that are rigid partners of each
   // other and whose points fit their other rigid partners' learned
@@ -596,6 +606,13 @@ class MarkerInventory {
   bool RigidWithFound(int label, const Eigen::Vector3d& point_in_world_mm,
                       const BodyState& body, const std::vector<LabelEstimate>& labels,
                       const std::function<bool(int)>& counts) const;
+
+  // PlaceOnRays' acquisition of an image by its 2-D distance (ray_acquire_px):
+  // the centroid of `camera` `label` takes at its projection `pixel`, or -1.
+  int Acquire(const FrameObservations& obs, const std::vector<LabelEstimate>& labels,
+              const CentroidLabels* track_frames, const CentroidLabels* linked_labels,
+              const CentroidOwners& owners, int label, int camera,
+              const Eigen::Vector2d& pixel) const;
 
   // The triples part of IdentifyByPartners.
   int IdentifyLostTriples(const std::vector<ReconstructedPoint>& points,

@@ -260,6 +260,102 @@ TEST(MarkerInventoryTest, AFarRayNeedsAClearerLeadOverTheNext) {
   EXPECT_EQ(relative_margin.position_in_world_mm, placed_at);
 }
 
+// A placement farther from its image's ray than the gate (a hand whose
+// markers were all lost) takes the free image nearest its projection when
+// the image's 2-D track lasted, nothing else free is near, and no other
+// missing label projects as near.
+TEST(MarkerInventoryTest, AFarPlacementAcquiresALastingImageNearItsProjection) {
+  const std::vector<Camera> cameras = testing::RingRig(4);
+  const Eigen::Vector3d joint(0.0, 0.0, 1000.0);
+  const Eigen::Vector3d truth(-300.0, 0.0, 1000.0);
+  const Eigen::Vector3d across = Eigen::Vector3d((truth - cameras[0].CenterInWorld())
+                                                     .normalized()
+                                                     .cross(Eigen::Vector3d::UnitZ()))
+                                     .normalized();
+  const Eigen::Vector3d placed_at = truth + 36.0 * across;
+  const InventoryOptions defaults;
+  InventoryOptions used = defaults;
+  const double pixels =
+      (*cameras[0].Project(placed_at) - *cameras[0].Project(truth)).norm();
+  ASSERT_GT(36.0, defaults.ray_gate_mm);
+  ASSERT_LT(pixels, defaults.ray_acquire_px);
+  BodyState body;
+  body.valid = true;
+  body.joint_in_world_mm = {joint};
+  body.joint_parent = {-1};
+  MarkerAnchor anchor = Anchor(0, joint, (truth - joint).norm());
+  anchor.offset_reliable = true;
+  anchor.has_segment_frame = true;
+  anchor.segment_origin_in_world_mm = joint;
+  body.anchors = {anchor, anchor};
+  LabelHistory history(2);
+  history.Push(
+      {Observed(truth, MarkerSource::kTrinocular, 3),
+       Observed(truth + Eigen::Vector3d(0.0, 0.0, 300.0), MarkerSource::kTrinocular, 3)},
+      body);
+  // `extra`: more centroids of cam_0; `rival`: label 1's placement.
+  struct Result {
+    LabelEstimate estimate;
+    int moved = 0;
+  };
+  auto place = [&](int track_frames, const std::vector<Eigen::Vector3d>& extra,
+                   const Eigen::Vector3d& rival, bool with_tracks = true,
+                   MarkerSource rival_source = MarkerSource::kPredicted) {
+    std::vector<Eigen::Vector3d> points = {truth};
+    std::vector<std::vector<int>> seen_by = {{0}};
+    for (const Eigen::Vector3d& e : extra) {
+      points.push_back(e);
+      seen_by.push_back({0});
+    }
+    const FrameObservations obs =
+        MakeFrameObservations(cameras, testing::Centroids(cameras, points, seen_by), 0);
+    CentroidLabels tracks(cameras.size());
+    for (int c = 0; c < 4; ++c) tracks[c].assign(obs.NumCentroids(c), 1);
+    tracks[0][0] = track_frames;
+    std::vector<LabelEstimate> labels = {Observed(placed_at, MarkerSource::kPredicted, 0),
+                                         Observed(rival, rival_source, 0)};
+    CentroidOwners owners = obs.EmptyOwners();
+    Result r;
+    r.moved = MarkerInventory(cameras, used)
+                  .PlaceOnRays(obs, body, history, nullptr, {0}, &owners, &labels,
+                               nullptr, nullptr, with_tracks ? &tracks : nullptr);
+    r.estimate = labels[0];
+    return r;
+  };
+  const Eigen::Vector3d far_rival = truth + Eigen::Vector3d(0.0, 0.0, 300.0);
+  const Result acquired = place(3, {}, far_rival);
+  EXPECT_EQ(acquired.moved, 1);
+  EXPECT_EQ(acquired.estimate.source, MarkerSource::kMonocular);
+  EXPECT_TRUE(acquired.estimate.placed_on_rays);
+  // On the image's ray: only the error along the line of sight is left.
+  const Eigen::Vector3d sight = (truth - cameras[0].CenterInWorld()).normalized();
+  EXPECT_LT((acquired.estimate.position_in_world_mm - truth).cross(sight).norm(), 1e-3);
+  // Without 2-D tracks, with a track of one frame (a ghost's), with another
+  // free image within 1.5 times the distance, or with another missing label
+  // projecting within the gate of the image: left where it was.
+  EXPECT_EQ(place(3, {}, far_rival, false).estimate.source, MarkerSource::kPredicted);
+  EXPECT_EQ(place(1, {}, far_rival).estimate.source, MarkerSource::kPredicted);
+  EXPECT_EQ(place(3, {placed_at + 45.0 * across}, far_rival).estimate.source,
+            MarkerSource::kPredicted);
+  EXPECT_EQ(place(3, {placed_at + 120.0 * across}, far_rival).estimate.source,
+            MarkerSource::kMonocular);
+  // 1.9 times as far from the image as the placement, inside the gate: a
+  // missing label may be the image's marker, one found elsewhere is not.
+  const double rival_px =
+      (*cameras[0].Project(truth - 70.0 * across) - *cameras[0].Project(truth)).norm();
+  ASSERT_GT(rival_px, defaults.ray_acquire_ratio * pixels);
+  ASSERT_LT(rival_px, defaults.ray_acquire_px);
+  EXPECT_EQ(place(3, {}, truth - 70.0 * across).estimate.source,
+            MarkerSource::kPredicted);
+  EXPECT_EQ(
+      place(3, {}, truth - 70.0 * across, true, MarkerSource::kMonocular).estimate.source,
+      MarkerSource::kMonocular);
+  // Switched off.
+  used.ray_acquire_px = 0.0;
+  EXPECT_EQ(used.Check(), "");
+  EXPECT_EQ(place(3, {}, far_rival).estimate.source, MarkerSource::kPredicted);
+}
+
 // Shoulder (joint 0) and elbow (joint 1, 300 mm below); label 0 on the
 // shoulder (50 mm), label 1 on the elbow (40 mm).
 class ClosestLimbTest : public ::testing::Test {

@@ -894,7 +894,8 @@ class PlaceStep : public TrackStep {
             : std::vector<HeldImage>{};
     const int on_rays = L.inventory.PlaceOnRays(
         current.observations, body, L.history, has_links ? &linked : nullptr,
-        without_point, &current.owners, &L.labels, &L.partners, &L.calibrated_pairs);
+        without_point, &current.owners, &L.labels, &L.partners, &L.calibrated_pairs,
+        current.track_frames.empty() ? nullptr : &current.track_frames);
     for (const HeldImage& image : freed) {
       int& owner = current.owners[image.camera][image.index];
       if (owner == -1) owner = image.point;

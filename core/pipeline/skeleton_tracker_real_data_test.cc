@@ -156,21 +156,24 @@ SkeletonTrackerOptions WithCalibratedPlacement(SkeletonTrackerOptions options = 
   return options;
 }
 
-// The ray placement of before 2026-12-13 (20 mm gate, fixed 8 mm margin),
-// under which the episodes the checks below mend began; the wider default
-// gate avoids some of them upstream.
+// The ray placement of before 2026-12-13 (20 mm gate, fixed 8 mm margin, no
+// image acquired beyond the gate), under which the episodes the checks below
+// mend began; the wider default gate avoids some of them upstream.
 SkeletonTrackerOptions NarrowRays() {
   SkeletonTrackerOptions options;
   options.inventory.ray_gate_mm = 20.0;
   options.inventory.ray_ambiguity_ratio = 0.0;
+  options.inventory.ray_acquire_px = 0.0;
   return options;
 }
 
-// A ray's depth from the skeleton alone (before 2026-12-21), under which the
-// episode the reassignment and the calibrated placement mend began; the
-// rigid partners' depth avoids it upstream.
+// A ray's depth from the skeleton alone (before 2026-12-21; no image
+// acquired beyond the gate), under which the episode the reassignment and
+// the calibrated placement mend began; the rigid partners' depth avoids it
+// upstream.
 SkeletonTrackerOptions SkeletonDepth(SkeletonTrackerOptions options = {}) {
   options.inventory.ray_partner_depth = false;
+  options.inventory.ray_acquire_px = 0.0;
   return options;
 }
 
@@ -232,11 +235,12 @@ TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
             "+ reliable offsets only", "+ unclaimed pairs kept"},
            {now, narrow, no_placement, reliable, before});
 
-  // Measured 95.88 % / 2 swaps; with the 20 mm ray gate and the calibrated
-  // placement 95.37 % / 49, 95.18 % / 75 without the placement, the same
-  // with reliable offsets only too, 91.71 % / 1629 with the unclaimed pairs'
-  // images kept from the rays as well (LWRA and LWRB exchanged from frame
-  // 232 to the end; either check alone prevents it).
+  // Measured 96.39 % / 2 swaps (95.88 % before a placement took the lasting
+  // image near its projection beyond the ray gate); with the 20 mm ray gate and the
+  // calibrated placement 95.37 % / 49, 95.18 % / 75 without the placement, the same with
+  // reliable offsets only too, 91.71 % / 1629 with the unclaimed pairs' images kept from
+  // the rays as well (LWRA and LWRB exchanged from frame 232 to the end; either check
+  // alone prevents it).
   EXPECT_GE(now.accuracy, 0.945);
   EXPECT_LT(now.overall.swap, 50);
   EXPECT_GE(narrow.accuracy, 0.94);
@@ -276,7 +280,8 @@ TEST(SkeletonTrackerRealDataTest, KaratesLostWristBarEndTakesItsPointBack) {
             "skeleton's depth on a ray", "+ no reassignment"},
            {now, skeleton_depth, no_placement, before});
 
-  // Measured 95.90 % / 71 swaps; with the skeleton's depth on a ray and the
+  // Measured 95.89 % / 75 swaps (95.90 % / 71 before images were acquired
+  // beyond the ray gate); with the skeleton's depth on a ray and the
   // calibrated placement 94.56 % / 378, 93.76 % / 671 without the placement,
   // 90.19 % / 1556 without the reassignment too. The hand's episodes there
   // start and end on small differences: the same binary under ctest -j2 (a
@@ -308,7 +313,8 @@ TEST(SkeletonTrackerRealDataTest, AnotherTakesHandAndWristBarStayApart) {
   const Evaluation before = TrackAndScore(c, no_pairs);
   ShowRuns({"skeleton", "20 mm ray gate", "+ no pair check"}, {now, narrow, before});
 
-  // Measured (2026-12-21) 98.65 % / 26 swaps; with the 20 mm ray gate
+  // Measured (2026-12-21) 98.67 % / 26 swaps (98.65 % before images were
+  // acquired beyond the ray gate); with the 20 mm ray gate
   // 98.54 % / 20 against 97.41 % / 316 without the pair check. Before the
   // static reflections were masked the runs gave LBWT a binocular point with
   // a reflection's centroid in 2 frames (tests/bench/RESULTS.md).
