@@ -221,6 +221,9 @@ TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
   const RealCase c = MakeRealCase(trial_path, trial_path, 3000, 1200, 6, 2, 2);
   ASSERT_FALSE(c.calibration.fit_frames.empty());
   const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
+  SkeletonTrackerOptions no_acquisition;
+  no_acquisition.inventory.ray_acquire_px = 0.0;
+  const Evaluation within_gate = TrackAndScore(c, no_acquisition);
   const Evaluation narrow = TrackAndScore(c, WithCalibratedPlacement(NarrowRays()));
   const Evaluation no_placement = TrackAndScore(c, NarrowRays());
   // ... and the segment swap check with reliable offsets only; and the
@@ -231,9 +234,10 @@ TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
   const Evaluation reliable = TrackAndScore(c, reliable_only);
   reliable_only.inventory.ray_takes_unclaimed_pairs = false;
   const Evaluation before = TrackAndScore(c, reliable_only);
-  ShowRuns({"skeleton", "20 mm ray gate, calibrated placement", "20 mm ray gate",
-            "+ reliable offsets only", "+ unclaimed pairs kept"},
-           {now, narrow, no_placement, reliable, before});
+  ShowRuns(
+      {"skeleton", "no image beyond the ray gate", "20 mm ray gate, calibrated placement",
+       "20 mm ray gate", "+ reliable offsets only", "+ unclaimed pairs kept"},
+      {now, within_gate, narrow, no_placement, reliable, before});
 
   // Measured 96.39 % / 2 swaps (95.88 % before a placement took the lasting
   // image near its projection beyond the ray gate); with the 20 mm ray gate and the
@@ -241,8 +245,12 @@ TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
   // reliable offsets only too, 91.71 % / 1629 with the unclaimed pairs' images kept from
   // the rays as well (LWRA and LWRB exchanged from frame 232 to the end; either check
   // alone prevents it).
-  EXPECT_GE(now.accuracy, 0.945);
+  // The left hand's markers, placed while one camera sees them, take those
+  // images: +0.5 %.
+  EXPECT_GE(now.accuracy, 0.955);
   EXPECT_LT(now.overall.swap, 50);
+  EXPECT_GT(now.accuracy, within_gate.accuracy + 0.003);
+  EXPECT_LE(now.overall.swap, within_gate.overall.swap + 5);
   EXPECT_GE(narrow.accuracy, 0.94);
   EXPECT_LT(narrow.overall.swap, 150);
   EXPECT_GT(no_placement.accuracy, before.accuracy + 0.03);
