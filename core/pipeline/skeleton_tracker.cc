@@ -137,6 +137,7 @@ struct SkeletonTracker::Loop {
     }
     last_fit.reset();
     before_last_fit.reset();
+    spot_images.clear();
     stats = SkeletonTrackStats{};
     stats.num_labels = num_labels;
     for (int d = 0; d < skeleton.NumDofs(); ++d)
@@ -222,6 +223,10 @@ struct SkeletonTracker::Loop {
   // Per label, the distances the calibration motion kept (its rigid pairs),
   // with this run's measurements of them.
   std::vector<std::vector<RigidPartner>> calibrated_pairs;
+  // This frame's centroids on a spot images sat on for the static
+  // reflections' min_frames or more (StaticReflections::SpotImages),
+  // reflection or not: [camera] -> indices. No placement acquires them.
+  std::vector<std::vector<int>> spot_images;
   SkeletonFitter fitter;
   SkeletonFitter plain_fitter;  // the same without the robust loss
   VisibilityTester visibility;
@@ -400,6 +405,12 @@ class StaticReflectionStep : public TrackStep {
       Explain(previous);
     }
     reflections_.Update(current.observations, current.links_to_previous);
+    if (reflections_.options().hold_spots_from_acquisition) {
+      loop_.spot_images.resize(current.observations.NumCameras());
+      for (int c = 0; c < current.observations.NumCameras(); ++c)
+        reflections_.SpotImages(c, reflections_.options().min_frames,
+                                &loop_.spot_images[c]);
+    }
     const std::vector<CentroidRef>& images = reflections_.ReflectionImages();
     ReflectionMaskCounts& counts = loop_.stats.reflections;
     std::vector<uint8_t> on_reflection;
@@ -851,6 +862,7 @@ class DiscoverStep : public TrackStep {
 class PlaceStep : public TrackStep {
  public:
   explicit PlaceStep(Loop& loop) : loop_(loop) {}
+
   std::string_view Name() const override { return "model_placed"; }
   int Run(TrackContext& context) override {
     Loop& L = loop_;
@@ -895,7 +907,7 @@ class PlaceStep : public TrackStep {
     const int on_rays = L.inventory.PlaceOnRays(
         current.observations, body, L.history, has_links ? &linked : nullptr,
         without_point, &current.owners, &L.labels, &L.partners, &L.calibrated_pairs,
-        current.track_frames.empty() ? nullptr : &current.track_frames);
+        current.track_frames.empty() ? nullptr : &AcquirableTracks(current));
     for (const HeldImage& image : freed) {
       int& owner = current.owners[image.camera][image.index];
       if (owner == -1) owner = image.point;
@@ -964,7 +976,24 @@ class PlaceStep : public TrackStep {
   }
 
  private:
+  // The frames each centroid's 2-D track lasted as the image acquisition
+  // counts them: 0 for one sitting on a spot images sat on for the static
+  // reflections' min_frames (a reflection labels explain often enough to
+  // clear it, or a marker standing still, which its label would hold).
+  const CentroidLabels& AcquirableTracks(const FrameState& current) {
+    acquirable_tracks_ = current.track_frames;
+    for (size_t c = 0; c < loop_.spot_images.size() && c < acquirable_tracks_.size();
+         ++c) {
+      for (const int i : loop_.spot_images[c]) {
+        if (i < static_cast<int>(acquirable_tracks_[c].size()))
+          acquirable_tracks_[c][i] = 0;
+      }
+    }
+    return acquirable_tracks_;
+  }
+
   Loop& loop_;
+  CentroidLabels acquirable_tracks_;
 };
 
 }  // namespace

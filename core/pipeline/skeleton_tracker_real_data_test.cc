@@ -509,6 +509,34 @@ TEST(SkeletonTrackerRealDataTest, KaratesUnseededWristBarEndKeepsItsBar) {
   EXPECT_LE(now.overall.ghost, before.overall.ghost);
 }
 
+TEST(SkeletonTrackerRealDataTest, KaratesPlacementAcquiresNoReflection) {
+  // CMU 135_02 frames 3000-4199, 8 cameras, rig and corruption draw 3: the
+  // left wrist bar, placed 40 mm off while no camera saw LWRA, acquired the
+  // image of cam_4's reflection that RFRM's passes had explained too often
+  // for the mask to take it.
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kKarate;
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  const RealCase c = MakeRealCase(trial_path, trial_path, 3000, 1200, 8, 3, 3);
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
+  SkeletonTrackerOptions spots_acquired;
+  spots_acquired.static_reflections.hold_spots_from_acquisition = false;
+  const Evaluation before = TrackAndScore(c, spots_acquired);
+  SkeletonTrackerOptions no_acquisition;
+  no_acquisition.inventory.ray_acquire_px = 0.0;
+  const Evaluation within_gate = TrackAndScore(c, no_acquisition);
+  ShowRuns({"skeleton", "spot images acquired", "no image beyond the ray gate"},
+           {now, before, within_gate});
+
+  // Measured 98.79 % / 0 swaps / 2 ghost label-frames (RFRM's two frames on
+  // that reflection, tests/bench/RESULTS.md), 3 with the spot's image
+  // acquired; 98.70 % / 0 / 2 without the acquisition.
+  EXPECT_LT(now.overall.ghost, before.overall.ghost);
+  EXPECT_LE(now.overall.ghost, within_gate.overall.ghost);
+  EXPECT_GE(now.accuracy, within_gate.accuracy);
+  EXPECT_EQ(now.overall.swap, 0);
+}
+
 TEST(SkeletonTrackerRealDataTest, PlugInGaitServeWithTheModelBeatsTheBaseline) {
   // Another marker set and lab: an OptiTrack Plug-in-Gait tennis serve (39
   // markers, 50 Hz, the racket hand moving up to 260 mm a frame). The model

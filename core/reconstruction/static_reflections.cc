@@ -46,6 +46,10 @@ const OptionRegistry<StaticReflectionOptions>& StaticReflectionOptions::Registry
       {"static-forget-after",
        "A spot no centroid sat on for this many frames is forgotten", "frames",
        &O::forget_after_frames, 1.0, 1e6},
+      {"static-hold-acquisition",
+       "A placed marker acquiring an image near its projection leaves those on a spot "
+       "(reflection or not)",
+       "", &O::hold_spots_from_acquisition, 0.0, 1.0},
   }};
   return registry;
 }

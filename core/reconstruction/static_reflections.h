@@ -38,6 +38,12 @@ struct StaticReflectionOptions {
   // A spot no centroid sat on for this many frames is forgotten (a
   // reflection the body hides that long is learned again). frames, >= 1.
   int forget_after_frames = 30;
+  // A placed marker acquiring a free image near its projection
+  // (InventoryOptions::ray_acquire_px) leaves those on a spot centroids sat
+  // on in min_frames frames, reflection or not (CMU 135_02 8 cameras rig 3:
+  // LWRA, placed 40 mm off, on cam_4's reflection that RFRM's passes had
+  // cleared). Switchable.
+  bool hold_spots_from_acquisition = true;
 
   // Readable message naming the first bad field, or "" when valid.
   std::string Check() const;
