@@ -24,6 +24,32 @@ struct Candidate {
   Eigen::Vector3d point_in_world_mm = Eigen::Vector3d::Zero();
 };
 
+// The label 2-D tracking links centroid `index` of `camera` to (its
+// centroid's of f-1), or -1; `linked` may be null.
+int LinkedLabel(const CentroidLabels* linked, int camera, int index) {
+  if (linked == nullptr || camera >= static_cast<int>(linked->size()) ||
+      index >= static_cast<int>((*linked)[camera].size()))
+    return -1;
+  return (*linked)[camera][index];
+}
+
+// The nearest and second nearest of the distances offered, and the index
+// of the nearest (-1 before any).
+struct NearestTwo {
+  double best = std::numeric_limits<double>::infinity();
+  double second = std::numeric_limits<double>::infinity();
+  int index = -1;
+  void Offer(double d, int i) {
+    if (d < best) {
+      second = best;
+      best = d;
+      index = i;
+    } else if (d < second) {
+      second = d;
+    }
+  }
+};
+
 // Cost offset of candidates decided after all the better-founded ones.
 constexpr double kLostCost = 1e6;
 // ... and of images acquired by their 2-D distance (PlaceOnRays), after the
@@ -572,28 +598,16 @@ int MarkerInventory::Acquire(const FrameObservations& obs,
       camera >= static_cast<int>(track_frames->size()))
     return -1;
   const std::vector<int>& frames = (*track_frames)[camera];
-  double best = std::numeric_limits<double>::infinity();
-  double second = best;
-  int best_index = -1;
+  NearestTwo nearest;
   obs.pixel_index[camera].ForEachWithin(
       pixel, options_.ray_acquire_ratio * options_.ray_acquire_px,
       [&](int index, double) {
-        const int linked =
-            linked_labels != nullptr &&
-                    camera < static_cast<int>(linked_labels->size()) &&
-                    index < static_cast<int>((*linked_labels)[camera].size())
-                ? (*linked_labels)[camera][index]
-                : -1;
+        const int linked = LinkedLabel(linked_labels, camera, index);
         if (owners[camera][index] != -1 || (linked >= 0 && linked != label)) return;
-        const double d = (obs.pixels[camera][index] - pixel).norm();
-        if (d < best) {
-          second = best;
-          best = d;
-          best_index = index;
-        } else if (d < second) {
-          second = d;
-        }
+        nearest.Offer((obs.pixels[camera][index] - pixel).norm(), index);
       });
+  const double best = nearest.best, second = nearest.second;
+  const int best_index = nearest.index;
   if (best_index < 0 || best > options_.ray_acquire_px ||
       second < options_.ray_acquire_ratio * best ||
       best_index >= static_cast<int>(frames.size()) ||
@@ -665,28 +679,17 @@ int MarkerInventory::PlaceOnRays(const FrameObservations& obs, const BodyState& 
           camera.Project(position + options_.ray_gate_mm * across.normalized());
       if (!edge) continue;
       const double radius_px = (*edge - *pixel).norm();
-      double best = std::numeric_limits<double>::infinity();
-      double second = best;
-      int best_index = -1;
+      NearestTwo nearest;
       obs.pixel_index[c].ForEachWithin(*pixel, radius_px, [&](int index, double) {
         if ((*owners)[c][index] != -1) return;
         // 2-D tracking links the centroid to another label's of f-1.
-        const int linked = linked_labels != nullptr &&
-                                   c < static_cast<int>(linked_labels->size()) &&
-                                   index < static_cast<int>((*linked_labels)[c].size())
-                               ? (*linked_labels)[c][index]
-                               : -1;
+        const int linked = LinkedLabel(linked_labels, c, index);
         if (linked >= 0 && linked != l) return;
-        const double d =
-            distance_across(camera.BackProject(obs.pixels[c][index]), position);
-        if (d < best) {
-          second = best;
-          best = d;
-          best_index = index;
-        } else if (d < second) {
-          second = d;
-        }
+        nearest.Offer(distance_across(camera.BackProject(obs.pixels[c][index]), position),
+                      index);
       });
+      const double best = nearest.best, second = nearest.second;
+      const int best_index = nearest.index;
       // A far ray needs a clearer lead: the placement is that uncertain.
       const double margin =
           std::max(options_.ray_ambiguity_mm, options_.ray_ambiguity_ratio * best);
@@ -932,7 +935,7 @@ int MarkerInventory::ClosestLimb(const std::vector<ReconstructedPoint>& points,
       if (linked_labels != nullptr) {
         bool contradicted = false;
         for (const CentroidRef& ref : points[i].centroids) {
-          const int linked = (*linked_labels)[ref.camera][ref.index];
+          const int linked = LinkedLabel(linked_labels, ref.camera, ref.index);
           if (linked >= 0 && linked != l) contradicted = true;
         }
         if (contradicted) {

@@ -220,26 +220,40 @@ TEST(MarkerInventoryTest, PlacedMarkersMoveOntoTheRaysOfTheCamerasThatSeeThem) {
 // marker placed 16 mm beside its image's ray, a ghost's ray on the other
 // side, 11 mm farther. The fixed 8 mm margin takes the nearer; the margin of
 // 0.75 times the distance (12 mm) leaves the marker where it was.
+// A ring of four cameras around one joint and a marker 300 mm from it;
+// `across`: a unit step across cam_0's line of sight to the marker.
+struct OneMarkerRing {
+  std::vector<Camera> cameras = testing::RingRig(4);
+  Eigen::Vector3d joint{0.0, 0.0, 1000.0};
+  Eigen::Vector3d truth{-300.0, 0.0, 1000.0};
+  Eigen::Vector3d across = Eigen::Vector3d((truth - cameras[0].CenterInWorld())
+                                               .normalized()
+                                               .cross(Eigen::Vector3d::UnitZ()))
+                               .normalized();
+  // A valid posture with `labels` markers on the joint, reliable offsets.
+  BodyState Body(int labels) const {
+    BodyState body;
+    body.valid = true;
+    body.joint_in_world_mm = {joint};
+    body.joint_parent = {-1};
+    MarkerAnchor anchor = Anchor(0, joint, (truth - joint).norm());
+    anchor.offset_reliable = true;
+    anchor.has_segment_frame = true;
+    anchor.segment_origin_in_world_mm = joint;
+    body.anchors.assign(labels, anchor);
+    return body;
+  }
+};
+
 TEST(MarkerInventoryTest, AFarRayNeedsAClearerLeadOverTheNext) {
-  const std::vector<Camera> cameras = testing::RingRig(4);
-  const Eigen::Vector3d joint(0.0, 0.0, 1000.0);
-  const Eigen::Vector3d truth(-300.0, 0.0, 1000.0);
-  const Eigen::Vector3d across = Eigen::Vector3d((truth - cameras[0].CenterInWorld())
-                                                     .normalized()
-                                                     .cross(Eigen::Vector3d::UnitZ()))
-                                     .normalized();
+  const OneMarkerRing ring;
+  const std::vector<Camera>& cameras = ring.cameras;
+  const Eigen::Vector3d& truth = ring.truth;
+  const Eigen::Vector3d& across = ring.across;
   const Eigen::Vector3d placed_at = truth + 16.0 * across;
   auto frame = testing::Centroids(cameras, {truth, truth - 11.0 * across}, {{0}, {0}});
   const FrameObservations obs = MakeFrameObservations(cameras, frame, 0);
-  BodyState body;
-  body.valid = true;
-  body.joint_in_world_mm = {joint};
-  body.joint_parent = {-1};
-  MarkerAnchor anchor = Anchor(0, joint, (truth - joint).norm());
-  anchor.offset_reliable = true;
-  anchor.has_segment_frame = true;
-  anchor.segment_origin_in_world_mm = joint;
-  body.anchors = {anchor};
+  const BodyState body = ring.Body(1);
   LabelHistory history(1);
   history.Push({Observed(truth, MarkerSource::kTrinocular, 3)}, body);
   auto place = [&](double ratio) {
@@ -265,13 +279,10 @@ TEST(MarkerInventoryTest, AFarRayNeedsAClearerLeadOverTheNext) {
 // the image's 2-D track lasted, nothing else free is near, and no other
 // missing label projects as near.
 TEST(MarkerInventoryTest, AFarPlacementAcquiresALastingImageNearItsProjection) {
-  const std::vector<Camera> cameras = testing::RingRig(4);
-  const Eigen::Vector3d joint(0.0, 0.0, 1000.0);
-  const Eigen::Vector3d truth(-300.0, 0.0, 1000.0);
-  const Eigen::Vector3d across = Eigen::Vector3d((truth - cameras[0].CenterInWorld())
-                                                     .normalized()
-                                                     .cross(Eigen::Vector3d::UnitZ()))
-                                     .normalized();
+  const OneMarkerRing ring;
+  const std::vector<Camera>& cameras = ring.cameras;
+  const Eigen::Vector3d& truth = ring.truth;
+  const Eigen::Vector3d& across = ring.across;
   const Eigen::Vector3d placed_at = truth + 36.0 * across;
   const InventoryOptions defaults;
   InventoryOptions used = defaults;
@@ -279,15 +290,7 @@ TEST(MarkerInventoryTest, AFarPlacementAcquiresALastingImageNearItsProjection) {
       (*cameras[0].Project(placed_at) - *cameras[0].Project(truth)).norm();
   ASSERT_GT(36.0, defaults.ray_gate_mm);
   ASSERT_LT(pixels, defaults.ray_acquire_px);
-  BodyState body;
-  body.valid = true;
-  body.joint_in_world_mm = {joint};
-  body.joint_parent = {-1};
-  MarkerAnchor anchor = Anchor(0, joint, (truth - joint).norm());
-  anchor.offset_reliable = true;
-  anchor.has_segment_frame = true;
-  anchor.segment_origin_in_world_mm = joint;
-  body.anchors = {anchor, anchor};
+  const BodyState body = ring.Body(2);
   LabelHistory history(2);
   history.Push(
       {Observed(truth, MarkerSource::kTrinocular, 3),
