@@ -177,8 +177,11 @@ struct InventoryOptions {
   // nearest its image within this many pixels when that centroid's 2-D track
   // lasted ray_acquire_track_frames frames (a ghost's lasts one), the next
   // free centroid lies ray_acquire_ratio times as far or farther, and no
-  // other label without an image in that camera projects that near it.
-  // px, 0 = off.
+  // other label without an image in that camera projects that near it (a
+  // label placed without any image: nor within this many pixels; its
+  // placement is as far off as its gap made it). CMU 135_02 6 cameras rig 2:
+  // the hands' markers placed 30-60 mm off for hundreds of frames while one
+  // camera saw them (tests/bench/RESULTS.md). px, 0 = off.
   double ray_acquire_px = 25.0;
   double ray_acquire_ratio = 1.5;
   int ray_acquire_track_frames = 3;
@@ -478,7 +481,9 @@ class MarkerInventory {
   // it from the distances to its rigid partners measured now, as far as they
   // tell it (RefineByPartnerDistances, the skeleton's depth as the prior);
   // `calibrated` (may be null: every rigid pair counts) admits the pairs
-  // across a joint.
+  // across a joint. With `track_frames` (FrameState::track_frames; may be
+  // null: none), a label no ray within the gate passes may acquire an image
+  // by its 2-D distance (ray_acquire_px), after every ray within the gate.
   int PlaceOnRays(const FrameObservations& obs, const BodyState& body,
                   const LabelHistory& history, const CentroidLabels* linked_labels,
                   const std::vector<int>& placed, CentroidOwners* owners,

@@ -862,7 +862,6 @@ class DiscoverStep : public TrackStep {
 class PlaceStep : public TrackStep {
  public:
   explicit PlaceStep(Loop& loop) : loop_(loop) {}
-
   std::string_view Name() const override { return "model_placed"; }
   int Run(TrackContext& context) override {
     Loop& L = loop_;

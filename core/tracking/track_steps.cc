@@ -40,8 +40,10 @@ int Track2dStep::Run(TrackContext& context) {
                                          : nullptr,
       previous.links_to_previous, previous.observations, current.observations,
       context.next, &stats);
-  for (int c = 0; c < num_cameras && c < static_cast<int>(previous.track_frames.size());
-       ++c) {
+  const int linked_cameras =
+      std::min({num_cameras, static_cast<int>(previous.track_frames.size()),
+                static_cast<int>(current.links_to_previous.size())});
+  for (int c = 0; c < linked_cameras; ++c) {
     const std::vector<int>& before = previous.track_frames[c];
     for (size_t k = 0; k < current.links_to_previous[c].size(); ++k) {
       const int i = current.links_to_previous[c][k];
