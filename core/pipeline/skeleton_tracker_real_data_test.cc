@@ -200,7 +200,8 @@ TEST(SkeletonTrackerRealDataTest, HdmTrialWithTheModelBeatsTheBaseline) {
   RecordProperty("baseline_accuracy", fmt::format("{:.5f}", baseline_score.accuracy));
   RecordProperty("without_rays_accuracy", fmt::format("{:.5f}", plain_score.accuracy));
 
-  // Measured 99.94 %, 0 swaps (99.97 % before the calibrated distances; 99.44 %
+  // Measured 99.98 %, 0 swaps at 8e6a9bf (99.94 % when first written down,
+  // 99.97 % before the calibrated distances; 99.44 %
   // without the rays, the foreign-pair check and the binocular pass while
   // lost) against the baseline's 90.31 % (151 swaps); the bar leaves a little
   // room for calibration changes.
@@ -548,16 +549,23 @@ TEST(SkeletonTrackerRealDataTest, PlugInGaitServeWithTheModelBeatsTheBaseline) {
                                   {"plugin_gait.toml", 600, true});
   ASSERT_FALSE(c.calibration.fit_frames.empty());
   const Evaluation with_skeleton = TrackAndScore(c, SkeletonTrackerOptions{});
+  SkeletonTrackerOptions no_acquisition;
+  no_acquisition.inventory.ray_acquire_px = 0.0;
+  const Evaluation within_gate = TrackAndScore(c, no_acquisition);
   const Evaluation without = BaselineScore(c);
-  ShowRuns({"skeleton", "baseline"}, {with_skeleton, without});
+  ShowRuns({"skeleton", "no image beyond the ray gate", "baseline"},
+           {with_skeleton, within_gate, without});
 
-  // Measured 93.65 % / 600 swaps against the baseline's 67.54 % / 546
-  // (89.54 % / 1006 with the shoulders' twist held to its anatomical limits
-  // in the tracking fit), far from the CMU and HDM05 takes: the calibration's
-  // fit misses its own frames by ~75 mm RMS there (the upper arm's twist on
-  // its bounds overhead; no shoulder girdle; tests/bench/RESULTS.md). The
-  // ghost's label-frames: 0 (the baseline: 3).
-  EXPECT_GE(with_skeleton.accuracy, 0.91);
+  // Measured 95.53 % / 380 swaps, 93.65 % / 600 without the acquisition (the
+  // racket hand's markers, placed far off while one camera sees them, take
+  // those images), against the baseline's 67.54 % / 546 (89.54 % / 1006 with
+  // the shoulders' twist held to its anatomical limits in the tracking fit),
+  // far from the CMU and HDM05 takes: the calibration's fit misses its own
+  // frames by ~75 mm RMS there (the upper arm's twist on its bounds overhead;
+  // no shoulder girdle; tests/bench/RESULTS.md). The ghost's label-frames: 0
+  // (the baseline: 3).
+  EXPECT_GT(with_skeleton.accuracy, within_gate.accuracy + 0.01);
+  EXPECT_GE(with_skeleton.accuracy, 0.935);
   EXPECT_GT(with_skeleton.accuracy, without.accuracy + 0.2);
   EXPECT_LE(with_skeleton.overall.ghost, 2);
 }
