@@ -20,6 +20,7 @@ skeltrack_add_test(edits_test
 # visibility tests, marker inventory, skeleton fit.
 skeltrack_add_library(skeleton_tracker
   SOURCES
+    gap_fill.cc
     gap_prediction.cc
     skeleton_tracker.cc
   DEPS
@@ -38,6 +39,12 @@ skeltrack_add_test(skeleton_tracker_test
     skeleton_tracker_test.cc
     skeleton_tracker_test_scene.cc
   DEPS skeltrack::skeleton_tracker skeltrack::simulation skeltrack::evaluation)
+
+# The offline fill of model-placed runs.
+skeltrack_add_test(gap_fill_test
+  SOURCES
+    gap_fill_test.cc
+  DEPS skeltrack::skeleton_tracker)
 
 # Re-running the skeleton prediction over a gap, against truth and a spline.
 skeltrack_add_test(gap_prediction_test

@@ -1,0 +1,71 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "core/io/track_result.h"
+#include "core/util/option_registry.h"
+
+namespace skeltrack {
+
+// Options of filling, once the whole trial is tracked, the frames where a
+// label was placed by the model (source `predicted`) from the frames on
+// either side where it was measured.
+struct GapFillOptions {
+  // Fill the placed runs. Switchable.
+  bool enabled = true;
+  // A run of at most this many placed frames with a measured frame on each
+  // side is interpolated linearly between them: over a few frames a marker
+  // moves nearly straight, and the two measurements are nearer the truth
+  // than the fitted skeleton's placement (the 19 tuning captures: 48 % of
+  // such frames within 15 mm placed, 77 % interpolated). frames, >= 0.
+  int max_interpolated_frames = 5;
+  // A longer run keeps the placement's motion, corrected so that it meets
+  // the measured frames: the gap between where the measured side continues
+  // to (its position plus its last velocity) and the placement's first (and
+  // last) frame, blended linearly across the run, one side's alone where the
+  // other has no measurement. Such a gap larger than this is not trusted
+  // (the measured frame or the placement went wrong): that side corrects
+  // nothing. mm, > 0.
+  double max_correction_mm = 200.0;
+  // A filled position nearer than this to another label's point in its
+  // frame (where the placement was not) stays placed: two markers are
+  // seldom that close, and such a fill is on the other's marker (CMU 135_02,
+  // 6 cameras rig 7: LWRB's fill on LFIN's point). mm, >= 0.
+  double min_separation_mm = 20.0;
+  // "" when valid, else a readable message naming the field.
+  std::string Check() const;
+  // The fields, for the CLI and the option panels.
+  static const OptionRegistry<GapFillOptions>& Registry();
+};
+
+// What a fill changed.
+struct GapFillStats {
+  int64_t runs_interpolated = 0;
+  int64_t runs_corrected = 0;
+  int64_t frames_filled = 0;
+  int64_t frames_kept_apart = 0;  // left placed by min_separation_mm
+};
+
+// The rotation of `label`'s segment in `frame` (segment to world) when the
+// fitted skeleton gives it, else false: a run's correction then turns with
+// the segment (a hand turning over during its gap).
+using SegmentRotationFn =
+    std::function<bool(int frame, int label, Eigen::Matrix3d* rotation)>;
+
+// Beyond the paper (Herda et al. track forward, frame by frame, and place a
+// lost marker by the fitted skeleton): the offline fill of model-placed
+// runs, the way motion-capture editors fill gaps, here with the model's
+// placement giving the motion. A run is the frames of one label with source
+// kPredicted; its measured sides are the frames next to it with any other
+// source than kPredicted and kMissing. Positions change, sources and flags
+// do not (the frames stay placed, for review); `filled`, when given (one per
+// result point), marks the points filled. Without `segment_rotation`, the
+// correction is in world coordinates.
+GapFillStats FillPlacedGaps(const GapFillOptions& options, TrackResult* result,
+                            const SegmentRotationFn& segment_rotation = {},
+                            std::vector<uint8_t>* filled = nullptr);
+
+}  // namespace skeltrack
