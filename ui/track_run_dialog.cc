@@ -294,6 +294,8 @@ TrackRunDialog::TrackRunDialog(std::shared_ptr<const CaptureSnapshot> capture,
     AddOptionRows(form, QStringLiteral("Static reflections"),
                   StaticReflectionOptions::Registry(),
                   &request_.skeleton.static_reflections);
+    AddOptionRows(form, QStringLiteral("Filling placed runs"), GapFillOptions::Registry(),
+                  &request_.skeleton.gap_fill);
     AddOptionRows(form, QStringLiteral("Skeleton fit"), FitterOptions::Registry(),
                   &request_.skeleton.fitter);
   } else if (kind == RunKind::kCalibrate) {

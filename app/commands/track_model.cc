@@ -143,6 +143,8 @@ void AddSkeletonTrackOptions(CLI::App* sub, SkeletonTrackerOptions* options) {
                      "Discovery of unlabelled markers");
   AddRegistryOptions(sub, StaticReflectionOptions::Registry(),
                      &options->static_reflections, "Static reflections");
+  AddRegistryOptions(sub, GapFillOptions::Registry(), &options->gap_fill,
+                     "Filling placed runs");
   AddRegistryOptions(sub, FitterOptions::Registry(), &options->fitter, "Skeleton fit");
 }
 

@@ -15,6 +15,7 @@ std::string FlagsToString(uint32_t flags) {
       {kFlagEnvelope, "off_body"},
       {kFlagFitRejected, "fit_rejected"},
       {kFlagDiscovered, "discovered"},
+      {kFlagGapFilled, "gap_filled"},
   };
   std::string text;
   for (const auto& [bit, name] : kNames) {

@@ -43,8 +43,8 @@ FitterOptions PlainFitterOptions(FitterOptions options) {
 std::string SkeletonTrackerOptions::Check() const {
   for (const std::string& problem :
        {Registry().Check(*this), controller.Check(), visibility.Check(),
-        inventory.Check(), discovery.Check(), static_reflections.Check(), fitter.Check(),
-        body_solids.Check()}) {
+        inventory.Check(), discovery.Check(), static_reflections.Check(),
+        gap_fill.Check(), fitter.Check(), body_solids.Check()}) {
     if (!problem.empty()) return problem;
   }
   return "";
@@ -1083,6 +1083,7 @@ TrackResult SkeletonTracker::Run(const std::vector<SeedMarker>& seed,
   AppendSettings(DiscoveryOptions::Registry(), options_.discovery, &report_.settings);
   AppendSettings(StaticReflectionOptions::Registry(), options_.static_reflections,
                  &report_.settings);
+  AppendSettings(GapFillOptions::Registry(), options_.gap_fill, &report_.settings);
   AppendSettings(FitterOptions::Registry(), options_.fitter, &report_.settings);
 
   // The inventory's sources and flags (the controller writes points only).
@@ -1127,6 +1128,25 @@ TrackResult SkeletonTracker::Run(const std::vector<SeedMarker>& seed,
   L.stats.fitted.resize(result.num_frames);
   L.stats.fit_rms_mm.resize(result.num_frames);
   L.stats.flags.resize(static_cast<size_t>(result.num_frames) * L.num_labels);
+
+  // The placed runs filled from their measured sides, the correction turning
+  // with the label's fitted segment.
+  std::vector<Pose> poses(result.num_frames);
+  auto segment_rotation = [&](int f, int l, Eigen::Matrix3d* rotation) {
+    const Eigen::VectorXd& dofs = L.stats.dofs[f];
+    if (dofs.size() != L.skeleton.NumDofs() || l >= L.num_labels) return false;
+    if (poses[f].world_from_joint.empty()) {
+      poses[f] = ComputePose(L.skeleton, dofs, L.bone_lengths_mm);
+    }
+    *rotation = SegmentRotation(L.skeleton, poses[f], L.marker_model.markers[l]);
+    return true;
+  };
+  std::vector<uint8_t> filled(result.points.size(), 0);
+  L.stats.gap_fill =
+      FillPlacedGaps(options_.gap_fill, &result, segment_rotation, &filled);
+  for (size_t at = 0; at < filled.size(); ++at) {
+    if (filled[at]) L.stats.flags[at] |= kFlagGapFilled;
+  }
   return result;
 }
 
@@ -1188,6 +1208,10 @@ void WriteSkeletonTrackReportJson(const std::filesystem::path& path,
                           {"distance_spread_mm", d.spread_mm}});
   }
   skeleton["discovered"] = std::move(discovered);
+  skeleton["gap_fill"] = {{"runs_interpolated", stats.gap_fill.runs_interpolated},
+                          {"runs_corrected", stats.gap_fill.runs_corrected},
+                          {"frames_filled", stats.gap_fill.frames_filled},
+                          {"frames_kept_apart", stats.gap_fill.frames_kept_apart}};
   skeleton["fit_seconds"] = stats.fit_seconds;
   skeleton["dof_names"] = stats.dof_names;
   nlohmann::json dofs = nlohmann::json::array();

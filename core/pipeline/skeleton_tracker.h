@@ -17,6 +17,7 @@
 #include "core/io/markerset.h"
 #include "core/io/track_result.h"
 #include "core/io/truth.h"
+#include "core/pipeline/gap_fill.h"
 #include "core/reconstruction/static_reflections.h"
 #include "core/skeleton/body_solids.h"
 #include "core/skeleton/skeleton.h"
@@ -34,6 +35,7 @@ struct SkeletonTrackerOptions {
   InventoryOptions inventory;
   DiscoveryOptions discovery;
   StaticReflectionOptions static_reflections;
+  GapFillOptions gap_fill;
   // The per-frame fit projects steps on the joint limits and skips the step
   // that only confirms convergence (the fast path).
   FitterOptions fitter{.project_joint_limits = true,
@@ -103,6 +105,7 @@ struct SkeletonTrackStats {
   StereoMatchCounts with_tests;     // Fig. 8, after them
   ReflectionMaskCounts reflections;
   InventoryStepStats inventory;  // totals of the inventory's decisions
+  GapFillStats gap_fill;         // what the fill of placed runs changed
   std::vector<std::string> dof_names;
   // Per frame: the skeleton's DOF (fitted, or extrapolated when no fit ran;
   // empty before the first fit) and whether a fit ran, with its RMS residual.
