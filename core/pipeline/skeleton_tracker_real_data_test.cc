@@ -200,11 +200,11 @@ TEST(SkeletonTrackerRealDataTest, HdmTrialWithTheModelBeatsTheBaseline) {
   RecordProperty("baseline_accuracy", fmt::format("{:.5f}", baseline_score.accuracy));
   RecordProperty("without_rays_accuracy", fmt::format("{:.5f}", plain_score.accuracy));
 
-  // Measured 99.98 %, 0 swaps at 8e6a9bf (99.94 % when first written down,
-  // 99.97 % before the calibrated distances; 99.44 %
-  // without the rays, the foreign-pair check and the binocular pass while
-  // lost) against the baseline's 90.31 % (151 swaps); the bar leaves a little
-  // room for calibration changes.
+  // Measured 99.98 %, 0 swaps with the gap fill as at 8e6a9bf (99.94 % when
+  // first written down, 99.97 % before the calibrated distances; 99.42 %
+  // (99.44 % before the gap fill) without the rays, the foreign-pair check and
+  // the binocular pass while lost) against the baseline's 90.31 % (151 swaps);
+  // the bar leaves a little room for calibration changes.
   EXPECT_GE(skeleton_score.accuracy, 0.998);
   EXPECT_GT(skeleton_score.accuracy, plain_score.accuracy + 0.002);
   EXPECT_GT(skeleton_score.accuracy, baseline_score.accuracy + 0.05);
@@ -240,12 +240,14 @@ TEST(SkeletonTrackerRealDataTest, KaratesWristBarStaysTheRightWayRound) {
        "20 mm ray gate", "+ reliable offsets only", "+ unclaimed pairs kept"},
       {now, within_gate, narrow, no_placement, reliable, before});
 
-  // Measured 96.39 % / 2 swaps (95.88 % before a placement took the lasting
-  // image near its projection beyond the ray gate); with the 20 mm ray gate and the
-  // calibrated placement 95.37 % / 49, 95.18 % / 75 without the placement, the same with
-  // reliable offsets only too, 91.71 % / 1629 with the unclaimed pairs' images kept from
-  // the rays as well (LWRA and LWRB exchanged from frame 232 to the end; either check
-  // alone prevents it).
+  // Measured 96.90 % / 2 swaps with the gap fill (96.39 % / 2 before it; 95.88 %
+  // before a placement took the lasting image near its projection beyond the ray
+  // gate), 96.35 % / 2 with no image beyond the gate; with the 20 mm ray gate and
+  // the calibrated placement 95.99 % / 53 (95.37 % / 49 before the fill), 95.67 % /
+  // 82 without the placement, the same with reliable offsets only too, 92.39 % /
+  // 1717 with the unclaimed pairs' images kept from the rays as well (91.71 % /
+  // 1629 before the fill; LWRA and LWRB exchanged from frame 232 to the end;
+  // either check alone prevents it).
   // The left hand's markers, placed while one camera sees them, take those
   // images: +0.5 %.
   EXPECT_GE(now.accuracy, 0.955);
@@ -289,13 +291,15 @@ TEST(SkeletonTrackerRealDataTest, KaratesLostWristBarEndTakesItsPointBack) {
             "skeleton's depth on a ray", "+ no reassignment"},
            {now, skeleton_depth, no_placement, before});
 
-  // Measured 95.89 % / 75 swaps (95.90 % / 71 before images were acquired
-  // beyond the ray gate); with the skeleton's depth on a ray and the
-  // calibrated placement 94.56 % / 378, 93.76 % / 671 without the placement,
-  // 90.19 % / 1556 without the reassignment too. The hand's episodes there
-  // start and end on small differences: the same binary under ctest -j2 (a
-  // model that differs in the last digits) gave 92.74 % / 1028 for the last.
-  // One label-frame on a ghost without the placement.
+  // Measured 96.19 % / 77 swaps with the gap fill (95.89 % / 75 before it,
+  // 95.90 % / 71 before images were acquired beyond the ray gate); with the
+  // skeleton's depth on a ray and the calibrated placement 94.73 % / 383
+  // (94.56 % / 378 unfilled), 94.04 % / 678 without the placement (93.76 % /
+  // 671), 90.59 % / 1622 without the reassignment too (90.19 % / 1556). The
+  // hand's episodes there start and end on small differences: the same binary
+  // under ctest -j2 (a model that differs in the last digits) gave 92.74 % /
+  // 1028 for the last. One label-frame on a ghost without the placement and
+  // without the reassignment.
   EXPECT_GE(now.accuracy, 0.945);
   EXPECT_LT(now.overall.swap, 150);
   EXPECT_GE(skeleton_depth.accuracy, 0.94);
@@ -322,9 +326,10 @@ TEST(SkeletonTrackerRealDataTest, AnotherTakesHandAndWristBarStayApart) {
   const Evaluation before = TrackAndScore(c, no_pairs);
   ShowRuns({"skeleton", "20 mm ray gate", "+ no pair check"}, {now, narrow, before});
 
-  // Measured (2026-12-21) 98.67 % / 26 swaps (98.65 % before images were
-  // acquired beyond the ray gate); with the 20 mm ray gate
-  // 98.54 % / 20 against 97.41 % / 316 without the pair check. Before the
+  // Measured (2026-12-21) 98.87 % / 24 swaps with the gap fill (98.67 % / 26
+  // before it, 98.65 % before images were acquired beyond the ray gate); with
+  // the 20 mm ray gate 98.86 % / 18 (98.54 % / 20) against 97.76 % / 321
+  // (97.41 % / 316) without the pair check. Before the
   // static reflections were masked the runs gave LBWT a binocular point with
   // a reflection's centroid in 2 frames (tests/bench/RESULTS.md).
   EXPECT_GE(now.accuracy, 0.978);
@@ -353,7 +358,8 @@ TEST(SkeletonTrackerRealDataTest, HdmWristBarsTwistIsNoSwap) {
   const Evaluation before = TrackAndScore(c, no_gain);
   ShowRuns({"skeleton", "pair check without the gain"}, {now, before});
 
-  // Measured 99.68 % / 0 swaps; 98.87 % / 398 without the gain.
+  // Measured 99.76 % / 0 swaps with the gap fill (99.68 % / 0 before it);
+  // 98.95 % / 398 without the gain (98.87 % / 398).
   EXPECT_GE(now.accuracy, 0.99);
   EXPECT_LT(now.overall.swap, 20);
   EXPECT_GT(before.overall.swap, 200);
@@ -375,7 +381,8 @@ TEST(SkeletonTrackerRealDataTest, HdmShoulderTwistPastItsLimitKeepsTheWristBars)
   const Evaluation before = TrackAndScore(c, at_limits);
   ShowRuns({"skeleton", "within the anatomical limits"}, {now, before});
 
-  // Measured 99.41 % / 13 swaps; 99.02 % / 191 within the limits (RWRA 88 %).
+  // Measured 99.64 % / 13 swaps with the gap fill (99.41 % / 13 before it);
+  // 99.22 % / 242 within the limits (99.02 % / 191 before the fill; RWRA 88 %).
   EXPECT_GE(now.accuracy, 0.99);
   EXPECT_GT(now.accuracy, before.accuracy + 0.002);
   EXPECT_LT(4 * now.overall.swap, before.overall.swap);
@@ -399,7 +406,8 @@ TEST(SkeletonTrackerRealDataTest, KaratesSeedInTheMiddleOfAStrike) {
   const Evaluation before = TrackAndScore(c, narrow_start);
   ShowRuns({"skeleton", "first link within the default radius"}, {now, before});
 
-  // Measured 96.15 % / 87 swaps; 95.35 % / 289 with the narrow first link.
+  // Measured 96.68 % / 131 swaps with the gap fill (96.15 % / 87 before it);
+  // 95.94 % / 318 with the narrow first link (95.35 % / 289).
   EXPECT_GT(now.accuracy, before.accuracy + 0.005);
   EXPECT_LT(2 * now.overall.swap, before.overall.swap);
   EXPECT_EQ(now.overall.ghost, 0);
@@ -422,7 +430,8 @@ TEST(SkeletonTrackerRealDataTest, HdmSquatPlacesThePelvisMarkerByItsSegment) {
   ShowRuns({"skeleton", "placed by the whole fit"}, {now, before});
 
   // Measured 98.15 % / 90 swaps (LFWT 99.0 %); 97.86 % / 90 placed by the
-  // whole fit (LFWT 90.5 %); with the rival rule 98.16 % / 77 and 97.88 % / 77. Both runs
+  // whole fit (LFWT 90.5 %); with the rival rule 98.16 % / 77 and 97.88 % / 77;
+  // with the gap fill 98.77 % / 79 and 98.48 % / 79. Both runs
   // gave 5 label-frames to ghosts before the static reflections were masked
   // (HdmStaticReflectionsTakeNoLabel).
   EXPECT_GT(now.accuracy, before.accuracy + 0.0015);
@@ -456,7 +465,8 @@ TEST(SkeletonTrackerRealDataTest, HdmStaticReflectionsTakeNoLabel) {
       mask.images_held, mask.points_dropped, mask.marker_images_held);
 
   // Measured: 0 ghost label-frames, 5 without the mask; 3,590 images held,
-  // none a marker's.
+  // none a marker's (with the gap fill 98.77 % / 79 swaps, 98.76 % / 79
+  // unmasked).
   EXPECT_GT(mask.images_held, 1000);
   EXPECT_EQ(mask.marker_images_held, 0);
   EXPECT_EQ(now.overall.ghost, 0);
@@ -482,7 +492,7 @@ TEST(SkeletonTrackerRealDataTest, HdmTurnedFootLeavesTheMetatarsalsPoint) {
 
   // Measured 98.16 % / 77 swaps (RTOE 76) against 98.16 % / 90 (RTOE 89):
   // the entries go, the episode that 3-D tracking carries in from another
-  // one stays.
+  // one stays (with the gap fill 98.77 % / 79 against 98.77 % / 91).
   EXPECT_LT(now.overall.swap, before.overall.swap);
   EXPECT_GE(now.accuracy, before.accuracy);
 }
@@ -504,7 +514,7 @@ TEST(SkeletonTrackerRealDataTest, KaratesUnseededWristBarEndKeepsItsBar) {
   ShowRuns({"skeleton", "first points not held to calibrated distances"}, {now, before});
 
   // Measured 98.43 % / 13 swaps (RWRA 91.8 %); 97.30 % / 345 without
-  // (RWRA 75.7 %).
+  // (RWRA 75.7 %); with the gap fill 98.85 % / 13 and 97.75 % / 359.
   EXPECT_GT(now.accuracy, before.accuracy + 0.007);
   EXPECT_LT(5 * now.overall.swap, before.overall.swap);
   EXPECT_LE(now.overall.ghost, before.overall.ghost);
@@ -531,7 +541,8 @@ TEST(SkeletonTrackerRealDataTest, KaratesPlacementAcquiresNoReflection) {
 
   // Measured 98.79 % / 0 swaps / 2 ghost label-frames (RFRM's two frames on
   // that reflection, tests/bench/RESULTS.md), 3 with the spot's image
-  // acquired; 98.70 % / 0 / 2 without the acquisition.
+  // acquired; 98.70 % / 0 / 2 without the acquisition. With the gap fill
+  // 98.91 % / 0 / 2, 98.91 % / 0 / 3 and 98.90 % / 0 / 2.
   EXPECT_LT(now.overall.ghost, before.overall.ghost);
   EXPECT_LE(now.overall.ghost, within_gate.overall.ghost);
   EXPECT_GE(now.accuracy, within_gate.accuracy);
@@ -556,7 +567,8 @@ TEST(SkeletonTrackerRealDataTest, PlugInGaitServeWithTheModelBeatsTheBaseline) {
   ShowRuns({"skeleton", "no image beyond the ray gate", "baseline"},
            {with_skeleton, within_gate, without});
 
-  // Measured 95.53 % / 380 swaps, 93.65 % / 600 without the acquisition (the
+  // Measured 95.73 % / 381 swaps with the gap fill (95.53 % / 380 before it),
+  // 93.96 % / 606 without the acquisition (93.65 % / 600 unfilled; the
   // racket hand's markers, placed far off while one camera sees them, take
   // those images), against the baseline's 67.54 % / 546 (89.54 % / 1006 with
   // the shoulders' twist held to its anatomical limits in the tracking fit),
@@ -568,6 +580,41 @@ TEST(SkeletonTrackerRealDataTest, PlugInGaitServeWithTheModelBeatsTheBaseline) {
   EXPECT_GE(with_skeleton.accuracy, 0.935);
   EXPECT_GT(with_skeleton.accuracy, without.accuracy + 0.2);
   EXPECT_LE(with_skeleton.overall.ghost, 2);
+}
+
+TEST(SkeletonTrackerRealDataTest, KaratesPlacedRunsMeetTheirMeasuredFrames) {
+  // CMU 135_02 frames 3000-4199, 6 cameras, rig and corruption draw 2: the
+  // left hand's markers are placed by the fitted skeleton for runs of up to
+  // a hundred frames, 20-80 mm off, between frames that measured them.
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kKarate;
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  const RealCase c = MakeRealCase(trial_path, trial_path, 3000, 1200, 6, 2, 2);
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
+  SkeletonTrackerOptions no_interpolation;
+  no_interpolation.gap_fill.max_interpolated_frames = 0;
+  const Evaluation corrected_only = TrackAndScore(c, no_interpolation);
+  SkeletonTrackerOptions unfilled;
+  unfilled.gap_fill.enabled = false;
+  const Evaluation placed = TrackAndScore(c, unfilled);
+  ShowRuns({"skeleton", "no run interpolated", "placed runs not filled"},
+           {now, corrected_only, placed});
+
+  const auto predicted = [](const Evaluation& e) {
+    return e.by_source[static_cast<int>(MarkerSource::kPredicted)];
+  };
+  std::cout << fmt::format(
+      "placed label-frames within 15 mm: {} of {} filled, {} of {} not\n",
+      predicted(now).correct, predicted(now).Scored(), predicted(placed).correct,
+      predicted(placed).Scored());
+  // Measured 96.90 % / 2 swaps, 476 of the 1,236 placed label-frames within
+  // 15 mm; 96.86 % with no run interpolated; 96.39 % / 2 and 224 placed
+  // within 15 mm unfilled (tests/bench/RESULTS.md).
+  EXPECT_GT(now.accuracy, placed.accuracy + 0.004);
+  EXPECT_GT(predicted(now).correct, predicted(placed).correct * 18 / 10);
+  EXPECT_GE(now.accuracy, corrected_only.accuracy);
+  EXPECT_LE(now.overall.swap, placed.overall.swap + 5);
+  EXPECT_EQ(now.overall.ghost, 0);
 }
 
 }  // namespace

@@ -135,6 +135,15 @@ TEST_F(SkeletonTrackerTest, BeatsTheBaselineOnASimulatedCapture) {
   EXPECT_TRUE(report["skeleton"].contains("stereo_matches"));
   EXPECT_EQ(report["skeleton"]["static_reflections"]["images_held"],
             stats.reflections.images_held);
+  // The placed runs were filled, each filled point flagged, and counted.
+  int64_t flagged_filled = 0;
+  for (uint32_t flags : stats.flags) flagged_filled += (flags & kFlagGapFilled) != 0;
+  EXPECT_GT(stats.gap_fill.frames_filled, 0);
+  EXPECT_EQ(flagged_filled, stats.gap_fill.frames_filled);
+  EXPECT_EQ(report["skeleton"]["gap_fill"]["frames_filled"],
+            stats.gap_fill.frames_filled);
+  EXPECT_EQ(report["skeleton"]["gap_fill"]["runs_interpolated"],
+            stats.gap_fill.runs_interpolated);
 }
 
 TEST_F(SkeletonTrackerTest, DiscoversAMarkerNoSeedLabelledAndCalibrationNeverSaw) {
