@@ -1,0 +1,170 @@
+#!/usr/bin/env bash
+# The two capture suites `track --model` is measured on (tests/bench/RESULTS.md,
+# "Skeleton-based tracking"): 19 captures tuned on and 13 others, simulated from
+# the labelled trials of ../shared/data with the project's simulator.
+#
+#   tests/bench/quality_suite.sh make [WORK]         models and captures (once)
+#   tests/bench/quality_suite.sh run TAG [WORK] [-- TRACK_ARGS...]
+#                                                   track both suites, score, table
+#   tests/bench/quality_suite.sh compare TAG_A TAG_B [WORK]
+#
+# WORK defaults to build/quality_suite. `run` writes WORK/out/TAG/CAPTURE/ (the
+# track output and its evaluation.json) and WORK/out/TAG/scores.tsv; extra
+# arguments after `--` go to every `track` (e.g. `-- --gap-fill false`).
+# SKELTRACK_BIN (default build/bin/skeltrack) and SKELTRACK_SHARED_DATA (default
+# ../shared/data) say where the binary and the data are. Needs python3 for the
+# table.
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+bin="${SKELTRACK_BIN:-$root/build/bin/skeltrack}"
+data="${SKELTRACK_SHARED_DATA:-$root/../shared/data}"
+numediart="$data/mocaprecovery_numediart"
+markerset="$root/resources/markersets/cmu41.toml"
+
+die() { echo "quality_suite: $*" >&2; exit 1; }
+
+# name|suite|model|simulate arguments
+captures() {
+  local bd="--trial $numediart/HDM_bd_05-01_01_120.c3d"
+  local cmu="--trial $numediart/135_02.c3d"
+  local s85="--trial $numediart/85_02.c3d"
+  local mm="--trial $numediart/HDM_mm_01-02_03_120.c3d --start 2600 --frames 1200"
+  local hard="--cameras 7 --rig-seed 7 --seed 3 --noise 0.4 --dropout 0.03"
+  hard+=" --random-ghosts 0.3 --max-view-angle 80 --body-radius-scale 1.2"
+  local noisy="--cameras 7 --rig-seed 13 --seed 13 --noise 0.35 --dropout 0.02"
+  noisy+=" --random-ghosts 0.2"
+  local part="--start 3000 --frames 1200"
+  cat <<EOF
+bd_8|tuned|bd|$bd $part --cameras 8
+bd_6|tuned|bd|$bd $part --cameras 6
+bd_7hard|tuned|bd|$bd $part $hard
+bd_6b|tuned|bd|$bd $part --cameras 6 --rig-seed 2 --seed 2
+bd_6r5|tuned|bd|$bd $part --cameras 6 --rig-seed 5 --seed 5
+bd_6r7|tuned|bd|$bd $part --cameras 6 --rig-seed 7 --seed 7
+cmu_8|tuned|cmu|$cmu $part --cameras 8
+cmu_6|tuned|cmu|$cmu $part --cameras 6
+cmu_7hard|tuned|cmu|$cmu $part $hard
+cmu_6b|tuned|cmu|$cmu $part --cameras 6 --rig-seed 2 --seed 2
+cmu_8b|tuned|cmu|$cmu $part --cameras 8 --rig-seed 3 --seed 3
+cmu_6r5|tuned|cmu|$cmu $part --cameras 6 --rig-seed 5 --seed 5
+cmu_6r7|tuned|cmu|$cmu $part --cameras 6 --rig-seed 7 --seed 7
+s85_8|tuned|s85|$s85 --cameras 8
+s85_6|tuned|s85|$s85 --cameras 6
+s85_6b|tuned|s85|$s85 --cameras 6 --rig-seed 2 --seed 2
+s85_6r5|tuned|s85|$s85 --cameras 6 --rig-seed 5 --seed 5
+s85_6r7|tuned|s85|$s85 --cameras 6 --rig-seed 7 --seed 7
+pkarate_8|tuned|procedural|--subject default --motion karate --cameras 8
+bd4200_8r11|other|bd|$bd --start 4200 --frames 1200 --cameras 8 --rig-seed 11 --seed 11
+bd4200_6r12|other|bd|$bd --start 4200 --frames 1200 --cameras 6 --rig-seed 12 --seed 12
+bd4200_7noisy|other|bd|$bd --start 4200 --frames 1200 $noisy
+cmu4000_8r11|other|cmu|$cmu --start 4000 --frames 1200 --cameras 8 --rig-seed 11 --seed 11
+cmu4000_6r12|other|cmu|$cmu --start 4000 --frames 1200 --cameras 6 --rig-seed 12 --seed 12
+cmu2500_6r13|other|cmu|$cmu --start 2500 --frames 1200 --cameras 6 --rig-seed 13 --seed 13
+cmu4000_7noisy|other|cmu|$cmu --start 4000 --frames 1200 $noisy
+s85_8r11|other|s85|$s85 --cameras 8 --rig-seed 11 --seed 11
+s85_6r12|other|s85|$s85 --cameras 6 --rig-seed 12 --seed 12
+mm_8|other|mm|$mm --cameras 8
+mm_6|other|mm|$mm --cameras 6
+mm_6r11|other|mm|$mm --cameras 6 --rig-seed 11 --seed 11 --noise 0.4
+mm_7noisy|other|mm|$mm $noisy
+EOF
+}
+
+cmd_make() {
+  local work="$1"
+  [ -x "$bin" ] || die "no binary at $bin (build first)"
+  [ -d "$numediart" ] || die "no shared data at $numediart"
+  mkdir -p "$work/models" "$work/captures"
+  local first="--start 0 --frames 2400 --markerset $markerset"
+  declare -A model_args=(
+    [bd]="--markers $numediart/HDM_bd_05-01_01_120.c3d $first"
+    [cmu]="--markers $numediart/135_02.c3d $first"
+    [s85]="--markers $numediart/85_12.c3d $first"
+    [mm]="--markers $numediart/HDM_mm_01-02_03_120.c3d $first"
+  )
+  for m in "${!model_args[@]}"; do
+    [ -f "$work/models/$m.json" ] && continue
+    echo "quality_suite: model $m"
+    # shellcheck disable=SC2086
+    "$bin" calibrate ${model_args[$m]} -o "$work/models/$m.json" > "$work/models/$m.log" 2>&1
+  done
+  if [ ! -f "$work/models/procedural.json" ]; then
+    echo "quality_suite: model procedural"
+    "$bin" simulate --subject default --motion calibration \
+      -o "$work/models/procedural_calibration" > /dev/null
+    # Its calibration motion filmed and tracked without a skeleton, as in the studio.
+    local sim="$work/models/procedural_calibration"
+    "$bin" calibrate "$sim" --seed "$sim/seed.csv" --markerset "$sim/markerset.toml" \
+      -o "$work/models/procedural.json" > "$work/models/procedural.log" 2>&1
+  fi
+  captures | while IFS='|' read -r name _ _ args; do
+    [ -f "$work/captures/$name/seed.csv" ] && continue
+    echo "quality_suite: capture $name"
+    # shellcheck disable=SC2086
+    "$bin" simulate $args --markerset "$markerset" -o "$work/captures/$name" > /dev/null
+  done
+}
+
+cmd_run() {
+  local tag="$1" work="$2"; shift 2
+  [ -d "$work/captures" ] || die "no captures in $work: run '$0 make' first"
+  local out="$work/out/$tag"
+  mkdir -p "$out"
+  printf 'capture\tsuite\taccuracy\tswaps\tghosts\tmissing\n' > "$out/scores.tsv"
+  captures | while IFS='|' read -r name suite model _; do
+    local dir="$out/$name"
+    "$bin" track "$work/captures/$name" --model "$work/models/$model.json" \
+      --seed "$work/captures/$name/seed.csv" -o "$dir" "$@" > "$dir.log" 2>&1 \
+      || die "track failed on $name (see $dir.log)"
+    "$bin" evaluate "$work/captures/$name" "$dir" > "$dir.evaluate.log" 2>&1 \
+      || die "evaluate failed on $name (see $dir.evaluate.log)"
+    python3 - "$dir/evaluation.json" "$name" "$suite" >> "$out/scores.tsv" <<'PY'
+import json, sys
+e = json.load(open(sys.argv[1]))
+o = e["overall"]
+print(f"{sys.argv[2]}\t{sys.argv[3]}\t{e['accuracy']:.6f}\t{o['swap']}\t{o['ghost']}\t{o['missing']}")
+PY
+  done
+  summary "$out/scores.tsv"
+}
+
+summary() {
+  python3 - "$@" <<'PY'
+import csv, sys
+runs = [list(csv.DictReader(open(p), delimiter="\t")) for p in sys.argv[1:]]
+names = [r["capture"] for r in runs[0]]
+index = [{r["capture"]: r for r in rows} for rows in runs]
+def cell(r):
+    return f"{100 * float(r['accuracy']):.2f} % / {r['swaps']} / {r['ghosts']}"
+for name in names:
+    print(f"{name:16s} " + " | ".join(f"{cell(i[name]):22s}" if name in i else "-" for i in index))
+for suite in ("tuned", "other"):
+    line = []
+    for i in index:
+        rows = [r for r in i.values() if r["suite"] == suite]
+        mean = 100 * sum(float(r["accuracy"]) for r in rows) / max(len(rows), 1)
+        line.append(f"{mean:.3f} % / {sum(int(r['swaps']) for r in rows)} / "
+                    f"{sum(int(r['ghosts']) for r in rows)} ({len(rows)})")
+    print(f"{suite:16s} " + " | ".join(f"{s:22s}" for s in line))
+PY
+}
+
+command="${1:-}"
+case "$command" in
+  make) cmd_make "${2:-$root/build/quality_suite}" ;;
+  run)
+    [ $# -ge 2 ] || die "usage: $0 run TAG [WORK] [-- TRACK_ARGS...]"
+    tag="$2"; shift 2
+    work="$root/build/quality_suite"
+    if [ $# -gt 0 ] && [ "$1" != "--" ]; then work="$1"; shift; fi
+    [ $# -gt 0 ] && [ "$1" = "--" ] && shift
+    cmd_run "$tag" "$work" "$@"
+    ;;
+  compare)
+    [ $# -ge 3 ] || die "usage: $0 compare TAG_A TAG_B [WORK]"
+    work="${4:-$root/build/quality_suite}"
+    summary "$work/out/$2/scores.tsv" "$work/out/$3/scores.tsv"
+    ;;
+  *) die "usage: $0 make|run|compare ..." ;;
+esac
