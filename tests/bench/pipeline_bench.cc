@@ -4,16 +4,20 @@
 // karate capture of the procedural subject (default corruption). Reports
 // frames/s (items_per_second), the median and p99 frame time, and the mean
 // time per frame of each step of the loop (us_<step>, the steps' own clocks:
-// where the time goes).
+// where the time goes). BM_GapFill: the offline fill of placed runs after
+// the take, on 41 labels x 1200 frames with a placed run every 25 frames.
 
 #include <benchmark/benchmark.h>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "core/pipeline/gap_fill.h"
 #include "core/pipeline/skeleton_tracker.h"
 #include "core/pipeline/skeleton_tracker_test_scene.h"
 
@@ -64,6 +68,47 @@ void BM_SkeletonPipeline(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SkeletonPipeline)->Arg(1)->Arg(10)->Unit(benchmark::kMillisecond);
+
+// Every label alternates 20 measured frames with a placed run of 3 frames
+// (interpolated) or 30 (corrected, turning with a segment), staggered.
+TrackResult PlacedRuns() {
+  TrackResult result;
+  for (int l = 0; l < 41; ++l) result.labels.push_back("M" + std::to_string(l));
+  result.Resize(1200);
+  for (int f = 0; f < result.num_frames; ++f) {
+    for (int l = 0; l < result.NumLabels(); ++l) {
+      LabelledPoint& p = result.At(f, l);
+      const double t = 0.01 * f + l;
+      p.position_mm = {100.0 * l + 200.0 * std::sin(t), 50.0 * std::cos(t), 10.0 * l};
+      const int phase = (f + 7 * l) % 75;
+      const bool placed = (phase >= 20 && phase < 23) || (phase >= 43 && phase < 73);
+      p.source = placed ? MarkerSource::kPredicted : MarkerSource::kTrinocular;
+      if (placed) p.position_mm += Eigen::Vector3d(30.0, -20.0, 10.0);
+    }
+  }
+  return result;
+}
+
+void BM_GapFill(benchmark::State& state) {
+  const TrackResult placed = PlacedRuns();
+  const SegmentRotationFn rotation = [](int f, int, Eigen::Matrix3d* r) {
+    *r = Eigen::AngleAxisd(0.01 * f, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return true;
+  };
+  int64_t filled = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    TrackResult result = placed;
+    state.ResumeTiming();
+    filled += FillPlacedGaps(GapFillOptions{}, &result, rotation).frames_filled;
+    benchmark::DoNotOptimize(result.points.data());
+  }
+  state.SetItemsProcessed(state.iterations() *
+                          static_cast<int64_t>(placed.points.size()));
+  state.counters["frames_filled"] =
+      static_cast<double>(filled) / std::max<int64_t>(state.iterations(), 1);
+}
+BENCHMARK(BM_GapFill)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace skeltrack
