@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The two capture suites `track --model` is measured on (tests/bench/RESULTS.md,
-# "Skeleton-based tracking"): 19 captures tuned on and 13 others, simulated from
+# The capture suites `track --model` is measured on (tests/bench/RESULTS.md,
+# "Skeleton-based tracking"): 19 captures tuned on, 13 others, and 2 of another
+# lab and marker set (the OptiTrack Plug-in-Gait tennis serve), simulated from
 # the labelled trials of ../shared/data with the project's simulator.
 #
 #   tests/bench/quality_suite.sh make [WORK]         models and captures (once)
@@ -21,6 +22,8 @@ bin="${SKELTRACK_BIN:-$root/build/bin/skeltrack}"
 data="${SKELTRACK_SHARED_DATA:-$root/../shared/data}"
 numediart="$data/mocaprecovery_numediart"
 markerset="$root/resources/markersets/cmu41.toml"
+plugin_gait="$root/resources/markersets/plugin_gait.toml"
+tennis="$data/kineticstoolkit/data/kinematics_tennis_serve.c3d"
 
 die() { echo "quality_suite: $*" >&2; exit 1; }
 
@@ -68,6 +71,8 @@ mm_8|other|mm|$mm --cameras 8
 mm_6|other|mm|$mm --cameras 6
 mm_6r11|other|mm|$mm --cameras 6 --rig-seed 11 --seed 11 --noise 0.4
 mm_7noisy|other|mm|$mm $noisy
+tennis_8|lab|tennis|--trial $tennis --start 600 --frames 492 --cameras 8
+tennis_6|lab|tennis|--trial $tennis --start 600 --frames 492 --cameras 6
 EOF
 }
 
@@ -83,6 +88,8 @@ cmd_make() {
     [s85]="--markers $numediart/85_12.c3d $first"
     [mm]="--markers $numediart/HDM_mm_01-02_03_120.c3d $first"
   )
+  model_args[tennis]="--markers $tennis --start 0 --frames 600 --motion-stride 2"
+  model_args[tennis]+=" --markerset $plugin_gait"
   for m in "${!model_args[@]}"; do
     [ -f "$work/models/$m.json" ] && continue
     echo "quality_suite: model $m"
@@ -98,11 +105,13 @@ cmd_make() {
     "$bin" calibrate "$sim" --seed "$sim/seed.csv" --markerset "$sim/markerset.toml" \
       -o "$work/models/procedural.json" > "$work/models/procedural.log" 2>&1
   fi
-  captures | while IFS='|' read -r name _ _ args; do
+  captures | while IFS='|' read -r name _ model args; do
     [ -f "$work/captures/$name/seed.csv" ] && continue
     echo "quality_suite: capture $name"
+    local set="$markerset"
+    [ "$model" = tennis ] && set="$plugin_gait"
     # shellcheck disable=SC2086
-    "$bin" simulate $args --markerset "$markerset" -o "$work/captures/$name" > /dev/null
+    "$bin" simulate $args --markerset "$set" -o "$work/captures/$name" > /dev/null
   done
 }
 
@@ -139,10 +148,13 @@ def cell(r):
     return f"{100 * float(r['accuracy']):.2f} % / {r['swaps']} / {r['ghosts']}"
 for name in names:
     print(f"{name:16s} " + " | ".join(f"{cell(i[name]):22s}" if name in i else "-" for i in index))
-for suite in ("tuned", "other"):
+for suite in ("tuned", "other", "lab"):
     line = []
     for i in index:
         rows = [r for r in i.values() if r["suite"] == suite]
+        if not rows:
+            line.append("-")
+            continue
         mean = 100 * sum(float(r["accuracy"]) for r in rows) / max(len(rows), 1)
         line.append(f"{mean:.3f} % / {sum(int(r['swaps']) for r in rows)} / "
                     f"{sum(int(r['ghosts']) for r in rows)} ({len(rows)})")
