@@ -26,6 +26,7 @@ plugin_gait="$root/resources/markersets/plugin_gait.toml"
 tennis="$data/kineticstoolkit/data/kinematics_tennis_serve.c3d"
 
 die() { echo "quality_suite: $*" >&2; exit 1; }
+command -v python3 > /dev/null || die "python3 is needed for the scores (apt install python3)"
 
 # name|suite|model|simulate arguments
 captures() {
@@ -80,6 +81,7 @@ cmd_make() {
   local work="$1"
   [ -x "$bin" ] || die "no binary at $bin (build first)"
   [ -d "$numediart" ] || die "no shared data at $numediart"
+  [ -f "$tennis" ] || die "no tennis serve at $tennis"
   mkdir -p "$work/models" "$work/captures"
   local first="--start 0 --frames 2400 --markerset $markerset"
   declare -A model_args=(
@@ -94,7 +96,8 @@ cmd_make() {
     [ -f "$work/models/$m.json" ] && continue
     echo "quality_suite: model $m"
     # shellcheck disable=SC2086
-    "$bin" calibrate ${model_args[$m]} -o "$work/models/$m.json" > "$work/models/$m.log" 2>&1
+    "$bin" calibrate ${model_args[$m]} -o "$work/models/$m.json" > "$work/models/$m.log" 2>&1 \
+      || die "calibrate failed for model $m (see $work/models/$m.log)"
   done
   if [ ! -f "$work/models/procedural.json" ]; then
     echo "quality_suite: model procedural"
