@@ -16,6 +16,7 @@ std::string FlagsToString(uint32_t flags) {
       {kFlagFitRejected, "fit_rejected"},
       {kFlagDiscovered, "discovered"},
       {kFlagGapFilled, "gap_filled"},
+      {kFlagRaySnapped, "ray_snapped"},
   };
   std::string text;
   for (const auto& [bit, name] : kNames) {

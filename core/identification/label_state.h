@@ -26,6 +26,7 @@ enum LabelFlag : uint32_t {
   kFlagFitRejected = 1u << 5,      // the fitted skeleton disagreed with the tracked point
   kFlagDiscovered = 1u << 6,  // found by MarkerDiscovery: no seed, no calibrated sphere
   kFlagGapFilled = 1u << 7,   // placed, then filled from its measured frames (GapFill)
+  kFlagRaySnapped = 1u << 8,  // placed, then moved onto a free centroid's ray (GapFill)
 };
 // "binocular_only;rigidity_failure;..." for report.json and markers.csv.
 std::string FlagsToString(uint32_t flags);

@@ -2,9 +2,12 @@
 
 #include <glog/logging.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <limits>
 #include <optional>
+#include <tuple>
 
 namespace skeltrack {
 namespace {
@@ -35,6 +38,16 @@ const OptionRegistry<GapFillOptions>& GapFillOptions::Registry() {
        "A longer run is corrected to meet its measured sides unless they are further "
        "than this from the placement",
        "mm", &O::max_correction_mm, 1e-3, 1e6},
+      {"gap-ray-snap",
+       "Once filled, a placed frame a free centroid's ray passes this near moves onto "
+       "it (0: off)",
+       "mm", &O::ray_snap_gate_mm, 0.0, 1e3},
+      {"gap-ray-ambiguity",
+       "A ray is snapped to only when no other ray or label lies this much (or 0.75 of "
+       "its distance) beyond it",
+       "mm", &O::ray_snap_ambiguity_mm, 0.0, 1e3},
+      {"gap-rounds", "Rounds of filling then snapping to rays", "", &O::rounds, 1.0,
+       10.0},
   }};
   return registry;
 }
@@ -152,6 +165,177 @@ GapFillStats FillPlacedGaps(const GapFillOptions& options, TrackResult* result,
       f = b;
     }
   }
+  return stats;
+}
+
+int64_t SnapPlacedToRays(const GapFillOptions& options,
+                         const std::vector<Camera>& cameras,
+                         const std::vector<std::vector<CameraCentroids>>& frames,
+                         TrackResult* result, std::vector<uint8_t>* snapped) {
+  CHECK_EQ(options.Check(), "");
+  CHECK(snapped == nullptr || snapped->size() == result->points.size());
+  if (!options.enabled || options.ray_snap_gate_mm <= 0.0) return 0;
+  const int num_labels = result->NumLabels();
+  const int num_frames = std::min(result->num_frames, static_cast<int>(frames.size()));
+  auto across = [](const Ray3& ray, const Eigen::Vector3d& p) {
+    const Eigen::Vector3d d = p - ray.origin_in_world;
+    return (d - ray.direction_in_world * ray.direction_in_world.dot(d)).norm();
+  };
+  int64_t moved = 0;
+  std::vector<std::vector<uint8_t>> used;
+  struct Candidate {
+    double distance_mm;
+    int label, camera, index;
+  };
+  std::vector<Candidate> candidates;
+  for (int f = 0; f < num_frames; ++f) {
+    const int num_cameras =
+        std::min(static_cast<int>(cameras.size()), static_cast<int>(frames[f].size()));
+    used.assign(num_cameras, {});
+    for (int c = 0; c < num_cameras; ++c) used[c].assign(frames[f][c].size(), 0);
+    bool any_placed = false;
+    for (int l = 0; l < num_labels; ++l) {
+      const LabelledPoint& point = result->At(f, l);
+      any_placed = any_placed || point.source == MarkerSource::kPredicted;
+      for (const auto& [c, i] : point.centroids) {
+        if (c >= 0 && c < num_cameras && i >= 0 && i < static_cast<int>(used[c].size()))
+          used[c][i] = 1;
+      }
+    }
+    if (!any_placed) continue;
+    candidates.clear();
+    for (int l = 0; l < num_labels; ++l) {
+      const LabelledPoint& point = result->At(f, l);
+      if (point.source != MarkerSource::kPredicted) continue;
+      const Eigen::Vector3d& p = point.position_mm;
+      for (int c = 0; c < num_cameras; ++c) {
+        const Camera& camera = cameras[c];
+        const std::optional<Eigen::Vector2d> pixel = camera.Project(p);
+        if (!pixel || !camera.InImage(*pixel)) continue;
+        // The gate in pixels at this depth: the image of a step across the
+        // line of sight (with room: the ray's distance decides).
+        const Eigen::Vector3d sight = (p - camera.CenterInWorld()).normalized();
+        Eigen::Vector3d side = sight.cross(Eigen::Vector3d::UnitZ());
+        if (side.norm() < 1e-6) side = sight.cross(Eigen::Vector3d::UnitX());
+        const double reach_mm =
+            2.0 * options.ray_snap_gate_mm + options.ray_snap_ambiguity_mm;
+        const std::optional<Eigen::Vector2d> edge =
+            camera.Project(p + reach_mm * side.normalized());
+        if (!edge) continue;
+        const double radius_px = (*edge - *pixel).norm();
+        double best = std::numeric_limits<double>::infinity();
+        double second = best;
+        int best_index = -1;
+        Ray3 best_ray;
+        const CameraCentroids& centroids = frames[f][c];
+        for (int i = 0; i < static_cast<int>(centroids.size()); ++i) {
+          if ((centroids[i] - *pixel).norm() > radius_px) continue;
+          const Ray3 ray = camera.BackProject(centroids[i]);
+          const double d = across(ray, p);
+          if (d < best) {
+            second = best;
+            best = d;
+            if (!used[c][i]) {
+              best_index = i;
+              best_ray = ray;
+            } else {
+              best_index = -1;  // the nearest ray is another label's image
+            }
+          } else {
+            second = std::min(second, d);
+          }
+        }
+        if (best_index < 0 || best > options.ray_snap_gate_mm) continue;
+        const double margin = std::max(options.ray_snap_ambiguity_mm, 0.75 * best);
+        if (second < best + margin) continue;
+        bool theirs = false;
+        for (int n = 0; n < num_labels && !theirs; ++n) {
+          const LabelledPoint& other = result->At(f, n);
+          theirs = n != l && other.source != MarkerSource::kMissing &&
+                   across(best_ray, other.position_mm) < best + margin;
+        }
+        if (!theirs) candidates.push_back({best, l, c, best_index});
+      }
+    }
+    std::sort(candidates.begin(), candidates.end(),
+              [](const Candidate& a, const Candidate& b) {
+                return std::tie(a.distance_mm, a.label, a.camera) <
+                       std::tie(b.distance_mm, b.label, b.camera);
+              });
+    // Per label, the rays it takes; each centroid once.
+    std::vector<std::vector<std::pair<int, int>>> taken(num_labels);
+    for (const Candidate& k : candidates) {
+      if (used[k.camera][k.index]) continue;
+      used[k.camera][k.index] = 1;
+      taken[k.label].emplace_back(k.camera, k.index);
+    }
+    for (int l = 0; l < num_labels; ++l) {
+      if (taken[l].empty()) continue;
+      LabelledPoint& point = result->At(f, l);
+      const Eigen::Vector3d prior = point.position_mm;
+      // The point nearest the rays with a faint pull to the fill, which
+      // fixes the depth along a single ray.
+      auto nearest = [&](size_t count) {
+        constexpr double kPrior = 1e-6;
+        Eigen::Matrix3d a = kPrior * Eigen::Matrix3d::Identity();
+        Eigen::Vector3d b = kPrior * prior;
+        for (size_t k = 0; k < count; ++k) {
+          const auto [c, i] = taken[l][k];
+          const Ray3 ray = cameras[c].BackProject(frames[f][c][i]);
+          const Eigen::Matrix3d off =
+              Eigen::Matrix3d::Identity() -
+              ray.direction_in_world * ray.direction_in_world.transpose();
+          a += off;
+          b += off * ray.origin_in_world;
+        }
+        return Eigen::Vector3d(a.ldlt().solve(b));
+      };
+      Eigen::Vector3d p = nearest(taken[l].size());
+      // Rays that meet far from the fill are not this marker's together: the
+      // nearest one alone.
+      if (taken[l].size() > 1 && (p - prior).norm() > options.ray_snap_gate_mm) {
+        taken[l].resize(1);
+        p = nearest(1);
+      }
+      point.position_mm = p;
+      point.source = MarkerSource::kMonocular;
+      point.cameras.clear();
+      point.centroids = taken[l];
+      for (const auto& ref : taken[l]) point.cameras.push_back(ref.first);
+      if (snapped) (*snapped)[static_cast<size_t>(f) * num_labels + l] = 1;
+      ++moved;
+    }
+  }
+  return moved;
+}
+
+GapFillStats FillPlacedRuns(const GapFillOptions& options,
+                            const std::vector<Camera>& cameras,
+                            const std::vector<std::vector<CameraCentroids>>& frames,
+                            TrackResult* result,
+                            const SegmentRotationFn& segment_rotation,
+                            std::vector<uint8_t>* filled, std::vector<uint8_t>* snapped) {
+  std::vector<uint8_t> own_filled, own_snapped;
+  if (!filled) {
+    own_filled.assign(result->points.size(), 0);
+    filled = &own_filled;
+  }
+  if (!snapped) {
+    own_snapped.assign(result->points.size(), 0);
+    snapped = &own_snapped;
+  }
+  GapFillStats stats = FillPlacedGaps(options, result, segment_rotation, filled);
+  for (int round = 0; round < options.rounds; ++round) {
+    if (round > 0) {
+      const GapFillStats again =
+          FillPlacedGaps(options, result, segment_rotation, filled);
+      stats.runs_refilled += again.runs_interpolated + again.runs_corrected;
+    }
+    if (SnapPlacedToRays(options, cameras, frames, result, snapped) == 0) break;
+  }
+  // Each point once, however many rounds moved it.
+  stats.frames_filled = std::count(filled->begin(), filled->end(), 1);
+  stats.frames_snapped = std::count(snapped->begin(), snapped->end(), 1);
   return stats;
 }
 

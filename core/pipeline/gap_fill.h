@@ -4,7 +4,10 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
+#include "core/geometry/camera.h"
+#include "core/io/capture.h"
 #include "core/io/track_result.h"
 #include "core/util/option_registry.h"
 
@@ -34,7 +37,24 @@ struct GapFillOptions {
   // frame (where the placement was not) stays placed: two markers are
   // seldom that close, and such a fill is on the other's marker (CMU 135_02,
   // 6 cameras rig 7: LWRB's fill on LFIN's point). mm, >= 0.
-  double min_separation_mm = 20.0;
+  double min_separation_mm = 25.0;
+  // Once filled, a placed frame whose position a free centroid's camera
+  // ray passes within this distance of (uniquely: the next such ray of that
+  // camera lies further by ray_snap_ambiguity) moves onto that ray, the
+  // depth along it kept: the image holds the marker across the ray, the
+  // fill along it. The tracker's own ray placement (InventoryOptions) tries
+  // this frame by frame with the unfilled placement, which is further off.
+  // 0: off. mm, >= 0.
+  double ray_snap_gate_mm = 25.0;
+  // A ray is taken only when no other ray of its camera, and no other
+  // label's point, lies within the larger of this and 0.75 times its
+  // distance beyond it. mm, >= 0.
+  double ray_snap_ambiguity_mm = 8.0;
+  // Rounds of fill then snap (FillPlacedRuns): each fill meets the frames
+  // the round before snapped, each snap starts from a nearer fill. The 32
+  // suite captures gain 0.03 % with the second round; a third labels ghosts.
+  // >= 1.
+  int rounds = 2;
   // "" when valid, else a readable message naming the field.
   std::string Check() const;
   // The fields, for the CLI and the option panels.
@@ -47,6 +67,8 @@ struct GapFillStats {
   int64_t runs_corrected = 0;
   int64_t frames_filled = 0;
   int64_t frames_kept_apart = 0;  // left placed by min_separation_mm
+  int64_t frames_snapped = 0;     // moved onto a free centroid's ray
+  int64_t runs_refilled = 0;      // filled again between snapped frames
 };
 
 // The rotation of `label`'s segment in `frame` (segment to world) when the
@@ -67,5 +89,30 @@ using SegmentRotationFn =
 GapFillStats FillPlacedGaps(const GapFillOptions& options, TrackResult* result,
                             const SegmentRotationFn& segment_rotation = {},
                             std::vector<uint8_t>* filled = nullptr);
+
+// After the fill: every placed frame (source kPredicted) that a free
+// centroid's ray passes near (ray_snap_gate_mm) moves onto it, the depth
+// along the ray kept, and becomes kMonocular with that camera and centroid.
+// A centroid is free when no label's point in the result used it. `frames`
+// are the capture's centroids (frames[f][c]), `cameras` in the result's
+// camera order; `snapped`, when given (one per result point), marks the
+// points moved. Returns the frames moved.
+int64_t SnapPlacedToRays(const GapFillOptions& options,
+                         const std::vector<Camera>& cameras,
+                         const std::vector<std::vector<CameraCentroids>>& frames,
+                         TrackResult* result, std::vector<uint8_t>* snapped = nullptr);
+
+// The whole offline pass SkeletonTracker runs: `rounds` times
+// FillPlacedGaps, then SnapPlacedToRays on the filled positions; each later
+// fill meets the frames snapped before (their filled positions taken as the
+// placement). `filled` and `snapped` as above, each optional; the stats'
+// frame counts count each point once, the run counts are the first fill's.
+GapFillStats FillPlacedRuns(const GapFillOptions& options,
+                            const std::vector<Camera>& cameras,
+                            const std::vector<std::vector<CameraCentroids>>& frames,
+                            TrackResult* result,
+                            const SegmentRotationFn& segment_rotation = {},
+                            std::vector<uint8_t>* filled = nullptr,
+                            std::vector<uint8_t>* snapped = nullptr);
 
 }  // namespace skeltrack

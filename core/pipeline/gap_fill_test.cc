@@ -1,6 +1,7 @@
 // The offline fill of model-placed runs: interpolation of short runs, the
 // corrected placement of long ones, one-sided runs, the segment's turn, and
-// the guards.
+// the guards; then the snap of placed frames onto free images' rays, and the
+// rounds of both.
 
 #include "core/pipeline/gap_fill.h"
 
@@ -10,6 +11,8 @@
 #include <cmath>
 #include <numbers>
 #include <vector>
+
+#include "core/identification/test_rig.h"
 
 namespace skeltrack {
 namespace {
@@ -181,6 +184,147 @@ TEST(GapFillTest, OptionsAreChecked) {
   bad = {};
   bad.max_correction_mm = 0.0;
   EXPECT_NE(bad.Check().find("gap-max-correction"), std::string::npos);
+  bad = {};
+  bad.rounds = 0;
+  EXPECT_NE(bad.Check().find("gap-rounds"), std::string::npos);
+  bad = {};
+  bad.ray_snap_gate_mm = -1.0;
+  EXPECT_NE(bad.Check().find("gap-ray-snap"), std::string::npos);
+}
+
+// The snap: four cameras on a ring; camera 0 alone sees label 0's marker.
+struct RayScene {
+  std::vector<Camera> cameras = testing::RingRig(4);
+  std::vector<std::vector<CameraCentroids>> frames;
+  TrackResult result;
+};
+
+// Across camera 0's line of sight to p: a unit vector.
+Eigen::Vector3d Across(const Camera& camera, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d sight = (p - camera.CenterInWorld()).normalized();
+  return sight.cross(Eigen::Vector3d::UnitZ()).normalized();
+}
+
+double DistanceAcross(const Camera& camera, const Eigen::Vector2d& pixel,
+                      const Eigen::Vector3d& p) {
+  const Ray3 ray = camera.BackProject(pixel);
+  const Eigen::Vector3d d = p - ray.origin_in_world;
+  return (d - ray.direction_in_world * ray.direction_in_world.dot(d)).norm();
+}
+
+// Label 0 placed `off` across camera 0's ray from its truth in every frame
+// of [first, last] and measured elsewhere; label 1 measured far away by
+// cameras 1-3, its centroids used. Camera 0 sees label 0 in `seen` frames.
+RayScene MakeRayScene(int first, int last, const std::vector<int>& seen, double off_mm) {
+  RayScene scene;
+  scene.result = Scene(first, last, [](int) { return Eigen::Vector3d::Zero(); });
+  const Eigen::Vector3d far(-1000.0, 0.0, 1000.0);
+  scene.frames.resize(kFrames);
+  for (int f = 0; f < kFrames; ++f) {
+    std::vector<Eigen::Vector3d> points = {Truth(f), far};
+    const bool sees = std::find(seen.begin(), seen.end(), f) != seen.end();
+    scene.frames[f] = testing::Centroids(
+        scene.cameras, points,
+        {sees ? std::vector<int>{0} : std::vector<int>{}, std::vector<int>{1, 2, 3}});
+    LabelledPoint& other = scene.result.At(f, 1);
+    for (int c = 1; c <= 3; ++c) other.centroids.emplace_back(c, 0);
+    if (f >= first && f <= last) {
+      scene.result.At(f, 0).position_mm += off_mm * Across(scene.cameras[0], Truth(f));
+    }
+  }
+  return scene;
+}
+
+TEST(GapFillTest, APlacedFrameMovesOntoTheFreeRayItPassesNear) {
+  RayScene scene = MakeRayScene(20, 20, {20}, 12.0);
+  const Eigen::Vector3d placed = scene.result.At(20, 0).position_mm;
+  std::vector<uint8_t> snapped(scene.result.points.size(), 0);
+  EXPECT_EQ(SnapPlacedToRays({}, scene.cameras, scene.frames, &scene.result, &snapped),
+            1);
+  const LabelledPoint& p = scene.result.At(20, 0);
+  EXPECT_EQ(p.source, MarkerSource::kMonocular);
+  EXPECT_EQ(p.cameras, std::vector<int>{0});
+  ASSERT_EQ(p.centroids.size(), 1u);
+  EXPECT_EQ(p.centroids[0], std::make_pair(0, 0));
+  EXPECT_LT(DistanceAcross(scene.cameras[0], scene.frames[20][0][0], p.position_mm),
+            1e-3);
+  // Straight across the ray: the fill's depth kept.
+  const Eigen::Vector3d sight = (placed - scene.cameras[0].CenterInWorld()).normalized();
+  EXPECT_NEAR((p.position_mm - placed).dot(sight), 0.0, 0.2);
+  EXPECT_NEAR((p.position_mm - placed).norm(), 12.0, 0.2);
+  EXPECT_EQ(snapped[20 * 2], 1);
+  EXPECT_EQ(std::count(snapped.begin(), snapped.end(), 1), 1);
+  EXPECT_EQ(scene.result.At(20, 1).source, MarkerSource::kTrinocular);
+}
+
+TEST(GapFillTest, ARayBeyondTheGateOrWithARivalIsLeft) {
+  // Beyond the gate.
+  RayScene far = MakeRayScene(20, 20, {20}, 40.0);
+  const Eigen::Vector3d placed = far.result.At(20, 0).position_mm;
+  EXPECT_EQ(SnapPlacedToRays({}, far.cameras, far.frames, &far.result), 0);
+  EXPECT_EQ(far.result.At(20, 0).position_mm, placed);
+  EXPECT_EQ(far.result.At(20, 0).source, MarkerSource::kPredicted);
+  // Off.
+  RayScene off = MakeRayScene(20, 20, {20}, 12.0);
+  GapFillOptions no_snap;
+  no_snap.ray_snap_gate_mm = 0.0;
+  EXPECT_EQ(SnapPlacedToRays(no_snap, off.cameras, off.frames, &off.result), 0);
+  // A second free image whose ray passes nearly as near: which is it?
+  RayScene rival = MakeRayScene(20, 20, {20}, 12.0);
+  const Eigen::Vector3d truth = Truth(20);
+  const Eigen::Vector3d beside =
+      truth + 2.0 * 12.0 * Across(rival.cameras[0], truth) + Eigen::Vector3d(0, 0, 3.0);
+  rival.frames[20][0].push_back(*rival.cameras[0].Project(beside));
+  EXPECT_EQ(SnapPlacedToRays({}, rival.cameras, rival.frames, &rival.result), 0);
+  // The image is another label's.
+  RayScene used = MakeRayScene(20, 20, {20}, 12.0);
+  used.result.At(20, 1).centroids.emplace_back(0, 0);
+  EXPECT_EQ(SnapPlacedToRays({}, used.cameras, used.frames, &used.result), 0);
+  // Another label's point lies on the ray.
+  RayScene theirs = MakeRayScene(20, 20, {20}, 12.0);
+  const Eigen::Vector3d camera = theirs.cameras[0].CenterInWorld();
+  theirs.result.At(20, 1).position_mm = camera + 0.8 * (truth - camera);
+  EXPECT_EQ(SnapPlacedToRays({}, theirs.cameras, theirs.frames, &theirs.result), 0);
+}
+
+TEST(GapFillTest, RoundsFillAgainBetweenTheSnappedFrames) {
+  // A long run placed 20 mm above its truth in the middle, the bias rising
+  // from nothing at its ends; camera 0 sees the marker in its middle frame.
+  auto bias = [](int f) {
+    return Eigen::Vector3d(0, 0, 20.0 * std::sin(std::numbers::pi * (f - 9) / 32.0));
+  };
+  RayScene scene = MakeRayScene(10, 40, {25}, 0.0);
+  for (int f = 10; f <= 40; ++f) scene.result.At(f, 0).position_mm = Truth(f) + bias(f);
+  TrackResult once = scene.result;
+  FillPlacedGaps({}, &once);
+  std::vector<uint8_t> filled(scene.result.points.size(), 0);
+  std::vector<uint8_t> snapped(scene.result.points.size(), 0);
+  const GapFillStats stats = FillPlacedRuns({}, scene.cameras, scene.frames,
+                                            &scene.result, {}, &filled, &snapped);
+  EXPECT_EQ(stats.runs_corrected, 1);
+  EXPECT_EQ(stats.frames_snapped, 1);
+  EXPECT_EQ(stats.runs_refilled, 2);  // the frames either side of the snapped one
+  EXPECT_EQ(scene.result.At(25, 0).source, MarkerSource::kMonocular);
+  EXPECT_EQ(snapped[25 * 2], 1);
+  // The snapped frame is on its image, near its truth; the frames beside it
+  // meet it.
+  EXPECT_LT((scene.result.At(25, 0).position_mm - Truth(25)).norm(), 4.0);
+  EXPECT_GT((once.At(25, 0).position_mm - Truth(25)).norm(), 15.0);
+  for (const int f : {23, 24, 26, 27}) {
+    EXPECT_LT((scene.result.At(f, 0).position_mm - Truth(f)).norm(),
+              0.5 * (once.At(f, 0).position_mm - Truth(f)).norm())
+        << f;
+  }
+  // One round: the snap only.
+  RayScene single = MakeRayScene(10, 40, {25}, 0.0);
+  for (int f = 10; f <= 40; ++f) single.result.At(f, 0).position_mm = Truth(f) + bias(f);
+  GapFillOptions one;
+  one.rounds = 1;
+  const GapFillStats only =
+      FillPlacedRuns(one, single.cameras, single.frames, &single.result);
+  EXPECT_EQ(only.frames_snapped, 1);
+  EXPECT_EQ(only.runs_refilled, 0);
+  EXPECT_EQ(single.result.At(24, 0).position_mm, once.At(24, 0).position_mm);
 }
 
 }  // namespace

@@ -1141,11 +1141,15 @@ TrackResult SkeletonTracker::Run(const std::vector<SeedMarker>& seed,
     *rotation = SegmentRotation(L.skeleton, poses[f], L.marker_model.markers[l]);
     return true;
   };
+  // Then the placed frames a free image's ray passes near go onto it, and
+  // the runs between those are filled again.
   std::vector<uint8_t> filled(result.points.size(), 0);
-  L.stats.gap_fill =
-      FillPlacedGaps(options_.gap_fill, &result, segment_rotation, &filled);
+  std::vector<uint8_t> snapped(result.points.size(), 0);
+  L.stats.gap_fill = FillPlacedRuns(options_.gap_fill, capture_.cameras, capture_.frames,
+                                    &result, segment_rotation, &filled, &snapped);
   for (size_t at = 0; at < filled.size(); ++at) {
     if (filled[at]) L.stats.flags[at] |= kFlagGapFilled;
+    if (snapped[at]) L.stats.flags[at] |= kFlagRaySnapped;
   }
   return result;
 }
@@ -1211,7 +1215,9 @@ void WriteSkeletonTrackReportJson(const std::filesystem::path& path,
   skeleton["gap_fill"] = {{"runs_interpolated", stats.gap_fill.runs_interpolated},
                           {"runs_corrected", stats.gap_fill.runs_corrected},
                           {"frames_filled", stats.gap_fill.frames_filled},
-                          {"frames_kept_apart", stats.gap_fill.frames_kept_apart}};
+                          {"frames_kept_apart", stats.gap_fill.frames_kept_apart},
+                          {"frames_snapped", stats.gap_fill.frames_snapped},
+                          {"runs_refilled", stats.gap_fill.runs_refilled}};
   skeleton["fit_seconds"] = stats.fit_seconds;
   skeleton["dof_names"] = stats.dof_names;
   nlohmann::json dofs = nlohmann::json::array();

@@ -144,6 +144,18 @@ TEST_F(SkeletonTrackerTest, BeatsTheBaselineOnASimulatedCapture) {
             stats.gap_fill.frames_filled);
   EXPECT_EQ(report["skeleton"]["gap_fill"]["runs_interpolated"],
             stats.gap_fill.runs_interpolated);
+  // Snapped onto a free image's ray: flagged, counted, monocular with a camera.
+  int64_t flagged_snapped = 0;
+  for (size_t at = 0; at < stats.flags.size(); ++at) {
+    if ((stats.flags[at] & kFlagRaySnapped) == 0) continue;
+    ++flagged_snapped;
+    EXPECT_EQ(with_skeleton.points[at].source, MarkerSource::kMonocular);
+    EXPECT_GE(with_skeleton.points[at].cameras.size(), 1u);
+  }
+  EXPECT_GT(stats.gap_fill.frames_snapped, 0);
+  EXPECT_EQ(flagged_snapped, stats.gap_fill.frames_snapped);
+  EXPECT_EQ(report["skeleton"]["gap_fill"]["frames_snapped"],
+            stats.gap_fill.frames_snapped);
 }
 
 TEST_F(SkeletonTrackerTest, DiscoversAMarkerNoSeedLabelledAndCalibrationNeverSaw) {
@@ -337,9 +349,12 @@ TEST_F(SkeletonTrackerTest, AMarkerOneCameraSeesTakesItsImageFromAGhostPair) {
     ++ghosts;
   }
   ASSERT_GE(ghosts, 90);
-  auto run = [&](bool takes_unclaimed) {
+  // The tracker's own ray placement, frame by frame: the snap after the
+  // take (GapFillOptions) off, which finds the image too (below).
+  auto run = [&](bool takes_unclaimed, bool snap = false) {
     SkeletonTrackerOptions options;
     options.inventory.ray_takes_unclaimed_pairs = takes_unclaimed;
+    if (!snap) options.gap_fill.ray_snap_gate_mm = 0.0;
     SkeletonTracker tracker(capture, DefaultSkeleton(), scene_->model, options);
     tracker.SetTruthCentroids(truth);
     const TrackResult result = tracker.Run(scene_->seed);
@@ -355,8 +370,9 @@ TEST_F(SkeletonTrackerTest, AMarkerOneCameraSeesTakesItsImageFromAGhostPair) {
           (point.position_mm - scene_->truth_markers.Position(f, label)).norm() <= 15.0;
     }
     std::cout << target << " with a ghost pairing its image, unclaimed pairs "
-              << (takes_unclaimed ? "taken" : "kept") << ": on its ray " << on_ray
-              << " frames, within 15 mm " << within_15_mm << "\n";
+              << (takes_unclaimed ? "taken" : "kept") << (snap ? ", snapped" : "")
+              << ": on its ray " << on_ray << " frames, within 15 mm " << within_15_mm
+              << "\n";
     return std::make_pair(on_ray, within_15_mm);
   };
   const auto [on_ray, within] = run(true);
@@ -364,6 +380,10 @@ TEST_F(SkeletonTrackerTest, AMarkerOneCameraSeesTakesItsImageFromAGhostPair) {
   EXPECT_GE(on_ray, ghosts * 9 / 10);
   EXPECT_GE(within, ghosts * 95 / 100);
   EXPECT_LT(kept_on_ray, on_ray / 2);
+  // Kept, the pair's image is free for the snap onto rays after the take.
+  const auto [snapped_on_ray, snapped_within] = run(false, true);
+  EXPECT_GE(snapped_on_ray, ghosts * 9 / 10);
+  EXPECT_GE(snapped_within, ghosts * 95 / 100);
 }
 
 // A marker hidden for half a second, then seen by two cameras only, is
