@@ -6,6 +6,8 @@
 // time per frame of each step of the loop (us_<step>, the steps' own clocks:
 // where the time goes). BM_GapFill: the offline fill of placed runs after
 // the take, on 41 labels x 1200 frames with a placed run every 25 frames.
+// BM_FillPlacedRuns: the whole offline pass (fills and snaps onto free rays,
+// two rounds) on the karate's own tracked, unfilled result.
 
 #include <benchmark/benchmark.h>
 #include <Eigen/Geometry>
@@ -109,6 +111,27 @@ void BM_GapFill(benchmark::State& state) {
       static_cast<double>(filled) / std::max<int64_t>(state.iterations(), 1);
 }
 BENCHMARK(BM_GapFill)->Unit(benchmark::kMillisecond);
+
+void BM_FillPlacedRuns(benchmark::State& state) {
+  const testing::TrackingScene& scene = Scene();
+  SkeletonTrackerOptions options;
+  options.gap_fill.enabled = false;
+  SkeletonTracker tracker(scene.capture, DefaultSkeleton(), scene.model, options);
+  const TrackResult placed = tracker.Run(scene.seed);
+  GapFillStats stats;
+  for (auto _ : state) {
+    state.PauseTiming();
+    TrackResult result = placed;
+    state.ResumeTiming();
+    stats = FillPlacedRuns(GapFillOptions{}, scene.capture.cameras, scene.capture.frames,
+                           &result);
+    benchmark::DoNotOptimize(result.points.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(placed.num_frames));
+  state.counters["frames_filled"] = static_cast<double>(stats.frames_filled);
+  state.counters["frames_snapped"] = static_cast<double>(stats.frames_snapped);
+}
+BENCHMARK(BM_FillPlacedRuns)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace skeltrack
