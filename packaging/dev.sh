@@ -10,7 +10,8 @@ root="$(cd "$here/.." && pwd)"
 build_dir="${SKELTRACK_BUILD_DIR:-$root/build}"
 jobs="${SKELTRACK_JOBS:-$(nproc)}"
 
-# Every package the build, the tests and the GUI tests need (Debian 12 names).
+# Every package the build, the tests and the GUI tests need (Debian 12 names);
+# python3 for tests/bench/quality_suite.sh's scores.
 packages=(
   build-essential cmake ninja-build ccache pkg-config git
   libeigen3-dev libceres-dev libgoogle-glog-dev libgflags-dev
@@ -20,6 +21,7 @@ packages=(
   qtbase5-dev libqt5opengl5-dev libvtk9-dev libvtk9-qt-dev
   xvfb xauth
   dpkg-dev file
+  python3
 )
 
 sudo_if_needed() {

@@ -26,7 +26,7 @@ plugin_gait="$root/resources/markersets/plugin_gait.toml"
 tennis="$data/kineticstoolkit/data/kinematics_tennis_serve.c3d"
 
 die() { echo "quality_suite: $*" >&2; exit 1; }
-command -v python3 > /dev/null || die "python3 is needed for the scores (apt install python3)"
+command -v python3 > /dev/null || die "python3 is needed for the scores (./packaging/dev.sh deps installs it)"
 
 # name|suite|model|simulate arguments
 captures() {
