@@ -4,7 +4,9 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <tuple>
@@ -14,6 +16,23 @@ namespace {
 
 bool Measured(MarkerSource source) {
   return source != MarkerSource::kPredicted && source != MarkerSource::kMissing;
+}
+
+// The rigid-body fill's donors: the nearest few that kept their distance.
+constexpr size_t kRigidDonors = 4;
+// A donor further than this from the label is another body part's (the 32
+// suite captures: 250, 400 mm and no limit 98.806 / 98.836 / 98.835 % on the
+// 19, 98.870 / 98.894 / 98.873 % on the 13). mm.
+constexpr double kMaxDonorDistanceMm = 400.0;
+// Donors nearly on a line leave the turn about it free. mm.
+constexpr double kMinDonorSpreadMm = 10.0;
+
+// The second singular value of the centred points: their spread across the
+// line that fits them best.
+double Spread(const Eigen::Matrix3Xd& points) {
+  const Eigen::Matrix3Xd centred = points.colwise() - points.rowwise().mean();
+  const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(centred);
+  return svd.singularValues()(1) / std::sqrt(static_cast<double>(points.cols()));
 }
 
 }  // namespace
@@ -46,6 +65,13 @@ const OptionRegistry<GapFillOptions>& GapFillOptions::Registry() {
        "A ray is snapped to only when no other ray or label lies this much (or 0.75 of "
        "its distance) beyond it",
        "mm", &O::ray_snap_ambiguity_mm, 0.0, 1e3},
+      {"gap-rigid-max",
+       "A run of at most this many frames between measured ones follows the rigid motion "
+       "of three labels measured through it (0: off)",
+       "frames", &O::rigid_max_frames, 0.0, 1e6},
+      {"gap-rigid-tolerance",
+       "A donor's distance to the label may differ this much between the run's two sides",
+       "mm", &O::rigid_tolerance_mm, 1e-3, 1e6},
       {"gap-rounds", "Rounds of filling then snapping to rays", "", &O::rounds, 1.0,
        10.0},
   }};
@@ -109,6 +135,50 @@ GapFillStats FillPlacedGaps(const GapFillOptions& options, TrackResult* result,
         ++stats.runs_interpolated;
         f = b;
         continue;
+      }
+      // The rigid-body fill from donors measured through the run.
+      if (before && after && length <= options.rigid_max_frames) {
+        const Eigen::Vector3d pa = point(a, l).position_mm;
+        const Eigen::Vector3d pb = point(b, l).position_mm;
+        std::vector<std::pair<double, int>> donors;
+        for (int k = 0; k < result->NumLabels(); ++k) {
+          if (k == l) continue;
+          bool through = true;
+          for (int x = a; x <= b && through; ++x) through = measured(x, k);
+          if (!through) continue;
+          const double da = (point(a, k).position_mm - pa).norm();
+          const double db = (point(b, k).position_mm - pb).norm();
+          const double score = std::abs(da - db) + 0.1 * da;
+          if (score <= options.rigid_tolerance_mm && da <= kMaxDonorDistanceMm)
+            donors.emplace_back(score, k);
+        }
+        std::sort(donors.begin(), donors.end());
+        if (donors.size() > kRigidDonors) donors.resize(kRigidDonors);
+        auto positions = [&](int x) {
+          Eigen::Matrix3Xd m(3, donors.size());
+          for (size_t d = 0; d < donors.size(); ++d)
+            m.col(d) = point(x, donors[d].second).position_mm;
+          return m;
+        };
+        if (donors.size() >= 3 && Spread(positions(a)) >= kMinDonorSpreadMm &&
+            Spread(positions(b)) >= kMinDonorSpreadMm) {
+          const Eigen::Matrix3Xd at_a = positions(a);
+          const Eigen::Matrix3Xd at_b = positions(b);
+          for (int x = f; x <= g; ++x) {
+            const Eigen::Matrix3Xd at_x = positions(x);
+            const Eigen::Matrix4d from_a = Eigen::umeyama(at_a, at_x, false);
+            const Eigen::Matrix4d from_b = Eigen::umeyama(at_b, at_x, false);
+            const Eigen::Vector3d qa =
+                from_a.topLeftCorner<3, 3>() * pa + from_a.topRightCorner<3, 1>();
+            const Eigen::Vector3d qb =
+                from_b.topLeftCorner<3, 3>() * pb + from_b.topRightCorner<3, 1>();
+            const double t = static_cast<double>(x - a) / (b - a);
+            fill(x, l, (1.0 - t) * qa + t * qb);
+          }
+          ++stats.runs_rigid;
+          f = b;
+          continue;
+        }
       }
       // Where a measured side m continues to at the run's end e next to it
       // (its position plus its velocity: from the measured frame beyond it,
@@ -329,7 +399,8 @@ GapFillStats FillPlacedRuns(const GapFillOptions& options,
     if (round > 0) {
       const GapFillStats again =
           FillPlacedGaps(options, result, segment_rotation, filled);
-      stats.runs_refilled += again.runs_interpolated + again.runs_corrected;
+      stats.runs_refilled +=
+          again.runs_interpolated + again.runs_corrected + again.runs_rigid;
     }
     if (SnapPlacedToRays(options, cameras, frames, result, snapped) == 0) break;
   }

@@ -25,6 +25,19 @@ struct GapFillOptions {
   // than the fitted skeleton's placement (the 19 tuning captures: 48 % of
   // such frames within 15 mm placed, 77 % interpolated). frames, >= 0.
   int max_interpolated_frames = 5;
+  // A longer run measured on both sides, of at most this many frames, is
+  // filled the way motion-capture editors' rigid-body fill does when three or
+  // more other labels are measured in every frame from side to side and kept
+  // their distance to this one at both sides (within rigid_tolerance_mm): the
+  // rigid motion of those donors from each side to a frame carries that
+  // side's measured position, blended across the run. Over longer runs the
+  // donors' motion is no longer the marker's (the 32 suite captures: 100,
+  // 200 and no limit 98.819 / 98.835 / 98.835 % on the 19, 98.860 / 98.873 /
+  // 98.865 % on the 13). 0: off. frames, >= 0.
+  int rigid_max_frames = 200;
+  // A donor's distance to the label at the two sides may differ by this
+  // much (plus a tenth of the distance: near donors first). mm, > 0.
+  double rigid_tolerance_mm = 60.0;
   // A longer run keeps the placement's motion, corrected so that it meets
   // the measured frames: the gap between where the measured side continues
   // to (its position plus its last velocity) and the placement's first (and
@@ -65,6 +78,7 @@ struct GapFillOptions {
 struct GapFillStats {
   int64_t runs_interpolated = 0;
   int64_t runs_corrected = 0;
+  int64_t runs_rigid = 0;  // filled by their donors' rigid motion
   int64_t frames_filled = 0;
   int64_t frames_kept_apart = 0;  // left placed by min_separation_mm
   int64_t frames_snapped = 0;     // moved onto a free centroid's ray
@@ -79,8 +93,10 @@ using SegmentRotationFn =
 
 // Beyond the paper (Herda et al. track forward, frame by frame, and place a
 // lost marker by the fitted skeleton): the offline fill of model-placed
-// runs, the way motion-capture editors fill gaps, here with the model's
-// placement giving the motion. A run is the frames of one label with source
+// runs, the way motion-capture editors fill gaps: interpolated when short,
+// by the rigid motion of donor labels measured through the run where there
+// are such, else with the model's placement giving the motion (corrected
+// to meet the measured sides). A run is the frames of one label with source
 // kPredicted; its measured sides are the frames next to it with any other
 // source than kPredicted and kMissing. Positions change, sources and flags
 // do not (the frames stay placed, for review); `filled`, when given (one per

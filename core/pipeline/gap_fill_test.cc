@@ -185,6 +185,9 @@ TEST(GapFillTest, OptionsAreChecked) {
   bad.max_correction_mm = 0.0;
   EXPECT_NE(bad.Check().find("gap-max-correction"), std::string::npos);
   bad = {};
+  bad.rigid_max_frames = -1;
+  EXPECT_NE(bad.Check().find("gap-rigid-max"), std::string::npos);
+  bad = {};
   bad.rounds = 0;
   EXPECT_NE(bad.Check().find("gap-rounds"), std::string::npos);
   bad = {};
@@ -325,6 +328,90 @@ TEST(GapFillTest, RoundsFillAgainBetweenTheSnappedFrames) {
   EXPECT_EQ(only.frames_snapped, 1);
   EXPECT_EQ(only.runs_refilled, 0);
   EXPECT_EQ(single.result.At(24, 0).position_mm, once.At(24, 0).position_mm);
+}
+
+// The rigid-body fill: three donors and the label turning and moving as one
+// body (a hand with its wrist bar), the label placed up to 30 mm off in
+// [20, 40].
+struct RigidScene {
+  TrackResult result;
+  std::vector<Eigen::Vector3d> local = {{0, 0, 0}, {60, 0, 0}, {0, 50, 0}, {20, 20, 40}};
+  static Eigen::Isometry3d Body(int f) {
+    Eigen::Isometry3d body = Eigen::Isometry3d::Identity();
+    body.translate(Eigen::Vector3d(300.0 * std::cos(0.03 * f), 5.0 * f, 1000.0));
+    body.rotate(Eigen::AngleAxisd(0.04 * f, Eigen::Vector3d(0.3, 0.2, 1.0).normalized()));
+    return body;
+  }
+  Eigen::Vector3d Truth(int f, int l) const { return Body(f) * local[l]; }
+};
+
+RigidScene MakeRigidScene(const std::vector<Eigen::Vector3d>& local = {}) {
+  RigidScene scene;
+  if (!local.empty()) scene.local = local;
+  scene.result.labels = {"LFIN", "LWRA", "LWRB", "LHND"};
+  scene.result.Resize(kFrames);
+  for (int f = 0; f < kFrames; ++f) {
+    for (int l = 0; l < 4; ++l) {
+      LabelledPoint& p = scene.result.At(f, l);
+      p.position_mm = scene.Truth(f, l);
+      p.source = MarkerSource::kTrinocular;
+    }
+    if (f >= 20 && f <= 40) {
+      // A placement 30 mm off in the middle of the run, on at its ends.
+      const double bulge = std::sin(std::numbers::pi * (f - 19) / 22.0);
+      scene.result.At(f, 0).position_mm += Eigen::Vector3d(30.0 * bulge, 0.0, 0.0);
+      scene.result.At(f, 0).source = MarkerSource::kPredicted;
+    }
+  }
+  return scene;
+}
+
+double MaxRigidError(const RigidScene& scene, const TrackResult& result) {
+  double worst = 0.0;
+  for (int f = 20; f <= 40; ++f)
+    worst = std::max(worst, (result.At(f, 0).position_mm - scene.Truth(f, 0)).norm());
+  return worst;
+}
+
+TEST(GapFillTest, ALongRunFollowsTheRigidMotionOfItsDonors) {
+  RigidScene scene = MakeRigidScene();
+  TrackResult rigid = scene.result;
+  const GapFillStats stats = FillPlacedGaps({}, &rigid);
+  EXPECT_EQ(stats.runs_rigid, 1);
+  EXPECT_EQ(stats.runs_corrected, 0);
+  EXPECT_EQ(stats.frames_filled, 21);
+  EXPECT_LT(MaxRigidError(scene, rigid), 1e-6);
+  EXPECT_EQ(rigid.At(30, 0).source, MarkerSource::kPredicted);
+  // Off: the corrected placement, which does not know the body turns.
+  GapFillOptions off;
+  off.rigid_max_frames = 0;
+  TrackResult corrected = scene.result;
+  EXPECT_EQ(FillPlacedGaps(off, &corrected).runs_corrected, 1);
+  EXPECT_GT(MaxRigidError(scene, corrected), 20.0);
+  // A run longer than the limit is corrected too.
+  GapFillOptions short_runs;
+  short_runs.rigid_max_frames = 20;
+  TrackResult longer = scene.result;
+  EXPECT_EQ(FillPlacedGaps(short_runs, &longer).runs_rigid, 0);
+}
+
+TEST(GapFillTest, DonorsThatMovedApartOrLostOrInALineAreNone) {
+  // A donor placed in one frame of the run is not measured through it: two
+  // are left, too few.
+  RigidScene lost = MakeRigidScene();
+  lost.result.At(30, 3).source = MarkerSource::kPredicted;
+  TrackResult r = lost.result;
+  EXPECT_EQ(FillPlacedGaps({}, &r).runs_rigid, 0);
+  // A donor 100 mm further from the label at the run's end than at its start
+  // did not move with it.
+  RigidScene apart = MakeRigidScene();
+  for (int f = 41; f < kFrames; ++f) apart.result.At(f, 2).position_mm.z() += 100.0;
+  r = apart.result;
+  EXPECT_EQ(FillPlacedGaps({}, &r).runs_rigid, 0);
+  // Three donors on a line leave the turn about it open.
+  RigidScene line = MakeRigidScene({{0, 0, 0}, {60, 0, 0}, {120, 0, 0}, {180, 0, 0}});
+  r = line.result;
+  EXPECT_EQ(FillPlacedGaps({}, &r).runs_rigid, 0);
 }
 
 }  // namespace

@@ -1214,6 +1214,7 @@ void WriteSkeletonTrackReportJson(const std::filesystem::path& path,
   skeleton["discovered"] = std::move(discovered);
   skeleton["gap_fill"] = {{"runs_interpolated", stats.gap_fill.runs_interpolated},
                           {"runs_corrected", stats.gap_fill.runs_corrected},
+                          {"runs_rigid", stats.gap_fill.runs_rigid},
                           {"frames_filled", stats.gap_fill.frames_filled},
                           {"frames_kept_apart", stats.gap_fill.frames_kept_apart},
                           {"frames_snapped", stats.gap_fill.frames_snapped},

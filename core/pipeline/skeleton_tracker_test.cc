@@ -144,6 +144,7 @@ TEST_F(SkeletonTrackerTest, BeatsTheBaselineOnASimulatedCapture) {
             stats.gap_fill.frames_filled);
   EXPECT_EQ(report["skeleton"]["gap_fill"]["runs_interpolated"],
             stats.gap_fill.runs_interpolated);
+  EXPECT_EQ(report["skeleton"]["gap_fill"]["runs_rigid"], stats.gap_fill.runs_rigid);
   // Snapped onto a free image's ray: flagged, counted, monocular with a camera.
   int64_t flagged_snapped = 0;
   for (size_t at = 0; at < stats.flags.size(); ++at) {
