@@ -1,5 +1,7 @@
 #include "core/geometry/intersection.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -293,6 +295,37 @@ double PointSegmentDistanceMm(const Eigen::Vector3d& point, const Eigen::Vector3
                               const Eigen::Vector3d& b) {
   const double t = ClosestSegmentParameter(point, a, b);
   return (point - (a + t * (b - a))).norm();
+}
+
+double PointLineDistanceMm(const Eigen::Vector3d& point, const Ray3& ray) {
+  const Eigen::Vector3d d = point - ray.origin_in_world;
+  return (d - ray.direction_in_world * ray.direction_in_world.dot(d)).norm();
+}
+
+Eigen::Vector3d NearestPointToLines(const std::vector<Ray3>& rays,
+                                    const Eigen::Vector3d& prior, double prior_weight) {
+  Eigen::Matrix3d a = prior_weight * Eigen::Matrix3d::Identity();
+  Eigen::Vector3d b = prior_weight * prior;
+  for (const Ray3& ray : rays) {
+    const Eigen::Matrix3d across =
+        Eigen::Matrix3d::Identity() -
+        ray.direction_in_world * ray.direction_in_world.transpose();
+    a += across;
+    b += across * ray.origin_in_world;
+  }
+  return a.ldlt().solve(b);
+}
+
+std::optional<double> PixelsAcrossSight(const Camera& camera,
+                                        const Eigen::Vector3d& point,
+                                        const Eigen::Vector2d& pixel, double step_mm) {
+  const Eigen::Vector3d sight = (point - camera.CenterInWorld()).normalized();
+  Eigen::Vector3d across = sight.cross(Eigen::Vector3d::UnitZ());
+  if (across.norm() < 1e-6) across = sight.cross(Eigen::Vector3d::UnitX());
+  const std::optional<Eigen::Vector2d> edge =
+      camera.Project(point + step_mm * across.normalized());
+  if (!edge) return std::nullopt;
+  return (*edge - pixel).norm();
 }
 
 }  // namespace skeltrack

@@ -2,6 +2,8 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <optional>
+#include <vector>
 
 #include "core/geometry/camera.h"
 
@@ -87,5 +89,22 @@ double ClosestSegmentParameter(const Eigen::Vector3d& point, const Eigen::Vector
 // Distance, mm, from a point to segment a .. b.
 double PointSegmentDistanceMm(const Eigen::Vector3d& point, const Eigen::Vector3d& a,
                               const Eigen::Vector3d& b);
+
+// Distance, mm, from a point to the line of a ray (unit direction).
+double PointLineDistanceMm(const Eigen::Vector3d& point, const Ray3& ray);
+
+// The point nearest (least squares) the lines of `rays`, pulled to `prior`
+// with `prior_weight` (> 0): along a single ray the prior fixes the depth,
+// a faint weight (1e-6) leaving the point on the ray at the prior's foot.
+Eigen::Vector3d NearestPointToLines(const std::vector<Ray3>& rays,
+                                    const Eigen::Vector3d& prior, double prior_weight);
+
+// The length in pixels of the image of a step of `step_mm` across the line
+// of sight from `camera` to `point` (horizontal where it can be): a 3-D gate
+// around the point in the image, at its depth. nullopt when the step ends
+// behind the camera.
+std::optional<double> PixelsAcrossSight(const Camera& camera,
+                                        const Eigen::Vector3d& point,
+                                        const Eigen::Vector2d& pixel, double step_mm);
 
 }  // namespace skeltrack

@@ -313,5 +313,39 @@ TEST(PointSegmentTest, DistanceAndParameter) {
   EXPECT_NEAR(PointSegmentDistanceMm({3, 4, 0}, a, a), 5.0, 1e-12);
 }
 
+TEST(RayLinesTest, DistanceAndNearestPoint) {
+  const Ray3 x_axis = MakeRay({0, 0, 0}, {1, 0, 0});
+  EXPECT_NEAR(PointLineDistanceMm({5, 3, 4}, x_axis), 5.0, 1e-12);
+  EXPECT_NEAR(PointLineDistanceMm({-7, 0, 2}, x_axis), 2.0,
+              1e-12);  // the line, not the ray
+  // One ray: the prior's foot on it.
+  const Eigen::Vector3d on_one = NearestPointToLines({x_axis}, {40, 3, -4}, 1e-6);
+  EXPECT_LT((on_one - Eigen::Vector3d(40, 0, 0)).norm(), 1e-3);
+  // Two crossing rays: their crossing, whatever the faint prior.
+  const Ray3 up = MakeRay({10, 0, -50}, {0, 0, 1});
+  const Eigen::Vector3d crossing = NearestPointToLines({x_axis, up}, {300, 80, 90}, 1e-6);
+  EXPECT_LT((crossing - Eigen::Vector3d(10, 0, 0)).norm(), 1e-3);
+  // A strong prior wins.
+  EXPECT_LT((NearestPointToLines({x_axis}, {40, 3, -4}, 1e6) - Eigen::Vector3d(40, 3, -4))
+                .norm(),
+            1e-3);
+}
+
+TEST(RayLinesTest, PixelsAcrossTheLineOfSight) {
+  Camera camera;
+  camera.width_px = 1000;
+  camera.height_px = 1000;
+  camera.K << 1000.0, 0.0, 500.0, 0.0, 1000.0, 500.0, 0.0, 0.0, 1.0;
+  // Looking along +z from the origin: a 20 mm step across at 2 m is 10 px.
+  const Eigen::Vector3d point(0, 0, 2000);
+  const Eigen::Vector2d pixel = *camera.Project(point);
+  const std::optional<double> px = PixelsAcrossSight(camera, point, pixel, 20.0);
+  ASSERT_TRUE(px.has_value());
+  EXPECT_NEAR(*px, 10.0, 1e-3);
+  EXPECT_NEAR(
+      *PixelsAcrossSight(camera, {0, 0, 4000}, *camera.Project({0, 0, 4000}), 20.0), 5.0,
+      1e-3);
+}
+
 }  // namespace
 }  // namespace skeltrack

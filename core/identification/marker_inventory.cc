@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 
+#include "core/geometry/intersection.h"
 #include "core/identification/inventory_geometry.h"
 
 namespace skeltrack {
@@ -645,10 +646,6 @@ int MarkerInventory::PlaceOnRays(const FrameObservations& obs, const BodyState& 
   if (!options_.ray_placement || !body.valid) return 0;
   const int num_labels = static_cast<int>(labels->size());
   const int num_cameras = std::min(obs.NumCameras(), static_cast<int>(cameras_.size()));
-  auto distance_across = [](const Ray3& ray, const Eigen::Vector3d& p) {
-    const Eigen::Vector3d d = p - ray.origin_in_world;
-    return (d - ray.direction_in_world * ray.direction_in_world.dot(d)).norm();
-  };
   // The labels whose images must not be taken: every other label with a
   // position (a placed neighbour's centroid is as likely as a found one's).
   std::vector<int> found;
@@ -672,21 +669,19 @@ int MarkerInventory::PlaceOnRays(const FrameObservations& obs, const BodyState& 
       if (!pixel || !camera.InImage(*pixel)) continue;
       // The gate in pixels at this depth: the image of a step across the
       // line of sight.
-      const Eigen::Vector3d sight = (position - camera.CenterInWorld()).normalized();
-      Eigen::Vector3d across = sight.cross(Eigen::Vector3d::UnitZ());
-      if (across.norm() < 1e-6) across = sight.cross(Eigen::Vector3d::UnitX());
-      const std::optional<Eigen::Vector2d> edge =
-          camera.Project(position + options_.ray_gate_mm * across.normalized());
-      if (!edge) continue;
-      const double radius_px = (*edge - *pixel).norm();
+      const std::optional<double> gate_px =
+          PixelsAcrossSight(camera, position, *pixel, options_.ray_gate_mm);
+      if (!gate_px) continue;
+      const double radius_px = *gate_px;
       NearestTwo nearest;
       obs.pixel_index[c].ForEachWithin(*pixel, radius_px, [&](int index, double) {
         if ((*owners)[c][index] != -1) return;
         // 2-D tracking links the centroid to another label's of f-1.
         const int linked = LinkedLabel(linked_labels, c, index);
         if (linked >= 0 && linked != l) return;
-        nearest.Offer(distance_across(camera.BackProject(obs.pixels[c][index]), position),
-                      index);
+        nearest.Offer(
+            PointLineDistanceMm(position, camera.BackProject(obs.pixels[c][index])),
+            index);
       });
       const double best = nearest.best, second = nearest.second;
       const int best_index = nearest.index;
@@ -708,7 +703,7 @@ int MarkerInventory::PlaceOnRays(const FrameObservations& obs, const BodyState& 
       bool theirs = false;
       for (const int n : found) {
         if (n != l &&
-            distance_across(ray, (*labels)[n].position_in_world_mm) < best + margin) {
+            PointLineDistanceMm((*labels)[n].position_in_world_mm, ray) < best + margin) {
           theirs = true;
           break;
         }
@@ -741,19 +736,11 @@ int MarkerInventory::PlaceOnRays(const FrameObservations& obs, const BodyState& 
     // The point nearest the rays, with a faint pull to the prior that fixes
     // the depth along a single ray.
     auto nearest = [&](const std::vector<CentroidRef>& use) {
-      constexpr double kPrior = 1e-6;
-      Eigen::Matrix3d a = kPrior * Eigen::Matrix3d::Identity();
-      Eigen::Vector3d b = kPrior * prior;
-      for (const CentroidRef& ref : use) {
-        const Ray3 ray =
-            cameras_[ref.camera].BackProject(obs.pixels[ref.camera][ref.index]);
-        const Eigen::Matrix3d across =
-            Eigen::Matrix3d::Identity() -
-            ray.direction_in_world * ray.direction_in_world.transpose();
-        a += across;
-        b += across * ray.origin_in_world;
-      }
-      return Eigen::Vector3d(a.ldlt().solve(b));
+      std::vector<Ray3> rays;
+      for (const CentroidRef& ref : use)
+        rays.push_back(
+            cameras_[ref.camera].BackProject(obs.pixels[ref.camera][ref.index]));
+      return NearestPointToLines(rays, prior, 1e-6);
     };
     Eigen::Vector3d point = nearest(refs);
     if (refs.size() > 1) {
@@ -764,7 +751,7 @@ int MarkerInventory::PlaceOnRays(const FrameObservations& obs, const BodyState& 
       for (const CentroidRef& ref : refs) {
         const Ray3 ray =
             cameras_[ref.camera].BackProject(obs.pixels[ref.camera][ref.index]);
-        agree = agree && distance_across(ray, point) <= options_.ray_consistency_mm;
+        agree = agree && PointLineDistanceMm(point, ray) <= options_.ray_consistency_mm;
       }
       if (!agree) {
         // Keep the ray nearest the prior (the candidates came sorted).

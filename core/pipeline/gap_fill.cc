@@ -2,7 +2,6 @@
 
 #include <glog/logging.h>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -10,6 +9,8 @@
 #include <limits>
 #include <optional>
 #include <tuple>
+
+#include "core/geometry/intersection.h"
 
 namespace skeltrack {
 namespace {
@@ -160,18 +161,16 @@ GapFillStats FillPlacedGaps(const GapFillOptions& options, TrackResult* result,
             m.col(d) = point(x, donors[d].second).position_mm;
           return m;
         };
-        if (donors.size() >= 3 && Spread(positions(a)) >= kMinDonorSpreadMm &&
-            Spread(positions(b)) >= kMinDonorSpreadMm) {
-          const Eigen::Matrix3Xd at_a = positions(a);
-          const Eigen::Matrix3Xd at_b = positions(b);
+        const Eigen::Matrix3Xd at_a = positions(a);
+        const Eigen::Matrix3Xd at_b = positions(b);
+        if (donors.size() >= 3 && Spread(at_a) >= kMinDonorSpreadMm &&
+            Spread(at_b) >= kMinDonorSpreadMm) {
           for (int x = f; x <= g; ++x) {
             const Eigen::Matrix3Xd at_x = positions(x);
-            const Eigen::Matrix4d from_a = Eigen::umeyama(at_a, at_x, false);
-            const Eigen::Matrix4d from_b = Eigen::umeyama(at_b, at_x, false);
             const Eigen::Vector3d qa =
-                from_a.topLeftCorner<3, 3>() * pa + from_a.topRightCorner<3, 1>();
+                Eigen::Affine3d(Eigen::umeyama(at_a, at_x, false)) * pa;
             const Eigen::Vector3d qb =
-                from_b.topLeftCorner<3, 3>() * pb + from_b.topRightCorner<3, 1>();
+                Eigen::Affine3d(Eigen::umeyama(at_b, at_x, false)) * pb;
             const double t = static_cast<double>(x - a) / (b - a);
             fill(x, l, (1.0 - t) * qa + t * qb);
           }
@@ -247,10 +246,6 @@ int64_t SnapPlacedToRays(const GapFillOptions& options,
   if (!options.enabled || options.ray_snap_gate_mm <= 0.0) return 0;
   const int num_labels = result->NumLabels();
   const int num_frames = std::min(result->num_frames, static_cast<int>(frames.size()));
-  auto across = [](const Ray3& ray, const Eigen::Vector3d& p) {
-    const Eigen::Vector3d d = p - ray.origin_in_world;
-    return (d - ray.direction_in_world * ray.direction_in_world.dot(d)).norm();
-  };
   int64_t moved = 0;
   std::vector<std::vector<uint8_t>> used;
   struct Candidate {
@@ -284,15 +279,11 @@ int64_t SnapPlacedToRays(const GapFillOptions& options,
         if (!pixel || !camera.InImage(*pixel)) continue;
         // The gate in pixels at this depth: the image of a step across the
         // line of sight (with room: the ray's distance decides).
-        const Eigen::Vector3d sight = (p - camera.CenterInWorld()).normalized();
-        Eigen::Vector3d side = sight.cross(Eigen::Vector3d::UnitZ());
-        if (side.norm() < 1e-6) side = sight.cross(Eigen::Vector3d::UnitX());
-        const double reach_mm =
-            2.0 * options.ray_snap_gate_mm + options.ray_snap_ambiguity_mm;
-        const std::optional<Eigen::Vector2d> edge =
-            camera.Project(p + reach_mm * side.normalized());
-        if (!edge) continue;
-        const double radius_px = (*edge - *pixel).norm();
+        const std::optional<double> gate_px = PixelsAcrossSight(
+            camera, p, *pixel,
+            2.0 * options.ray_snap_gate_mm + options.ray_snap_ambiguity_mm);
+        if (!gate_px) continue;
+        const double radius_px = *gate_px;
         double best = std::numeric_limits<double>::infinity();
         double second = best;
         int best_index = -1;
@@ -301,7 +292,7 @@ int64_t SnapPlacedToRays(const GapFillOptions& options,
         for (int i = 0; i < static_cast<int>(centroids.size()); ++i) {
           if ((centroids[i] - *pixel).norm() > radius_px) continue;
           const Ray3 ray = camera.BackProject(centroids[i]);
-          const double d = across(ray, p);
+          const double d = PointLineDistanceMm(p, ray);
           if (d < best) {
             second = best;
             best = d;
@@ -322,7 +313,7 @@ int64_t SnapPlacedToRays(const GapFillOptions& options,
         for (int n = 0; n < num_labels && !theirs; ++n) {
           const LabelledPoint& other = result->At(f, n);
           theirs = n != l && other.source != MarkerSource::kMissing &&
-                   across(best_ray, other.position_mm) < best + margin;
+                   PointLineDistanceMm(other.position_mm, best_ray) < best + margin;
         }
         if (!theirs) candidates.push_back({best, l, c, best_index});
       }
@@ -346,19 +337,12 @@ int64_t SnapPlacedToRays(const GapFillOptions& options,
       // The point nearest the rays with a faint pull to the fill, which
       // fixes the depth along a single ray.
       auto nearest = [&](size_t count) {
-        constexpr double kPrior = 1e-6;
-        Eigen::Matrix3d a = kPrior * Eigen::Matrix3d::Identity();
-        Eigen::Vector3d b = kPrior * prior;
+        std::vector<Ray3> rays;
         for (size_t k = 0; k < count; ++k) {
           const auto [c, i] = taken[l][k];
-          const Ray3 ray = cameras[c].BackProject(frames[f][c][i]);
-          const Eigen::Matrix3d off =
-              Eigen::Matrix3d::Identity() -
-              ray.direction_in_world * ray.direction_in_world.transpose();
-          a += off;
-          b += off * ray.origin_in_world;
+          rays.push_back(cameras[c].BackProject(frames[f][c][i]));
         }
-        return Eigen::Vector3d(a.ldlt().solve(b));
+        return NearestPointToLines(rays, prior, 1e-6);
       };
       Eigen::Vector3d p = nearest(taken[l].size());
       // Rays that meet far from the fill are not this marker's together: the
