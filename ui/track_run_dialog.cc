@@ -309,6 +309,12 @@ TrackRunDialog::TrackRunDialog(std::shared_ptr<const CaptureSnapshot> capture,
                  &c.calibration.joint_centres.min_coverage_deg, 0.0, 180.0,
                  QStringLiteral("deg"));
     AddNumberRow(
+        form, QStringLiteral("min-coverage-bracketed"),
+        QStringLiteral("Coverage below which a joint two markers of the parent's "
+                       "segment bracket (a wrist bar) uses their midpoint"),
+        &c.calibration.joint_centres.min_coverage_bracketed_deg, 0.0, 180.0,
+        QStringLiteral("deg"));
+    AddNumberRow(
         form, QStringLiteral("rigid-range"),
         QStringLiteral("Largest distance range of markers counted as one rigid set"),
         &c.calibration.joint_centres.rigid.max_distance_range_mm, 0.1, 1000.0,

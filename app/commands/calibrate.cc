@@ -398,6 +398,12 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
                   "Coverage (deg) below which a joint uses its fallback centre")
       ->default_str(
           fmt::format("{}", options->calibration.joint_centres.min_coverage_deg));
+  sub->add_option("--min-coverage-bracketed",
+                  options->calibration.joint_centres.min_coverage_bracketed_deg,
+                  "Coverage (deg) below which a joint bracketed by two markers of the "
+                  "parent's segment (a wrist bar) uses their midpoint")
+      ->default_str(fmt::format(
+          "{}", options->calibration.joint_centres.min_coverage_bracketed_deg));
   sub->add_option("--rigid-range",
                   options->calibration.joint_centres.rigid.max_distance_range_mm,
                   "Largest distance range (mm) of markers counted as one rigid set")

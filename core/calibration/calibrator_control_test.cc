@@ -256,6 +256,23 @@ TEST(CalibratorControlTest, ReviewsChangeTheEstimatesAndTheModel) {
   EXPECT_EQ(Stats(back, "l_elbow").review, "");
 }
 
+// A reviewer who re-runs a wrist with a coverage bar of 10 deg gets that bar,
+// though the wrist's bar (WRA, WRB) would otherwise hold it to the bracketed
+// joints' 60; a rejected joint passes no functional estimate at all.
+TEST(JointReviewTest, TheReviewersCoverageHoldsForABracketedJoint) {
+  const JointCentreOptions base;
+  ASSERT_GT(base.min_coverage_bracketed_deg, 10.0);
+  JointCentreReviews reviews;
+  JointCentreReview wrist{JointVerdict::kRerun, base};
+  wrist.options.min_coverage_deg = 10.0;
+  reviews["l_wrist"] = wrist;
+  reviews["r_wrist"] = {JointVerdict::kRejected, {}};
+  const JointCentreOverrides overrides = JointCentreOverridesOf(reviews, base);
+  EXPECT_EQ(overrides.at("l_wrist").min_coverage_deg, 10.0);
+  EXPECT_EQ(overrides.at("l_wrist").min_coverage_bracketed_deg, 10.0);
+  EXPECT_EQ(overrides.at("r_wrist").min_coverage_deg, 180.0);
+}
+
 TEST(JointReviewTest, JsonRoundTripAndMalformedFiles) {
   const JointCentreOptions base;
   JointCentreReviews reviews;

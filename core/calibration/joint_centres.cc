@@ -144,6 +144,9 @@ std::string JointCentreOptions::Check() const {
   if (!(min_coverage_deg >= 0.0 && min_coverage_deg <= 180.0)) {
     return "min_coverage_deg must be in [0, 180]";
   }
+  if (!(min_coverage_bracketed_deg >= 0.0 && min_coverage_bracketed_deg <= 180.0)) {
+    return "min_coverage_bracketed_deg must be in [0, 180]";
+  }
   if (!(max_residual_mm > 0.0 && max_residual_mm <= 1000.0)) {
     return "max_residual_mm must be in (0, 1000]";
   }
@@ -399,9 +402,23 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
                     *world_from_parent[f] * cor->centre_in_parent;
               }
             }
-            if (cor->coverage_deg < joint_options.min_coverage_deg) {
-              problem = fmt::format("coverage {:.1f} deg below {:.1f}", cor->coverage_deg,
-                                    joint_options.min_coverage_deg);
+            // Two or more markers at the joint on the parent's segment
+            // bracket it: the fallback is a good centre, not a last resort.
+            const int bracketing = static_cast<int>(
+                std::count_if(attached[joint].begin(), attached[joint].end(), [&](int m) {
+                  return segment_joint[m] == parent && ValidFrames(augmented, m) > 0;
+                }));
+            const double min_coverage_deg =
+                may_fall_back && bracketing >= 2
+                    ? std::max(joint_options.min_coverage_deg,
+                               joint_options.min_coverage_bracketed_deg)
+                    : joint_options.min_coverage_deg;
+            if (cor->coverage_deg < min_coverage_deg) {
+              problem = fmt::format("coverage {:.1f} deg below {:.1f}{}",
+                                    cor->coverage_deg, min_coverage_deg,
+                                    min_coverage_deg > joint_options.min_coverage_deg
+                                        ? " (a joint its markers bracket)"
+                                        : "");
             } else if (cor->fit.rms_residual_mm > joint_options.max_residual_mm) {
               problem =
                   fmt::format("sphere residual {:.1f} mm above {:.1f}",

@@ -31,6 +31,12 @@ struct JointCentreOptions {
   // A functional estimate whose coverage (range of motion) is below this is
   // replaced by the fallback, degrees, [0, 180].
   double min_coverage_deg = 20.0;
+  // ... for a joint bracketed by two or more markers of the parent's segment
+  // (a wrist bar: WRA and WRB on the forearm), whose midpoint is a good
+  // centre on its own: a functional estimate over a narrow range is worse
+  // (the OptiTrack tennis serve's left wrist, 40 deg: forearm 214 mm against
+  // 257 on the right, tracked 87.8 -> 90.6 %), degrees, [0, 180].
+  double min_coverage_bracketed_deg = 60.0;
   // ... or whose RMS sphere residual exceeds this, mm, (0, 1000].
   double max_residual_mm = 25.0;
   // A marker of a child's child segment joins the child set when its own

@@ -3,6 +3,10 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+#include <vector>
+
 #include "core/calibration/procedural_subject_test_util.h"
 #include "core/skeleton/forward_kinematics.h"
 
@@ -45,6 +49,60 @@ TEST(JointCentresTest, ProceduralSubjectCentresWithin10mm) {
       EXPECT_GT(e.coverage_deg, 40.0);
     }
   }
+}
+
+const JointCentreEstimate& Find(const std::vector<JointCentreEstimate>& estimates,
+                                const std::string& joint) {
+  for (const JointCentreEstimate& e : estimates) {
+    if (e.joint == joint) return e;
+  }
+  ADD_FAILURE() << "no estimate of " << joint;
+  return estimates.front();
+}
+
+// A wrist bar (WRA and WRB on the forearm, either side of the wrist) brackets
+// its joint: below the bracketed coverage the wrist takes their midpoint, where
+// a knee (one marker of the thigh at it) keeps its functional centre; the
+// midpoint of a procedural subject's bar is within 10 mm of the true centre (8).
+TEST(JointCentresTest, ABracketedJointTakesItsMarkersMidpointBelowItsCoverage) {
+  const SkeletonDefinition& s = DefaultSkeleton();
+  const testing::Subject subject = testing::MakeSubject(s, 200);
+  const MarkerTrajectories t = testing::Observe(s, subject, 0.5, 0.03, 17);
+  JointCentreOptions options;
+  options.min_coverage_bracketed_deg = 0.0;
+  const std::vector<JointCentreEstimate> functional =
+      EstimateJointCentres(t, testing::MarkerSetOf(subject), s, options);
+  const JointCentreEstimate& wrist = Find(functional, "l_wrist");
+  const JointCentreEstimate& knee = Find(functional, "l_knee");
+  ASSERT_EQ(wrist.method, JointCentreMethod::kSphereFit);
+  ASSERT_EQ(knee.method, JointCentreMethod::kSphereFit);
+
+  // Just above the wrist's coverage, and above the knee's too.
+  options.min_coverage_bracketed_deg =
+      std::max(wrist.coverage_deg, knee.coverage_deg) + 1.0;
+  const std::vector<JointCentreEstimate> bracketed =
+      EstimateJointCentres(t, testing::MarkerSetOf(subject), s, options);
+  const JointCentreEstimate& midpoint = Find(bracketed, "l_wrist");
+  EXPECT_EQ(midpoint.method, JointCentreMethod::kMarkerMidpoint);
+  EXPECT_NE(midpoint.note.find("a joint its markers bracket"), std::string::npos)
+      << midpoint.note;
+  EXPECT_EQ(midpoint.child_markers, (std::vector<std::string>{"sim:LWRA", "sim:LWRB"}));
+  EXPECT_EQ(Find(bracketed, "l_knee").method, JointCentreMethod::kSphereFit);
+  const int j = s.FindJoint("l_wrist");
+  double sum = 0.0;
+  int n = 0;
+  for (int f = 0; f < t.num_frames; ++f) {
+    if (!midpoint.position_in_world[f]) continue;
+    const Pose truth = ComputePose(s, subject.dofs[f], subject.bone_lengths_mm);
+    sum += (*midpoint.position_in_world[f] - truth.joint_in_world_mm[j]).norm();
+    ++n;
+  }
+  ASSERT_GT(n, t.num_frames / 2);
+  EXPECT_LT(sum / n, 10.0);
+
+  // The option is checked like the plain coverage bar.
+  options.min_coverage_bracketed_deg = 181.0;
+  EXPECT_NE(options.Check(), "");
 }
 
 }  // namespace

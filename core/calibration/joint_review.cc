@@ -73,8 +73,10 @@ JointCentreOverrides JointCentreOverridesOf(const JointCentreReviews& reviews,
   for (const auto& [joint, review] : reviews) {
     if (review.verdict == JointVerdict::kRerun) {
       JointCentreOptions o = review.options;
-      // The order and the joints are the calibration's.
+      // The order and the joints are the calibration's; the reviewer's
+      // coverage is the one that counts, bracketed joint or not.
       o.joints = base.joints;
+      o.min_coverage_bracketed_deg = o.min_coverage_deg;
       out[joint] = std::move(o);
     } else if (review.verdict == JointVerdict::kRejected) {
       JointCentreOptions o = base;
