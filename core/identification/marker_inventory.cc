@@ -364,6 +364,13 @@ const OptionRegistry<InventoryOptions>& InventoryOptions::Registry() {
       {"partner-min-agreeing",
        "Rigid partners that must agree before a lost label takes a point", "",
        &O::partner_min_agreeing, 1.0, 1000.0},
+      {"fit-insist",
+       "A label the fit rejected this many frames in a row, each time on a point near "
+       "the last one, keeps the next such point: the fit is what is wrong (0 = off)",
+       "frames", &O::fit_insist_frames, 0.0, 1000.0},
+      {"fit-insist-distance",
+       "... near: within this of the point rejected the frame before", "mm",
+       &O::fit_insist_mm, 0.1, 1000.0},
       {"fit-ambiguity",
        "A point about as near (within this) to two labels' model positions is left", "mm",
        &O::fit_ambiguity_mm, 0.0, 1000.0},
@@ -1489,7 +1496,8 @@ int MarkerInventory::RejectByFit(const BodyState& fitted_body,
                                  const LabelHistory& history,
                                  std::vector<LabelEstimate>* labels,
                                  std::vector<int>* point_label, int* vetoed,
-                                 const PartnerDistances* partners) const {
+                                 const PartnerDistances* partners,
+                                 const std::vector<uint8_t>* insistent) const {
   if (vetoed != nullptr) *vetoed = 0;
   if (!options_.fit_check || !fitted_body.valid) return 0;
   const int num_labels = static_cast<int>(labels->size());
@@ -1554,13 +1562,52 @@ int MarkerInventory::RejectByFit(const BodyState& fitted_body,
     return agree >= options_.partner_min_agreeing && disagree == 0;
   };
   for (int l : off_labels) {
-    if (kept_its_distances(l) || partners_agree(l)) {
+    const bool insists = insistent != nullptr &&
+                         l < static_cast<int>(insistent->size()) && (*insistent)[l];
+    if (insists || kept_its_distances(l) || partners_agree(l)) {
       if (vetoed != nullptr) ++*vetoed;
     } else {
       dropped.push_back(l);
     }
   }
   return DropRejectedLabels(dropped, point_label, labels);
+}
+
+FitRejectionStreaks::FitRejectionStreaks(int num_labels, int frames, double distance_mm)
+    : frames_(frames),
+      distance_mm_(distance_mm),
+      streak_(num_labels, 0),
+      rejected_at_(num_labels, Eigen::Vector3d::Zero()),
+      offered_(num_labels, 0),
+      offered_at_(num_labels, Eigen::Vector3d::Zero()),
+      insistent_(num_labels, 0) {}
+
+bool FitRejectionStreaks::Continues(int label, const Eigen::Vector3d& p) const {
+  return streak_[label] > 0 && (p - rejected_at_[label]).norm() <= distance_mm_;
+}
+
+const std::vector<uint8_t>& FitRejectionStreaks::Before(
+    const std::vector<LabelEstimate>& labels) {
+  for (size_t l = 0; l < streak_.size(); ++l) {
+    const bool has_point = l < labels.size() && labels[l].found && labels[l].point >= 0;
+    offered_[l] = has_point;
+    if (has_point) offered_at_[l] = labels[l].position_in_world_mm;
+    insistent_[l] = frames_ > 0 && has_point && streak_[l] >= frames_ &&
+                    Continues(static_cast<int>(l), offered_at_[l]);
+  }
+  return insistent_;
+}
+
+void FitRejectionStreaks::After(const std::vector<LabelEstimate>& labels) {
+  for (size_t l = 0; l < streak_.size(); ++l) {
+    const bool rejected = offered_[l] && l < labels.size() && !labels[l].found;
+    if (!rejected) {
+      streak_[l] = 0;
+      continue;
+    }
+    streak_[l] = Continues(static_cast<int>(l), offered_at_[l]) ? streak_[l] + 1 : 1;
+    rejected_at_[l] = offered_at_[l];
+  }
 }
 
 int MarkerInventory::IdentifyByFit(const std::vector<ReconstructedPoint>& points,

@@ -244,11 +244,53 @@ struct InventoryOptions {
   // A lost label takes a point only when at least this many rigid partners
   // (reliably found now) agree and none disagrees, >= 1.
   int partner_min_agreeing = 2;
+  // A label the fit rejected (RejectByFit) this many frames in a row, each
+  // time on a point within fit_insist_mm of the one rejected the frame
+  // before, keeps the next such point (FitRejectionStreaks): a point that
+  // tracking, closest limb or the partners offer again and again in the
+  // same place is the marker, and the fit is what is wrong (a 4-camera rig's
+  // upper arm fitted off its two-camera points; the serve's arm after the
+  // swing). The 32 suite captures: 98.857 % on the 19 as before, 98.893 ->
+  // 98.912 on the 13; lab 90.56 -> 93.51, 4 cameras 89.58 -> 90.93 %
+  // (2 frames: 98.863 / 98.901 / 89.22 / 90.07; 4 at 20 mm: 98.852 / 98.903 /
+  // 88.58 / 89.49). 0: off. frames, >= 0.
+  int fit_insist_frames = 3;
+  // (10 mm: lab 91.95 %, 20: 92.85, 15: 93.51.) mm, > 0.
+  double fit_insist_mm = 15.0;
 
   // "" when valid, else a readable message naming the first bad field.
   std::string Check() const;
   // The numeric fields, for the CLI and the option panels.
   static const OptionRegistry<InventoryOptions>& Registry();
+};
+
+// Per label, the frames in a row the fit rejected a point, each within
+// distance_mm of the one rejected the frame before (InventoryOptions::
+// fit_insist_frames): RejectByFit keeps the labels Before names.
+class FitRejectionStreaks {
+ public:
+  FitRejectionStreaks(int num_labels, int frames, double distance_mm);
+  // Before RejectByFit, with the labels it is given: per label, whether its
+  // point continues a streak of `frames` or more rejections (all 0 when
+  // frames <= 0), for RejectByFit's `insistent`.
+  const std::vector<uint8_t>& Before(const std::vector<LabelEstimate>& labels);
+  // After it, with what it left: a label rejected now continues or starts
+  // its streak; any other ends it (also one kept by its streak: the next
+  // frame is judged afresh, by then the label was measured in f-1 and the
+  // fit's other vetoes apply; holding the streak instead: lab 93.5 -> 91.4 %).
+  void After(const std::vector<LabelEstimate>& labels);
+  int Streak(int label) const { return streak_[label]; }
+
+ private:
+  bool Continues(int label, const Eigen::Vector3d& p) const;
+  int frames_;
+  double distance_mm_;
+  std::vector<int> streak_;
+  std::vector<Eigen::Vector3d> rejected_at_;
+  // What Before saw: a point, where, and the verdict.
+  std::vector<uint8_t> offered_;
+  std::vector<Eigen::Vector3d> offered_at_;
+  std::vector<uint8_t> insistent_;
 };
 
 // 2-D tracking's word on this frame: for each camera and centroid, the label
@@ -539,10 +581,12 @@ class MarkerInventory {
   // With `partners` (may be null), a label whose point agrees with two or
   // more rigid partners measured now (PartnerDistances) and disagrees with
   // none is kept and counted as vetoed the same way.
+  // With `insistent` (one per label, may be null; FitRejectionStreaks), a
+  // label marked there is kept and counted as vetoed too.
   int RejectByFit(const BodyState& fitted_body, const LabelHistory& history,
                   std::vector<LabelEstimate>* labels, std::vector<int>* point_label,
-                  int* vetoed = nullptr,
-                  const PartnerDistances* partners = nullptr) const;
+                  int* vetoed = nullptr, const PartnerDistances* partners = nullptr,
+                  const std::vector<uint8_t>* insistent = nullptr) const;
 
   // How many rigid partners (PartnerDistances::Partners) measured now agree
   // with `label` at `position_in_world_mm` (within partner_tolerance_mm plus

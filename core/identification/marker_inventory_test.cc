@@ -578,6 +578,57 @@ TEST(MarkerInventoryTest, FitCheckDropsASwapButKeepsMarkersThatMovedTogether) {
             0);
 }
 
+// The fitted segment 60 mm off four markers tracking offers again and again
+// in the same place (creeping 3 mm a frame), none measured the frame before:
+// the fit rejects them three frames in a row, keeps them the fourth (counted
+// as vetoed); a point 40 mm from the one rejected before starts afresh.
+TEST(MarkerInventoryTest, AFitThatRejectsAPointInOnePlaceFrameAfterFrameGivesWay) {
+  const Eigen::Vector3d origin(0, 0, 1000);
+  const BodyState wrong_fit = RigidSegment(origin + Eigen::Vector3d(0, 60, 0), kOffsets);
+  const LabelHistory history(4);
+  const InventoryOptions options;
+  ASSERT_EQ(options.fit_insist_frames, 3);
+  const MarkerInventory inventory({}, options);
+  FitRejectionStreaks streaks(4, options.fit_insist_frames, options.fit_insist_mm);
+  auto frame = [&](const Eigen::Vector3d& shift, int* vetoed) {
+    std::vector<Eigen::Vector3d> at;
+    for (const Eigen::Vector3d& o : kOffsets) at.push_back(origin + o + shift);
+    std::vector<LabelEstimate> labels = OnPoints(at);
+    std::vector<int> point_label = {0, 1, 2, 3};
+    const std::vector<uint8_t> insistent = streaks.Before(labels);
+    const int dropped = inventory.RejectByFit(wrong_fit, history, &labels, &point_label,
+                                              vetoed, nullptr, &insistent);
+    streaks.After(labels);
+    return dropped;
+  };
+  int vetoed = -1;
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_EQ(frame(Eigen::Vector3d(3.0 * f, 0, 0), &vetoed), 4) << f;
+    EXPECT_EQ(vetoed, 0);
+    EXPECT_EQ(streaks.Streak(0), f + 1);
+  }
+  EXPECT_EQ(frame(Eigen::Vector3d(9, 0, 0), &vetoed), 0);
+  EXPECT_EQ(vetoed, 4);
+  EXPECT_EQ(streaks.Streak(0), 0);
+  // Judged afresh: rejected again, the streak restarts.
+  EXPECT_EQ(frame(Eigen::Vector3d(12, 0, 0), &vetoed), 4);
+  EXPECT_EQ(streaks.Streak(0), 1);
+  // Jumps of 40 mm never build a streak.
+  for (int f = 0; f < 4; ++f) {
+    EXPECT_EQ(frame(Eigen::Vector3d(12.0 + 40.0 * (f + 1), 0, 0), &vetoed), 4);
+    EXPECT_EQ(streaks.Streak(0), 1);
+  }
+  // Off: never insistent.
+  FitRejectionStreaks off(4, 0, options.fit_insist_mm);
+  const std::vector<LabelEstimate> offered = OnPoints({origin, origin, origin, origin});
+  const std::vector<LabelEstimate> rejected(4);
+  for (int f = 0; f < 5; ++f) {
+    EXPECT_EQ(off.Before(offered), (std::vector<uint8_t>(4, 0)));
+    off.After(rejected);
+  }
+  EXPECT_EQ(off.Streak(0), 5);
+}
+
 TEST(MarkerInventoryTest, TheSegmentsChiralityExchangesTwoMirroredLabels) {
   // Labels 0 and 1 are mirror images across the segment's xz plane, as far
   // from its origin and from label 2 as each other: no distance tells them

@@ -131,6 +131,8 @@ struct SkeletonTracker::Loop {
     history = LabelHistory(num_labels);
     partners = PartnerDistances(num_labels, options.inventory.partner_min_samples,
                                 options.inventory.partner_max_spread_mm);
+    rejection_streaks = FitRejectionStreaks(
+        num_labels, options.inventory.fit_insist_frames, options.inventory.fit_insist_mm);
     for (std::vector<RigidPartner>& of_label : calibrated_pairs) {
       for (RigidPartner& p : of_label)
         p.seen = 0, p.seen_mean_mm = p.seen_variance_mm2 = 0.0;
@@ -251,6 +253,8 @@ struct SkeletonTracker::Loop {
   std::vector<ExpectedMarker> expected;
   std::vector<LabelEstimate> labels;
   std::vector<int> deferred;
+  // The fit's rejections in a row per label (fit_insist_frames).
+  FitRejectionStreaks rejection_streaks{0, 0, 1.0};
   bool fitted_this_frame = false;
   BodyState fitted_body;
   LabelHistory history;
@@ -741,8 +745,11 @@ class FitStep : public TrackStep {
           L.inventory.ReassignByPairs(current.points, L.calibrated_pairs, checked,
                                       L.history, &L.labels, &current.label_of_point) +
           L.inventory.ResolveSegmentSwaps(checked, &L.labels, &current.label_of_point);
-      const int rejected = L.inventory.RejectByFit(
-          checked, L.history, &L.labels, &current.label_of_point, &vetoed, &L.partners);
+      const std::vector<uint8_t>& insistent = L.rejection_streaks.Before(L.labels);
+      const int rejected =
+          L.inventory.RejectByFit(checked, L.history, &L.labels, &current.label_of_point,
+                                  &vetoed, &L.partners, &insistent);
+      L.rejection_streaks.After(L.labels);
       const int taken = L.inventory.IdentifyByFit(current.points, checked, L.history,
                                                   &current.label_of_point, &L.labels);
       L.stats.inventory.fit_rejected += rejected;

@@ -303,12 +303,16 @@ TEST(SkeletonTrackerRealDataTest, KaratesLostWristBarEndTakesItsPointBack) {
   // hand's episodes there start and end on small differences: the same binary
   // under ctest -j2 (a model that differs in the last digits) gave 92.74 % /
   // 1028 for the last. One label-frame on a ghost without the placement and
-  // without the reassignment.
+  // without the reassignment. With the fit giving way to a point it rejected
+  // three frames in one place (fit_insist_frames): 96.71 % / 77, 95.28 % /
+  // 383, 94.49 % / 685 and 94.23 % / 984: without the reassignment the hand's
+  // points are now kept that the fit had dropped, and the reassignment buys
+  // 0.3 % there, not 0.5 (96.70 / 95.27 / 94.48 / 91.07 % before it).
   EXPECT_GE(now.accuracy, 0.945);
   EXPECT_LT(now.overall.swap, 150);
   EXPECT_GE(skeleton_depth.accuracy, 0.94);
   EXPECT_GT(skeleton_depth.accuracy, before.accuracy + 0.01);
-  EXPECT_GT(no_placement.accuracy, before.accuracy + 0.005);
+  EXPECT_GT(no_placement.accuracy, before.accuracy + 0.002);
   EXPECT_LT(10 * no_placement.overall.swap, 8 * before.overall.swap);
   EXPECT_LE(now.overall.ghost, before.overall.ghost);
 }
@@ -447,8 +451,13 @@ TEST(SkeletonTrackerRealDataTest, HdmSquatPlacesThePelvisMarkerByItsSegment) {
   // filled from their donors are no longer within 15 mm of the neighbour's
   // marker). Both runs
   // gave 5 label-frames to ghosts before the static reflections were masked
-  // (HdmStaticReflectionsTakeNoLabel).
-  EXPECT_GT(now.accuracy, before.accuracy + 0.0015);
+  // (HdmStaticReflectionsTakeNoLabel). With the fit giving way to a point it
+  // rejected three frames in one place (fit_insist_frames), the whole fit's
+  // run keeps LFWT's trinocular point too: 98.84 % / 78 and 98.84 % / 77 (the
+  // segment's fill still counts on the 13 other suite captures: 98.874 % off,
+  // 98.912 % on; tests/bench/RESULTS.md).
+  EXPECT_GE(now.accuracy, before.accuracy);
+  EXPECT_GE(now.accuracy, 0.985);
   EXPECT_LE(now.overall.swap, before.overall.swap + 2);
   EXPECT_LE(now.overall.ghost, before.overall.ghost);
 }

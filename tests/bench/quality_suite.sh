@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # The capture suites `track --model` is measured on (tests/bench/RESULTS.md,
-# "Skeleton-based tracking"): 19 captures tuned on, 13 others, and 2 of another
-# lab and marker set (the OptiTrack Plug-in-Gait tennis serve), simulated from
-# the labelled trials of ../shared/data with the project's simulator.
+# "Skeleton-based tracking"): 19 captures tuned on, 13 others, 2 of another
+# lab and marker set (the OptiTrack Plug-in-Gait tennis serve) and 2 of a
+# sparse rig (4 cameras), simulated from the labelled trials of ../shared/data
+# with the project's simulator.
 #
 #   tests/bench/quality_suite.sh make [WORK]         models and captures (once)
 #   tests/bench/quality_suite.sh run TAG [WORK] [-- TRACK_ARGS...]
-#                                                   track both suites, score, table
+#                                                   track the suites, score, table
 #   tests/bench/quality_suite.sh compare TAG_A TAG_B [WORK]
 #
 # WORK defaults to build/quality_suite. `run` writes WORK/out/TAG/CAPTURE/ (the
@@ -74,6 +75,8 @@ mm_6r11|other|mm|$mm --cameras 6 --rig-seed 11 --seed 11 --noise 0.4
 mm_7noisy|other|mm|$mm $noisy
 tennis_8|lab|tennis|--trial $tennis --start 600 --frames 492 --cameras 8
 tennis_6|lab|tennis|--trial $tennis --start 600 --frames 492 --cameras 6
+bd_4|sparse|bd|$bd $part --cameras 4 --rig-seed 21 --seed 21
+cmu_4|sparse|cmu|$cmu $part --cameras 4 --rig-seed 22 --seed 22
 EOF
 }
 
@@ -151,7 +154,7 @@ def cell(r):
     return f"{100 * float(r['accuracy']):.2f} % / {r['swaps']} / {r['ghosts']}"
 for name in names:
     print(f"{name:16s} " + " | ".join(f"{cell(i[name]):22s}" if name in i else "-" for i in index))
-for suite in ("tuned", "other", "lab"):
+for suite in ("tuned", "other", "lab", "sparse"):
     line = []
     for i in index:
         rows = [r for r in i.values() if r["suite"] == suite]
