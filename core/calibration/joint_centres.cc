@@ -239,6 +239,15 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
         std::find(joint_options.no_midpoint_fallback.begin(),
                   joint_options.no_midpoint_fallback.end(),
                   name) == joint_options.no_midpoint_fallback.end();
+    // The markers at the joint that ride on the parent's segment (WRA/WRB
+    // on the forearm, ANK on the shank) bracket it; those on the child's
+    // segment (HEE, TOE, FIN) sit far beyond it. Markers never seen are
+    // left out.
+    std::vector<int> bracketing;
+    for (int m : attached[joint]) {
+      if (parent >= 0 && segment_joint[m] == parent && ValidFrames(augmented, m) > 0)
+        bracketing.push_back(m);
+    }
     auto fallback = [&](const std::string& why) {
       if (!may_fall_back) {
         estimate.method = JointCentreMethod::kMissing;
@@ -247,15 +256,7 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
         estimate.position_in_world.assign(trajectories.num_frames, std::nullopt);
         return;
       }
-      // The markers at the joint that ride on the parent's segment (WRA/WRB
-      // on the forearm, ANK on the shank) bracket it; those on the child's
-      // segment (HEE, TOE, FIN) sit far beyond it. Markers never seen are
-      // left out.
-      std::vector<int> markers;
-      for (int m : attached[joint]) {
-        if (parent >= 0 && segment_joint[m] == parent && ValidFrames(augmented, m) > 0)
-          markers.push_back(m);
-      }
+      std::vector<int> markers = bracketing;
       if (markers.empty()) {
         for (int m : attached[joint]) {
           if (ValidFrames(augmented, m) > 0) markers.push_back(m);
@@ -404,12 +405,8 @@ std::vector<JointCentreEstimate> EstimateJointCentres(
             }
             // Two or more markers at the joint on the parent's segment
             // bracket it: the fallback is a good centre, not a last resort.
-            const int bracketing = static_cast<int>(
-                std::count_if(attached[joint].begin(), attached[joint].end(), [&](int m) {
-                  return segment_joint[m] == parent && ValidFrames(augmented, m) > 0;
-                }));
             const double min_coverage_deg =
-                may_fall_back && bracketing >= 2
+                may_fall_back && bracketing.size() >= 2
                     ? std::max(joint_options.min_coverage_deg,
                                joint_options.min_coverage_bracketed_deg)
                     : joint_options.min_coverage_deg;

@@ -12,6 +12,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -590,6 +592,25 @@ TEST(SkeletonTrackerRealDataTest, PlugInGaitServeWithTheModelBeatsTheBaseline) {
   const RealCase c = MakeRealCase(trial_path, trial_path, 600, 492, 8, 1, 1, {},
                                   {"plugin_gait.toml", 600, true});
   ASSERT_FALSE(c.calibration.fit_frames.empty());
+  // The left wrist turns through ~40 deg in those frames: it takes its bar's
+  // midpoint (LWRA, LWRB), and the forearms come out nearer alike: 239 and
+  // 276 mm, against 209 and 294 by a sphere fit over that arc (39.5 deg).
+  const CalibrationModel& model = c.calibration.model;
+  const auto wrist =
+      std::find_if(model.joints.begin(), model.joints.end(),
+                   [](const JointStatistics& j) { return j.joint == "l_wrist"; });
+  ASSERT_NE(wrist, model.joints.end());
+  EXPECT_EQ(wrist->method, "marker_midpoint") << wrist->note;
+  auto bone = [&](const std::string& name) {
+    const auto it = std::find(model.bone_names.begin(), model.bone_names.end(), name);
+    return it == model.bone_names.end()
+               ? 0.0
+               : model.bone_lengths_mm[it - model.bone_names.begin()];
+  };
+  const double left = bone("l_elbow->l_wrist"), right = bone("r_elbow->r_wrist");
+  std::cout << "forearms " << left << " " << right << " mm\n";
+  EXPECT_GT(left, 0.0);
+  EXPECT_LT(std::abs(left - right), 50.0);
   const Evaluation with_skeleton = TrackAndScore(c, SkeletonTrackerOptions{});
   SkeletonTrackerOptions no_acquisition;
   no_acquisition.inventory.ray_acquire_px = 0.0;
