@@ -640,6 +640,28 @@ TEST(SkeletonTrackerRealDataTest, PlugInGaitServeWithTheModelBeatsTheBaseline) {
   EXPECT_LE(with_skeleton.overall.ghost, 2);
 }
 
+TEST(SkeletonTrackerRealDataTest, HdmFourCamerasTheFitGivesWayToAPointItKeepsRejecting) {
+  // HDM05 bd frames 3000-4199 with four cameras (rig and corruption draw 21,
+  // the quality suite's bd_4): two cameras see a marker in 73 % of its
+  // frames. The fitted upper arm missed LUPA's right two-camera point by over
+  // 45 mm; closest limb took it and the fit dropped it, frame after frame,
+  // and the label went onto one camera's ray 25-35 mm off.
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kTrial;
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  const RealCase c = MakeRealCase(trial_path, trial_path, 3000, 1200, 4, 21, 21, {},
+                                  {"cmu41.toml", 2400, true});
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
+  SkeletonTrackerOptions never;
+  never.inventory.fit_insist_frames = 0;
+  const Evaluation before = TrackAndScore(c, never);
+  ShowRuns({"skeleton", "the fit never gives way"}, {now, before});
+  // Measured 93.41 % / 250 swaps / 0 ghost label-frames against 91.40 % / 284
+  // / 0 (fit_insist_frames 0).
+  EXPECT_GT(now.accuracy, before.accuracy + 0.01);
+  EXPECT_LE(now.overall.ghost, before.overall.ghost);
+}
+
 TEST(SkeletonTrackerRealDataTest, KaratesPlacedRunsMeetTheirMeasuredFrames) {
   // CMU 135_02 frames 3000-4199, 6 cameras, rig and corruption draw 2: the
   // left hand's markers are placed by the fitted skeleton for runs of up to
