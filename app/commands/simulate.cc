@@ -11,6 +11,7 @@
 #include "app/commands/command.h"
 #include "app/commands/option_flags.h"
 #include "core/io/capture.h"
+#include "core/io/marker_trajectories.h"
 #include "core/io/markerset.h"
 #include "core/io/trajectory_io.h"
 #include "core/util/error.h"
@@ -61,6 +62,7 @@ std::string SimulateCommandOptions::Check() const {
   }
   if (start_frame < 0) return "--start must be >= 0";
   if (num_frames == 0 || num_frames < -1) return "--frames must be positive";
+  if (stride < 1) return "--stride must be at least 1";
   for (const std::string& problem : {simulator.Check(), rig.Check(),
                                      subject_options.Check(), motion_options.Check()}) {
     if (!problem.empty()) return problem;
@@ -88,6 +90,8 @@ int RunSimulate(const SimulateCommandOptions& options, std::ostream& out,
       } catch (const InputError& e) {
         throw InputError(options.trial, 0, "", e.what());
       }
+      // A lower frame rate: every stride-th frame (the rate divided).
+      if (options.stride > 1) markers = SliceFrames(markers, 0, -1, options.stride);
       if (!missing.empty()) {
         err << fmt::format(
             "skeltrack simulate: warning: {} marker(s) of {} not in {}: {}\n",
@@ -108,9 +112,12 @@ int RunSimulate(const SimulateCommandOptions& options, std::ostream& out,
           options.num_frames < 0
               ? available - options.start_frame
               : std::min(options.num_frames, available - options.start_frame);
-      dofs = std::vector<Eigen::VectorXd>(dofs.begin() + options.start_frame,
-                                          dofs.begin() + options.start_frame + count);
-      motion = AnimateSubject(*subject, dofs, options.motion_options.frame_rate_hz);
+      std::vector<Eigen::VectorXd> used;
+      for (int f = options.start_frame; f < options.start_frame + count;
+           f += options.stride)
+        used.push_back(dofs[f]);
+      motion = AnimateSubject(*subject, used,
+                              options.motion_options.frame_rate_hz / options.stride);
       markers = motion->markers;
       marker_set = subject->ToMarkerSet();
     }
@@ -168,6 +175,11 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
       ->default_str("0")
       ->group("Source");
   sub->add_option("--frames", options->num_frames, "Number of frames used (default: all)")
+      ->group("Source");
+  sub->add_option("--stride", options->stride,
+                  "Every N-th of those frames: the frame rate divided by N (a lower-rate "
+                  "system filming the same motion)")
+      ->default_str("1")
       ->group("Source");
   sub->add_option("--calibration", options->calibration,
                   "calibration.toml with the cameras to use instead of a generated rig")

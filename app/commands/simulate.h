@@ -21,6 +21,7 @@ struct SimulateCommandOptions {
   std::string motion = "calibration";  // calibration | karate | jump | walk
   int start_frame = 0;                 // first frame of the trial (or motion) used
   int num_frames = -1;                 // frames used; -1: to the end
+  int stride = 1;                      // every stride-th of those frames (a lower rate)
   std::string calibration;  // calibration.toml to use instead of a generated rig
   std::string output;       // the capture directory to write
   std::string name;         // capture name (default: the output folder's name)

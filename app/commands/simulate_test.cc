@@ -108,6 +108,23 @@ TEST(SimulateCommand, ProceduralSubjectThenEvaluateTruthGivesFullMarks) {
       ReadTruthMarkers(dir / "from_trial" / "truth" / "markers.csv");
   EXPECT_EQ(second_truth.Find("LFHD"), 0);
   EXPECT_NEAR((second_truth.Position(0, 0) - truth.Position(20, 0)).norm(), 0.0, 0.01);
+
+  // Every third of those frames: a system filming at a third of the rate.
+  again.stride = 3;
+  again.output = (dir / "every_third").string();
+  std::ostringstream sout, serr;
+  ASSERT_EQ(RunSimulate(again, sout, serr), 0) << serr.str();
+  const Capture third = LoadCapture(dir / "every_third");
+  EXPECT_EQ(third.NumFrames(), 17);  // source frames 20, 23, ..., 68
+  EXPECT_NEAR(third.frame_rate_hz, 100.0 / 3.0, 1e-9);
+  const MarkerTrajectories third_truth =
+      ReadTruthMarkers(dir / "every_third" / "truth" / "markers.csv");
+  ASSERT_EQ(third_truth.num_frames, 17);
+  for (int f : {0, 1, 16}) {
+    EXPECT_NEAR((third_truth.Position(f, 0) - truth.Position(20 + 3 * f, 0)).norm(), 0.0,
+                0.01)
+        << "frame " << f;
+  }
 }
 
 TEST(SimulateCommand, BadArgumentsAreOneLineErrors) {
@@ -128,6 +145,11 @@ TEST(SimulateCommand, BadArgumentsAreOneLineErrors) {
   std::ostringstream err3;
   EXPECT_EQ(RunSimulate(procedural, out, err3), 2);
   EXPECT_NE(err3.str().find("breakdance"), std::string::npos);
+  procedural.motion = "jump";
+  procedural.stride = 0;
+  std::ostringstream err5;
+  EXPECT_EQ(RunSimulate(procedural, out, err5), 2);
+  EXPECT_NE(err5.str().find("--stride"), std::string::npos) << err5.str();
   EvaluateCommandOptions eval;
   eval.capture = TmpDir("no_truth").string();
   eval.output = eval.capture;

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The capture suites `track --model` is measured on (tests/bench/RESULTS.md,
 # "Skeleton-based tracking"): 19 captures tuned on, 13 others, 2 of another
-# lab and marker set (the OptiTrack Plug-in-Gait tennis serve) and 2 of a
-# sparse rig (4 cameras), simulated from the labelled trials of ../shared/data
+# lab and marker set (the OptiTrack Plug-in-Gait tennis serve), 2 of a
+# sparse rig (4 cameras) and 4 at half the rate (60 Hz: every other frame of
+# the 120 Hz trials), simulated from the labelled trials of ../shared/data
 # with the project's simulator.
 #
 #   tests/bench/quality_suite.sh make [WORK]         models and captures (once)
@@ -40,6 +41,7 @@ captures() {
   local noisy="--cameras 7 --rig-seed 13 --seed 13 --noise 0.35 --dropout 0.02"
   noisy+=" --random-ghosts 0.2"
   local part="--start 3000 --frames 1200"
+  local half="--start 3000 --frames 2400 --stride 2"
   cat <<EOF
 bd_8|tuned|bd|$bd $part --cameras 8
 bd_6|tuned|bd|$bd $part --cameras 6
@@ -77,6 +79,10 @@ tennis_8|lab|tennis|--trial $tennis --start 600 --frames 492 --cameras 8
 tennis_6|lab|tennis|--trial $tennis --start 600 --frames 492 --cameras 6
 bd_4|sparse|bd|$bd $part --cameras 4 --rig-seed 21 --seed 21
 cmu_4|sparse|cmu|$cmu $part --cameras 4 --rig-seed 22 --seed 22
+bd_8_60hz|rate|bd|$bd $half --cameras 8
+bd_6_60hz|rate|bd|$bd $half --cameras 6
+cmu_8_60hz|rate|cmu|$cmu $half --cameras 8
+cmu_6_60hz|rate|cmu|$cmu $half --cameras 6
 EOF
 }
 
@@ -154,7 +160,7 @@ def cell(r):
     return f"{100 * float(r['accuracy']):.2f} % / {r['swaps']} / {r['ghosts']}"
 for name in names:
     print(f"{name:16s} " + " | ".join(f"{cell(i[name]):22s}" if name in i else "-" for i in index))
-for suite in ("tuned", "other", "lab", "sparse"):
+for suite in ("tuned", "other", "lab", "sparse", "rate"):
     line = []
     for i in index:
         rows = [r for r in i.values() if r["suite"] == suite]
