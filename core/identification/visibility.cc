@@ -104,7 +104,6 @@ VisibilityStats VisibilityTester::FilterPoints(
     stats.points_untested = static_cast<int>(points->size());
     return stats;
   }
-  const double max_residual_px = reconstructor.options().max_residual_px;
   std::vector<ReconstructedPoint> kept;
   kept.reserve(points->size());
   CentroidList passing;
@@ -143,7 +142,8 @@ VisibilityStats VisibilityTester::FilterPoints(
         break;
       }
       std::optional<ReconstructedPoint> rebuilt = reconstructor.Triangulate(obs, passing);
-      if (!rebuilt || !(rebuilt->residual_px <= max_residual_px)) {
+      if (!rebuilt ||
+          !(rebuilt->residual_px <= reconstructor.ResidualLimitPx(rebuilt->centroids))) {
         rejected = true;
         break;
       }

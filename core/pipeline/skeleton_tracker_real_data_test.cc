@@ -68,7 +68,8 @@ struct CalibrationPart {
 
 RealCase MakeRealCase(const fs::path& calibration_trial, const fs::path& trial_path,
                       int start, int frames, int cameras, int rig_seed, int seed,
-                      SimulatorOptions simulator = {}, const CalibrationPart& part = {}) {
+                      SimulatorOptions simulator = {}, const CalibrationPart& part = {},
+                      RigOptions rig = {}) {
   const fs::path marker_set_path =
       fs::path(SKELTRACK_RESOURCE_DIR) / "markersets" / part.marker_set;
   MarkerSet marker_set = LoadMarkerSet(marker_set_path);
@@ -84,7 +85,6 @@ RealCase MakeRealCase(const fs::path& calibration_trial, const fs::path& trial_p
   }
   const MarkerTrajectories markers =
       SelectTrialMarkers(ReadTrajectories(trial_path), &marker_set, start, frames);
-  RigOptions rig;
   rig.num_cameras = cameras;
   rig.seed = rig_seed;
   const std::vector<Camera> rig_cameras =
@@ -663,6 +663,34 @@ TEST(SkeletonTrackerRealDataTest, HdmFourCamerasTheFitGivesWayToAPointItKeepsRej
   // / 0 (fit_insist_frames 0).
   EXPECT_GT(now.accuracy, before.accuracy + 0.01);
   EXPECT_LE(now.overall.ghost, before.overall.ghost);
+}
+
+TEST(SkeletonTrackerRealDataTest, VgaCamerasTightenTheirPixelTolerances) {
+  // CMU 85_02 with the model of 85_12 on seven 640 x 480 cameras (rig and
+  // corruption draw 4; focal lengths ~400 px against the suites' 700-900):
+  // with the pixel tolerances of 1.3 MP cameras, a third camera's image of
+  // a neighbour 3-4 px off (~30 mm there) joined two true ones as a
+  // "trinocular" point, and hands and hips were exchanged for hundreds of
+  // frames.
+  const fs::path data = fs::path(SKELTRACK_SHARED_DATA_DIR) / "mocaprecovery_numediart";
+  if (!fs::exists(data / "85_12.c3d") || !fs::exists(data / "85_02.c3d"))
+    GTEST_SKIP() << "no shared data at " << data;
+  RigOptions vga;
+  vga.width_px = 640;
+  vga.height_px = 480;
+  const RealCase c =
+      MakeRealCase(data / "85_12.c3d", data / "85_02.c3d", 0, -1, 7, 4, 4, {}, {}, vga);
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  for (const Camera& camera : c.sim.capture.cameras) EXPECT_LT(camera.K(0, 0), 500.0);
+  const Evaluation now = TrackAndScore(c, SkeletonTrackerOptions{});
+  SkeletonTrackerOptions unscaled;
+  unscaled.controller.reconstruction.tolerance_focal_px = 0.0;
+  const Evaluation before = TrackAndScore(c, unscaled);
+  ShowRuns({"skeleton", "tolerances unscaled"}, {now, before});
+  // Measured 98.67 % / 50 swap label-frames against 94.51 % / 1091.
+  EXPECT_GT(now.accuracy, before.accuracy + 0.02);
+  EXPECT_LT(now.overall.swap, before.overall.swap);
+  EXPECT_GT(now.accuracy, 0.97);
 }
 
 TEST(SkeletonTrackerRealDataTest, KaratesPlacedRunsMeetTheirMeasuredFrames) {

@@ -52,6 +52,10 @@ const OptionRegistry<ReconstructionOptions>& ReconstructionOptions::Registry() {
        "or "
        "more other cameras is dropped (0: off)",
        "px", &O::foreign_pair_px, 0.0, 100.0},
+      {"tolerance-focal",
+       "A camera of a shorter focal length has its pixel tolerances scaled by focal / "
+       "this, to half at most (0: off)",
+       "px", &O::tolerance_focal_px, 0.0, 1e6},
   }};
   return registry;
 }
@@ -61,15 +65,30 @@ Reconstructor::Reconstructor(std::vector<Camera> cameras,
     : cameras_(std::move(cameras)), options_(options) {
   const std::string problem = options_.Check();
   CHECK(problem.empty()) << problem;
+  constexpr double kMinToleranceScale = 0.5;
   for (const Camera& camera : cameras_) {
-    focal_px_.push_back(0.5 * (camera.K(0, 0) + camera.K(1, 1)));
+    const double focal = 0.5 * (camera.K(0, 0) + camera.K(1, 1));
+    focal_px_.push_back(focal);
+    tolerance_scale_.push_back(
+        options_.tolerance_focal_px > 0.0
+            ? std::clamp(focal / options_.tolerance_focal_px, kMinToleranceScale, 1.0)
+            : 1.0);
   }
   for (int a = 0; a < NumCameras(); ++a) {
     for (int b = a + 1; b < NumCameras(); ++b) {
-      pairs_.push_back(CameraPairGeometry::Make(cameras_[a], cameras_[b], a, b,
-                                                options_.epipolar_band_px));
+      pairs_.push_back(CameraPairGeometry::Make(
+          cameras_[a], cameras_[b], a, b,
+          options_.epipolar_band_px *
+              std::min(tolerance_scale_[a], tolerance_scale_[b])));
     }
   }
+}
+
+double Reconstructor::ResidualLimitPx(const CentroidList& refs) const {
+  if (refs.empty()) return options_.max_residual_px;
+  double sum = 0.0;
+  for (const CentroidRef& ref : refs) sum += tolerance_scale_[ref.camera];
+  return options_.max_residual_px * sum / static_cast<double>(refs.size());
 }
 
 std::optional<ReconstructedPoint> Reconstructor::Triangulate(
@@ -169,8 +188,9 @@ std::optional<ReconstructedPoint> Reconstructor::TriangulateWithWorst(
     if (!pixel) return std::nullopt;
     const double error_px = (*pixel - obs.pixels[ref.camera][ref.index]).norm();
     sum_px += error_px;
-    if (error_px > worst) {
-      worst = error_px;
+    const double scaled_px = error_px / tolerance_scale_[ref.camera];
+    if (scaled_px > worst) {
+      worst = scaled_px;
       worst_k = k;
     }
   }
@@ -192,7 +212,7 @@ std::optional<ReconstructedPoint> Reconstructor::TriangulatePruned(
   std::optional<ReconstructedPoint> point =
       TriangulateWithWorst(obs, refs, &worst_px, &worst);
   while (point && point->centroids.size() > 2) {
-    if (point->residual_px <= options_.max_residual_px &&
+    if (point->residual_px <= ResidualLimitPx(point->centroids) &&
         worst_px <= options_.reprojection_tolerance_px) {
       break;
     }
@@ -200,7 +220,8 @@ std::optional<ReconstructedPoint> Reconstructor::TriangulatePruned(
     refs.erase(refs.begin() + static_cast<std::ptrdiff_t>(worst));
     point = TriangulateWithWorst(obs, refs, &worst_px, &worst);
   }
-  if (point && point->residual_px > options_.max_residual_px) return std::nullopt;
+  if (point && point->residual_px > ResidualLimitPx(point->centroids))
+    return std::nullopt;
   return point;
 }
 
@@ -229,10 +250,10 @@ bool Reconstructor::CollectFurther(const FrameObservations& obs,
                                    const CentroidOwners& owners,
                                    const ReconstructedPoint& point,
                                    CentroidList* extended) const {
-  const double tolerance_px = options_.reprojection_tolerance_px;
   bool any = false;
   for (int c = 0; c < NumCameras(); ++c) {
     if (HasCamera(point.centroids, c) || obs.pixels[c].empty()) continue;
+    const double tolerance_px = options_.reprojection_tolerance_px * tolerance_scale_[c];
     const std::optional<Eigen::Vector2d> pixel =
         cameras_[c].Project(point.position_in_world_mm);
     if (!pixel || !cameras_[c].InImage(*pixel, -tolerance_px)) continue;
@@ -276,8 +297,8 @@ std::optional<ReconstructedPoint> Reconstructor::ReconstructNear(
     const std::optional<Eigen::Vector2d> pixel =
         cameras_[c].Project(predicted_in_world_mm);
     if (!pixel) continue;
-    const double radius_px =
-        focal_px_[c] * radius_mm / depth_mm + options_.reprojection_tolerance_px;
+    const double radius_px = focal_px_[c] * radius_mm / depth_mm +
+                             options_.reprojection_tolerance_px * tolerance_scale_[c];
     if (!cameras_[c].InImage(*pixel, -radius_px)) continue;
     const std::vector<int>& owner = owners[c];
     const int j = obs.pixel_index[c].Nearest(*pixel, radius_px,
@@ -423,7 +444,7 @@ int Reconstructor::DropForeignPairs(const FrameObservations& obs,
           cameras_[c].Project(big.position_in_world_mm);
       if (!image) continue;
       obs.pixel_index[c].ForEachWithin(
-          *image, options_.foreign_pair_px, [&](int index, double) {
+          *image, options_.foreign_pair_px * tolerance_scale_[c], [&](int index, double) {
             const int owner = (*owners)[c][index];
             if (owner < 0 || owner >= n || (*points)[owner].centroids.size() != 2) return;
             if (!foreign[owner]) ++removed;

@@ -34,6 +34,13 @@ struct ReconstructionOptions {
   // of a point of three or more cameras that does not use that camera is a
   // false match (DropForeignPairs). px, 0 = off.
   double foreign_pair_px = 2.0;
+  // The pixel tolerances above are for cameras of this focal length or
+  // longer (1.3 MP sensors over a few metres: 700-900 px). A camera with a
+  // shorter one (a 640 x 480 sensor: ~400 px) sees the same spacing of
+  // markers in fewer pixels, and its tolerances shrink in proportion, to
+  // half at most (the centroid noise is no smaller): a CMU 85_02 capture on
+  // 7 VGA cameras 94.5 -> 98.7 % (tests/bench/RESULTS.md). px, 0 = off.
+  double tolerance_focal_px = 650.0;
 
   // Readable message naming the first bad field, or "" when valid.
   std::string Check() const;
@@ -125,6 +132,12 @@ class Reconstructor {
 
   // Focal length of a camera (mean of fx, fy), px.
   double FocalPx(int camera) const { return focal_px_[camera]; }
+  // The factor, in (0.5, 1], of a camera's pixel tolerances
+  // (tolerance_focal_px).
+  double ToleranceScale(int camera) const { return tolerance_scale_[camera]; }
+  // The largest accepted mean residual of a point made of these centroids:
+  // max_residual_px scaled by its cameras' mean ToleranceScale.
+  double ResidualLimitPx(const CentroidList& refs) const;
 
  private:
   // The nearest free centroid of every camera not yet in `point`: when any is
@@ -138,8 +151,9 @@ class Reconstructor {
   std::optional<ReconstructedPoint> SwapToNearest(const FrameObservations& obs,
                                                   const CentroidOwners& owners,
                                                   ReconstructedPoint point) const;
-  // Triangulate, plus the largest single-camera residual (px) and its index in
-  // the sorted centroids (either pointer may be null).
+  // Triangulate, plus the largest single-camera residual (px, divided by its
+  // camera's ToleranceScale) and its index in the sorted centroids (either
+  // pointer may be null).
   std::optional<ReconstructedPoint> TriangulateWithWorst(const FrameObservations& obs,
                                                          const CentroidList& refs,
                                                          double* worst_px,
@@ -153,6 +167,7 @@ class Reconstructor {
   std::vector<Camera> cameras_;
   ReconstructionOptions options_;
   std::vector<double> focal_px_;
+  std::vector<double> tolerance_scale_;
   std::vector<CameraPairGeometry> pairs_;  // a < b
 };
 

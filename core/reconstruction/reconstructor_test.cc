@@ -328,6 +328,40 @@ TEST(ReconstructorTest, ReconstructsNearAPrediction) {
           .has_value());
 }
 
+// A camera of a short focal length (a VGA sensor) has its pixel tolerances
+// scaled down: a third camera's centroid 1.6 px off the point two cameras
+// give joins it at 1000 px focal length, not at 400 px (1.6 px there is the
+// image of a neighbour ~12 mm away at 3 m), unless the scaling is off.
+TEST(ReconstructorTest, ShortFocalLengthsTightenThePixelTolerances) {
+  const Eigen::Vector3d point(120.0, -80.0, 1200.0);
+  auto cameras_with_focal = [](double focal_px) {
+    std::vector<Camera> cameras = MakeCameraRing(4);
+    for (Camera& camera : cameras) camera.K(0, 0) = camera.K(1, 1) = focal_px;
+    return cameras;
+  };
+  auto cameras_of_point = [&](double focal_px, const ReconstructionOptions& options) {
+    const std::vector<Camera> cameras = cameras_with_focal(focal_px);
+    std::vector<CameraCentroids> frame(4);
+    for (int c = 0; c < 3; ++c) frame[c].push_back(*cameras[c].Project(point));
+    frame[2][0] += Eigen::Vector2d(1.6, 0.0);
+    const FrameObservations obs = MakeFrameObservations(cameras, frame, 0);
+    const Reconstructor reconstructor(cameras, options);
+    const auto built = reconstructor.BuildPoint(obs, {{0, 0}, {1, 0}}, obs.EmptyOwners());
+    return built ? built->NumCameras() : 0;
+  };
+  ReconstructionOptions off;
+  off.tolerance_focal_px = 0.0;
+  EXPECT_EQ(cameras_of_point(1000.0, {}), 3);
+  EXPECT_EQ(cameras_of_point(400.0, off), 3);
+  EXPECT_EQ(cameras_of_point(400.0, {}), 2);
+
+  const Reconstructor vga(cameras_with_focal(400.0), {});
+  EXPECT_NEAR(vga.ToleranceScale(0), 400.0 / 650.0, 1e-12);
+  EXPECT_NEAR(vga.ResidualLimitPx({{0, 0}, {1, 0}}), 1.5 * 400.0 / 650.0, 1e-12);
+  EXPECT_DOUBLE_EQ(Reconstructor(cameras_with_focal(200.0), {}).ToleranceScale(1), 0.5);
+  EXPECT_DOUBLE_EQ(Reconstructor(cameras_with_focal(900.0), {}).ToleranceScale(1), 1.0);
+}
+
 TEST(ReconstructorTest, OptionsCheckNamesBadField) {
   ReconstructionOptions options;
   EXPECT_EQ(options.Check(), "");

@@ -2,8 +2,8 @@
 # The capture suites `track --model` is measured on (tests/bench/RESULTS.md,
 # "Skeleton-based tracking"): 19 captures tuned on, 13 others, 2 of another
 # lab and marker set (the OptiTrack Plug-in-Gait tennis serve), 2 of a
-# sparse rig (4 cameras) and 4 at half the rate (60 Hz: every other frame of
-# the 120 Hz trials), simulated from the labelled trials of ../shared/data
+# sparse rig (4 cameras), 4 at half the rate (60 Hz: every other frame of
+# the 120 Hz trials) and 2 on VGA cameras (640 x 480), simulated from the labelled trials of ../shared/data
 # with the project's simulator.
 #
 #   tests/bench/quality_suite.sh make [WORK]         models and captures (once)
@@ -83,6 +83,8 @@ bd_8_60hz|rate|bd|$bd $half --cameras 8
 bd_6_60hz|rate|bd|$bd $half --cameras 6
 cmu_8_60hz|rate|cmu|$cmu $half --cameras 8
 cmu_6_60hz|rate|cmu|$cmu $half --cameras 6
+s85_7vga|vga|s85|$s85 --cameras 7 --rig-seed 4 --seed 4 --image-width 640 --image-height 480
+cmu_6vga|vga|cmu|$cmu $part --cameras 6 --rig-seed 2 --seed 2 --image-width 640 --image-height 480
 EOF
 }
 
@@ -160,7 +162,7 @@ def cell(r):
     return f"{100 * float(r['accuracy']):.2f} % / {r['swaps']} / {r['ghosts']}"
 for name in names:
     print(f"{name:16s} " + " | ".join(f"{cell(i[name]):22s}" if name in i else "-" for i in index))
-for suite in ("tuned", "other", "lab", "sparse", "rate"):
+for suite in ("tuned", "other", "lab", "sparse", "rate", "vga"):
     line = []
     for i in index:
         rows = [r for r in i.values() if r["suite"] == suite]
