@@ -3,7 +3,8 @@
 # "Skeleton-based tracking"): 19 captures tuned on, 13 others, 2 of another
 # lab and marker set (the OptiTrack Plug-in-Gait tennis serve), 2 of a
 # sparse rig (4 cameras), 4 at half the rate (60 Hz: every other frame of
-# the 120 Hz trials) and 2 on VGA cameras (640 x 480), simulated from the labelled trials of ../shared/data
+# the 120 Hz trials), 2 on VGA cameras (640 x 480) and 4 walks of two more
+# labs and marker sets (OptiTrack's 36 markers, Vicon Plug-in-Gait), simulated from the labelled trials of ../shared/data
 # with the project's simulator.
 #
 #   tests/bench/quality_suite.sh make [WORK]         models and captures (once)
@@ -26,6 +27,9 @@ numediart="$data/mocaprecovery_numediart"
 markerset="$root/resources/markersets/cmu41.toml"
 plugin_gait="$root/resources/markersets/plugin_gait.toml"
 tennis="$data/kineticstoolkit/data/kinematics_tennis_serve.c3d"
+optitrack="$root/resources/markersets/optitrack36.toml"
+mocap36="$data/btkdata/C3DSamples/others/mocap36.c3d"
+pig_walk="$data/pycgm/SampleData/Test_Files/Movement_trial.c3d"
 
 die() { echo "quality_suite: $*" >&2; exit 1; }
 command -v python3 > /dev/null || die "python3 is needed for the scores (./packaging/dev.sh deps installs it)"
@@ -85,6 +89,10 @@ cmu_8_60hz|rate|cmu|$cmu $half --cameras 8
 cmu_6_60hz|rate|cmu|$cmu $half --cameras 6
 s85_7vga|vga|s85|$s85 --cameras 7 --rig-seed 4 --seed 4 --image-width 640 --image-height 480
 cmu_6vga|vga|cmu|$cmu $part --cameras 6 --rig-seed 2 --seed 2 --image-width 640 --image-height 480
+m36_8|gait|m36|--trial $mocap36 --cameras 8
+m36_6|gait|m36|--trial $mocap36 --cameras 6 --rig-seed 2 --seed 2
+pig_8|gait|pig|--trial $pig_walk --cameras 8
+pig_6|gait|pig|--trial $pig_walk --cameras 6 --rig-seed 2 --seed 2
 EOF
 }
 
@@ -93,6 +101,7 @@ cmd_make() {
   [ -x "$bin" ] || die "no binary at $bin (build first)"
   [ -d "$numediart" ] || die "no shared data at $numediart"
   [ -f "$tennis" ] || die "no tennis serve at $tennis"
+  [ -f "$mocap36" ] && [ -f "$pig_walk" ] || die "no walks at $mocap36, $pig_walk"
   mkdir -p "$work/models" "$work/captures"
   local first="--start 0 --frames 2400 --markerset $markerset"
   declare -A model_args=(
@@ -103,6 +112,9 @@ cmd_make() {
   )
   model_args[tennis]="--markers $tennis --start 0 --frames 600 --motion-stride 2"
   model_args[tennis]+=" --markerset $plugin_gait"
+  # The two walks: calibrated on the whole trial tracked.
+  model_args[m36]="--markers $mocap36 --markerset $optitrack"
+  model_args[pig]="--markers $pig_walk --markerset $plugin_gait"
   for m in "${!model_args[@]}"; do
     [ -f "$work/models/$m.json" ] && continue
     echo "quality_suite: model $m"
@@ -123,7 +135,10 @@ cmd_make() {
     [ -f "$work/captures/$name/seed.csv" ] && continue
     echo "quality_suite: capture $name"
     local set="$markerset"
-    [ "$model" = tennis ] && set="$plugin_gait"
+    case "$model" in
+      tennis | pig) set="$plugin_gait" ;;
+      m36) set="$optitrack" ;;
+    esac
     # shellcheck disable=SC2086
     "$bin" simulate $args --markerset "$set" -o "$work/captures/$name" > /dev/null
   done
@@ -162,7 +177,7 @@ def cell(r):
     return f"{100 * float(r['accuracy']):.2f} % / {r['swaps']} / {r['ghosts']}"
 for name in names:
     print(f"{name:16s} " + " | ".join(f"{cell(i[name]):22s}" if name in i else "-" for i in index))
-for suite in ("tuned", "other", "lab", "sparse", "rate", "vga"):
+for suite in ("tuned", "other", "lab", "sparse", "rate", "vga", "gait"):
     line = []
     for i in index:
         rows = [r for r in i.values() if r["suite"] == suite]
