@@ -1,5 +1,7 @@
 #include "ui/track_run_dialog.h"
 
+#include <glog/logging.h>
+
 #include <QDialogButtonBox>
 #include <QFileDialog>
 #include <QFormLayout>
@@ -42,7 +44,10 @@ TrackRunOutcome RunTrackJob(std::shared_ptr<const CaptureSnapshot> capture,
       throw std::runtime_error("options: " + problem);
     }
     const MarkerSet set = LoadMarkerSet(request.markerset);
-    const std::vector<SeedMarker> seed = LoadSeed(request.seed);
+    std::string seed_note;
+    const std::vector<SeedMarker> seed =
+        LoadSeedForCapture(request.seed, capture->capture.mm_per_unit, &seed_note);
+    if (!seed_note.empty()) LOG(WARNING) << seed_note;
     std::vector<std::string> labels;
     for (const MarkerDefinition& m : set.markers) labels.push_back(m.label);
     TrackController controller(capture->capture, labels, request.options);

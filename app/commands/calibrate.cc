@@ -112,7 +112,11 @@ int RunCalibrate(const CalibrateCommandOptions& options, std::ostream& out,
       source = options.markers;
     } else {
       const Capture capture = LoadCapture(options.capture);
-      const std::vector<SeedMarker> seed = LoadSeed(options.seed);
+      std::string seed_note;
+      const std::vector<SeedMarker> seed =
+          LoadSeedForCapture(options.seed, capture.mm_per_unit, &seed_note);
+      if (!seed_note.empty())
+        err << "skeltrack calibrate: warning: " << seed_note << "\n";
       std::vector<std::string> labels;
       for (const MarkerDefinition& m : marker_set.markers) labels.push_back(m.label);
       TrackController controller(capture, labels, options.tracking);

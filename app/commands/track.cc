@@ -92,7 +92,10 @@ int RunTrack(const TrackCommandOptions& options, std::ostream& out, std::ostream
     }
     const Capture capture = LoadCapture(options.capture);
     const MarkerSet markerset = LoadMarkerSet(options.markerset);
-    std::vector<SeedMarker> seed = LoadSeed(options.seed);
+    std::string seed_note;
+    std::vector<SeedMarker> seed =
+        LoadSeedForCapture(options.seed, capture.mm_per_unit, &seed_note);
+    if (!seed_note.empty()) err << "skeltrack track: warning: " << seed_note << "\n";
     std::vector<std::string> labels;
     for (const MarkerDefinition& marker : markerset.markers)
       labels.push_back(marker.label);

@@ -60,7 +60,10 @@ int RunTrackWithModel(const TrackCommandOptions& options, std::ostream& out,
       }
     }
   }
-  std::vector<SeedMarker> seed = LoadSeed(options.seed);
+  std::string seed_note;
+  std::vector<SeedMarker> seed =
+      LoadSeedForCapture(options.seed, capture.mm_per_unit, &seed_note);
+  if (!seed_note.empty()) err << "skeltrack track: warning: " << seed_note << "\n";
   for (size_t s = 0; s < seed.size(); ++s) {
     const int m = model.marker_model.Find(seed[s].label);
     if (m < 0) {

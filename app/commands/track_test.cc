@@ -111,6 +111,23 @@ TEST(TrackCommandTest, TracksACaptureFromDisk) {
   EXPECT_TRUE(report["settings"].contains("second-pass-factor"));
 }
 
+// A seed written in metres beside this capture in mm attaches all the same,
+// with a warning naming the file.
+TEST(TrackCommandTest, ASeedInMetresIsReadInMetres) {
+  const DiskScene s = WriteScene("seed_in_metres", 25, 20, {});
+  std::vector<SeedMarker> seed = LoadSeed(s.dir / "seed.csv");
+  for (SeedMarker& marker : seed) marker.position_mm /= 1000.0;
+  WriteSeed(s.dir / "seed.csv", seed);
+  std::ostringstream out, err;
+  ASSERT_EQ(RunTrack(Options(s), out, err), 0) << err.str();
+  EXPECT_NE(err.str().find("seed.csv: the seeded markers span"), std::string::npos)
+      << err.str();
+  std::ifstream in(s.dir / "out" / "report.json");
+  const nlohmann::json report = nlohmann::json::parse(in);
+  EXPECT_EQ(report["seeds_not_found"], nlohmann::json::array());
+  EXPECT_EQ(report["per_frame"]["identified"][10], 25);
+}
+
 // A stop request (as Ctrl-C sets) ends the run with what was done written.
 TEST(TrackCommandTest, StopWritesWhatWasDone) {
   const DiskScene s = WriteScene("stopped", 10, 30);

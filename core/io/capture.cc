@@ -308,6 +308,7 @@ Capture LoadCapture(const std::filesystem::path& dir) {
   }
   double mm_per_unit = 1.0;
   if (const toml::node* units = root.get("units")) mm_per_unit = MmPerUnit(toml, *units);
+  capture.mm_per_unit = mm_per_unit;
 
   const std::filesystem::path calibration_path =
       dir / toml.String(toml.Require(root, "calibration", "calibration"), "calibration");

@@ -16,6 +16,9 @@ using CameraCentroids = std::vector<Eigen::Vector2d>;
 struct Capture {
   std::string name;
   double frame_rate_hz = 100.0;
+  // The length unit of the capture's files (capture.toml `units`) in mm: 1000
+  // for "m". Everything in `cameras` is converted to mm already.
+  double mm_per_unit = 1.0;
   std::vector<Camera> cameras;
   // frames[f][c]: the centroids of camera c in frame f. Spans 0 .. max(frame).
   std::vector<std::vector<CameraCentroids>> frames;

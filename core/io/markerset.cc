@@ -129,6 +129,36 @@ std::vector<SeedMarker> LoadSeed(const std::filesystem::path& path, double mm_pe
   return seed;
 }
 
+std::vector<SeedMarker> LoadSeedForCapture(const std::filesystem::path& path,
+                                           double capture_mm_per_unit,
+                                           std::string* note) {
+  if (note != nullptr) note->clear();
+  std::vector<SeedMarker> seed = LoadSeed(path, capture_mm_per_unit);
+  if (seed.size() < 2) return seed;
+  Eigen::Vector3d low = seed[0].position_mm, high = low;
+  for (const SeedMarker& s : seed) {
+    low = low.cwiseMin(s.position_mm);
+    high = high.cwiseMax(s.position_mm);
+  }
+  const double span_mm = (high - low).norm();
+  constexpr double kMinBodyMm = 50.0, kMaxBodyMm = 50000.0;
+  const bool in_mm = capture_mm_per_unit == 1.0;
+  double scale = 1.0;
+  if (span_mm < kMinBodyMm && in_mm) scale = 1000.0;  // the seed is in m
+  if (span_mm > kMaxBodyMm && !in_mm) scale = 1.0 / capture_mm_per_unit;  // in mm
+  const double rescaled_mm = span_mm * scale;
+  if (scale == 1.0 || rescaled_mm < kMinBodyMm || rescaled_mm > kMaxBodyMm) return seed;
+  for (SeedMarker& s : seed) s.position_mm *= scale;
+  if (note != nullptr) {
+    *note = fmt::format(
+        "{}: the seeded markers span {:.4g} {} in the capture's units; read in {} "
+        "instead ({:.0f} mm)",
+        path.string(), span_mm / capture_mm_per_unit, in_mm ? "mm" : "m",
+        in_mm ? "m" : "mm", rescaled_mm);
+  }
+  return seed;
+}
+
 void WriteSeed(const std::filesystem::path& path, const std::vector<SeedMarker>& seed) {
   for (size_t i = 0; i < seed.size(); ++i) {
     if (!WritableLabel(seed[i].label)) {

@@ -37,6 +37,14 @@ struct SeedMarker {
 };
 std::vector<SeedMarker> LoadSeed(const std::filesystem::path& path,
                                  double mm_per_unit = 1.0);
+// seed.csv beside a capture whose files are in `capture_mm_per_unit` mm
+// (Capture::mm_per_unit): read in that unit, unless the seeded markers then
+// span less than 50 mm or more than 50 m (no body does), and in the other
+// unit (mm for a capture in m, m for one in mm) a body's size; `note`, when
+// given, gets a line saying so ("" otherwise).
+std::vector<SeedMarker> LoadSeedForCapture(const std::filesystem::path& path,
+                                           double capture_mm_per_unit,
+                                           std::string* note = nullptr);
 void WriteSeed(const std::filesystem::path& path, const std::vector<SeedMarker>& seed);
 
 }  // namespace skeltrack

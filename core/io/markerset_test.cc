@@ -134,6 +134,40 @@ TEST(SeedTest, LoadWithUnits) {
       1e-6);
 }
 
+// A seed in metres beside a capture in mm (or in mm beside one in m) is read
+// in the unit that gives a body's size, and said so; one that fits its
+// capture's unit, or spans no body in either, is read as it is.
+TEST(SeedTest, ForACaptureInTheUnitThatGivesABody) {
+  const fs::path metres = ScratchFile("seed_m.csv",
+                                      "label,x,y,z\nLSHO,-0.1802,1.4029,0.25\n"
+                                      "RSHO,0.1805,1.399,0.2515\nLTOE,0.1,0.05,0.1\n");
+  std::string note;
+  std::vector<SeedMarker> seed = LoadSeedForCapture(metres, 1.0, &note);
+  ASSERT_EQ(seed.size(), 3u);
+  EXPECT_LT((seed[0].position_mm - Eigen::Vector3d(-180.2, 1402.9, 250.0)).norm(), 1e-9);
+  EXPECT_NE(note.find("seed_m.csv"), std::string::npos) << note;
+  EXPECT_NE(note.find("read in m"), std::string::npos) << note;
+  seed = LoadSeedForCapture(metres, 1000.0, &note);
+  EXPECT_LT((seed[1].position_mm - Eigen::Vector3d(180.5, 1399.0, 251.5)).norm(), 1e-9);
+  EXPECT_EQ(note, "");
+
+  const fs::path millimetres = ScratchFile(
+      "seed_mm.csv", "label,x,y,z\nLSHO,-180.2,1402.9,250.0\nRSHO,180.5,1399.0,251.5\n");
+  seed = LoadSeedForCapture(millimetres, 1000.0, &note);
+  EXPECT_LT((seed[0].position_mm - Eigen::Vector3d(-180.2, 1402.9, 250.0)).norm(), 1e-9);
+  EXPECT_NE(note.find("read in mm"), std::string::npos) << note;
+  seed = LoadSeedForCapture(millimetres, 1.0, &note);
+  EXPECT_EQ(seed[0].position_mm, Eigen::Vector3d(-180.2, 1402.9, 250.0));
+  EXPECT_EQ(note, "");
+
+  // Two markers 1 mm apart fit no body in m either: left alone.
+  const fs::path tiny =
+      ScratchFile("seed_tiny.csv", "label,x,y,z\nA,0,0,0\nB,0.001,0,0\n");
+  seed = LoadSeedForCapture(tiny, 1.0, &note);
+  EXPECT_EQ(seed[1].position_mm, Eigen::Vector3d(0.001, 0, 0));
+  EXPECT_EQ(note, "");
+}
+
 TEST(SeedTest, RoundTrip) {
   const std::vector<SeedMarker> seed = {
       {"LSHO", {-180.2, 1402.9, 250.0}},
