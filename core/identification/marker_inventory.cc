@@ -405,6 +405,11 @@ MarkerInventory::MarkerInventory(std::vector<Camera> cameras,
   CHECK(problem.empty()) << problem;
 }
 
+bool MarkerInventory::BelowFloor(const Eigen::Vector3d& p) const {
+  constexpr double kBelowFloorMm = 10.0;
+  return floor_ && p.dot(floor_->up) < floor_->height_mm - kBelowFloorMm;
+}
+
 bool MarkerInventory::Reliable(const LabelEstimate& estimate) {
   return estimate.found && estimate.centroids.size() >= 3 &&
          (estimate.source == MarkerSource::kTrinocular ||
@@ -550,7 +555,8 @@ int MarkerInventory::Monocular(const FrameObservations& obs, const BodyState& bo
             const Ray3 ray = cameras_[c].BackProject(obs.pixels[c][index]);
             const MonocularHit hit = MonocularOnSphere(
                 ray, anchor.joint_in_world_mm, anchor.distance_mm, *reference, near_miss);
-            if (!hit.ok || hit.distance_to_reference_mm > options_.monocular_gate_mm ||
+            if (!hit.ok || BelowFloor(hit.point_in_world_mm) ||
+                hit.distance_to_reference_mm > options_.monocular_gate_mm ||
                 hit.other_distance_to_reference_mm - hit.distance_to_reference_mm <
                     options_.monocular_min_separation_mm) {
               return;
@@ -786,6 +792,11 @@ int MarkerInventory::PlaceOnRays(const FrameObservations& obs, const BodyState& 
         point = RefineByPartnerDistances(point, information, terms.at, terms.distance,
                                          terms.sigma);
       }
+    }
+    if (BelowFloor(point)) {
+      // A mirror image's ray: the image is not the marker's.
+      for (const CentroidRef& ref : refs) (*owners)[ref.camera][ref.index] = -1;
+      continue;
     }
     if (estimate.source == MarkerSource::kMonocular) {
       for (const CentroidRef& ref : estimate.centroids) {

@@ -10,6 +10,7 @@
 #include "core/identification/body_state.h"
 #include "core/identification/label_state.h"
 #include "core/identification/partner_distances.h"
+#include "core/reconstruction/floor.h"
 #include "core/reconstruction/frame_observations.h"
 #include "core/reconstruction/reconstructed_point.h"
 #include "core/util/option_registry.h"
@@ -358,6 +359,9 @@ class MarkerInventory {
   MarkerInventory(std::vector<Camera> cameras, const InventoryOptions& options);
 
   const InventoryOptions& options() const { return options_; }
+  // A shiny floor (FloorLearner): no label goes onto a camera's ray below it
+  // (its mirror image's ray). nullopt: no floor.
+  void SetFloor(const std::optional<FloorPlane>& floor) { floor_ = floor; }
 
   // Where a label is expected in this frame: its kinematic prediction from
   // the history, else its model position (reliable offset), else nullopt.
@@ -640,6 +644,9 @@ class MarkerInventory {
   static bool Reliable(const LabelEstimate& estimate);
 
  private:
+  // Whether a point lies below the floor by more than kBelowFloorMm.
+  bool BelowFloor(const Eigen::Vector3d& p) const;
+  std::optional<FloorPlane> floor_;
   // SegmentFilled in place of `position` (ModelPosition's; `carried_local`:
   // a local position this capture saw), unless that local position is within
   // segment_fill_over_local_mm of the fill. nullopt: keep `position`.

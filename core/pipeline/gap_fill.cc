@@ -240,7 +240,8 @@ GapFillStats FillPlacedGaps(const GapFillOptions& options, TrackResult* result,
 int64_t SnapPlacedToRays(const GapFillOptions& options,
                          const std::vector<Camera>& cameras,
                          const std::vector<std::vector<CameraCentroids>>& frames,
-                         TrackResult* result, std::vector<uint8_t>* snapped) {
+                         TrackResult* result, std::vector<uint8_t>* snapped,
+                         const FloorPlane* floor, int floor_from) {
   CHECK_EQ(options.Check(), "");
   CHECK(snapped == nullptr || snapped->size() == result->points.size());
   if (!options.enabled || options.ray_snap_gate_mm <= 0.0) return 0;
@@ -351,6 +352,10 @@ int64_t SnapPlacedToRays(const GapFillOptions& options,
         taken[l].resize(1);
         p = nearest(1);
       }
+      constexpr double kBelowFloorMm = 10.0;
+      if (floor != nullptr && f >= floor_from &&
+          p.dot(floor->up) < floor->height_mm - kBelowFloorMm)
+        continue;  // a mirror image's ray
       point.position_mm = p;
       point.source = MarkerSource::kMonocular;
       point.cameras.clear();
@@ -368,7 +373,8 @@ GapFillStats FillPlacedRuns(const GapFillOptions& options,
                             const std::vector<std::vector<CameraCentroids>>& frames,
                             TrackResult* result,
                             const SegmentRotationFn& segment_rotation,
-                            std::vector<uint8_t>* filled, std::vector<uint8_t>* snapped) {
+                            std::vector<uint8_t>* filled, std::vector<uint8_t>* snapped,
+                            const FloorPlane* floor, int floor_from) {
   std::vector<uint8_t> own_filled, own_snapped;
   if (!filled) {
     own_filled.assign(result->points.size(), 0);
@@ -386,7 +392,9 @@ GapFillStats FillPlacedRuns(const GapFillOptions& options,
       stats.runs_refilled +=
           again.runs_interpolated + again.runs_corrected + again.runs_rigid;
     }
-    if (SnapPlacedToRays(options, cameras, frames, result, snapped) == 0) break;
+    if (SnapPlacedToRays(options, cameras, frames, result, snapped, floor, floor_from) ==
+        0)
+      break;
   }
   // Each point once, however many rounds moved it.
   stats.frames_filled = std::count(filled->begin(), filled->end(), 1);

@@ -9,6 +9,7 @@
 #include "core/geometry/camera.h"
 #include "core/io/capture.h"
 #include "core/io/track_result.h"
+#include "core/reconstruction/floor.h"
 #include "core/util/option_registry.h"
 
 namespace skeltrack {
@@ -113,10 +114,13 @@ GapFillStats FillPlacedGaps(const GapFillOptions& options, TrackResult* result,
 // are the capture's centroids (frames[f][c]), `cameras` in the result's
 // camera order; `snapped`, when given (one per result point), marks the
 // points moved. Returns the frames moved.
+// With `floor` (may be null), from frame `floor_from` on no frame moves to a
+// point more than 10 mm below it (a mirror image's ray).
 int64_t SnapPlacedToRays(const GapFillOptions& options,
                          const std::vector<Camera>& cameras,
                          const std::vector<std::vector<CameraCentroids>>& frames,
-                         TrackResult* result, std::vector<uint8_t>* snapped = nullptr);
+                         TrackResult* result, std::vector<uint8_t>* snapped = nullptr,
+                         const FloorPlane* floor = nullptr, int floor_from = 0);
 
 // The whole offline pass SkeletonTracker runs: `rounds` times
 // FillPlacedGaps, then SnapPlacedToRays on the filled positions; each later
@@ -129,6 +133,7 @@ GapFillStats FillPlacedRuns(const GapFillOptions& options,
                             TrackResult* result,
                             const SegmentRotationFn& segment_rotation = {},
                             std::vector<uint8_t>* filled = nullptr,
-                            std::vector<uint8_t>* snapped = nullptr);
+                            std::vector<uint8_t>* snapped = nullptr,
+                            const FloorPlane* floor = nullptr, int floor_from = 0);
 
 }  // namespace skeltrack

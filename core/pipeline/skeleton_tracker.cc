@@ -279,6 +279,7 @@ class PostureStep : public TrackStep {
   int Run(TrackContext& context) override {
     Loop& L = loop_;
     L.frame = context.current.frame;
+    L.inventory.SetFloor(context.reconstructor.floor());
     L.labels.assign(L.num_labels, LabelEstimate{});
     L.deferred.clear();
     L.fitted_this_frame = false;
@@ -502,6 +503,66 @@ class StaticReflectionStep : public TrackStep {
 
   Loop& loop_;
   StaticReflections reflections_;
+};
+
+// Beyond the paper: once a shiny floor is known (FloorLearner, in the
+// controller), the mirror images of the markers near it: each point of two
+// or more cameras up to 300 mm above the floor, mirrored below it, projects
+// near its image in a camera that sees the reflection; that centroid leaves
+// the two-camera point it made and is held from the rays of the inventory's
+// later steps (a toe's label went onto its reflection's ray). Count:
+// centroids held.
+class FloorMirrorStep : public TrackStep {
+ public:
+  std::string_view Name() const override { return "floor_mirrors"; }
+  int Run(TrackContext& context) override {
+    const std::optional<FloorPlane>& floor = context.reconstructor.floor();
+    if (!floor) return 0;
+    FrameState& current = context.current;
+    const FrameObservations& obs = current.observations;
+    constexpr double kNearFloorMm = 300.0;
+    constexpr int kMinCameras = 2;
+    constexpr double kImagePx = 2.0;
+    std::vector<CentroidRef> mirrors;
+    for (const ReconstructedPoint& point : current.points) {
+      if (point.NumCameras() < kMinCameras) continue;
+      const double height = point.position_in_world_mm.dot(floor->up) - floor->height_mm;
+      if (height <= 0.0 || height > kNearFloorMm) continue;
+      const Eigen::Vector3d mirrored =
+          point.position_in_world_mm - 2.0 * height * floor->up;
+      for (int c = 0; c < obs.NumCameras() && c < context.reconstructor.NumCameras();
+           ++c) {
+        const std::optional<Eigen::Vector2d> pixel =
+            context.reconstructor.camera(c).Project(mirrored);
+        if (!pixel) continue;
+        const double radius = kImagePx * context.reconstructor.ToleranceScale(c);
+        const int j =
+            obs.pixel_index[c].Nearest(*pixel, radius, [](int) { return true; });
+        if (j >= 0) mirrors.push_back({c, j});
+      }
+    }
+    if (mirrors.empty()) return 0;
+    std::vector<uint8_t> on_mirror;
+    for (const CentroidRef& ref : mirrors) {
+      const int owner = current.owners[ref.camera][ref.index];
+      if (owner < 0 || current.points[owner].centroids.size() != 2) continue;
+      on_mirror.resize(current.points.size(), 0);
+      on_mirror[owner] = 1;
+    }
+    if (!on_mirror.empty()) {
+      std::vector<int> old_to_new;
+      RemovePoints(on_mirror, &current.points, &current.owners, &old_to_new);
+      current.RemapPoints(old_to_new);
+    }
+    int held = 0;
+    for (const CentroidRef& ref : mirrors) {
+      int& owner = current.owners[ref.camera][ref.index];
+      if (owner != -1) continue;
+      owner = kReflectionOwner;
+      ++held;
+    }
+    return held;
+  }
 };
 
 // Takes the labels tracking gave into the inventory and drops those off the
@@ -1067,6 +1128,7 @@ TrackResult SkeletonTracker::Run(const std::vector<SeedMarker>& seed,
   steps.push_back(std::make_unique<MergeDuplicatesStep>());
   steps.push_back(std::make_unique<ForeignPairStep>());
   steps.push_back(std::make_unique<StaticReflectionStep>(L));
+  steps.push_back(std::make_unique<FloorMirrorStep>());
   steps.push_back(std::make_unique<SeedStep>());
   steps.push_back(std::make_unique<IdentifyStep>(1));
   steps.push_back(std::make_unique<IdentifyStep>(2));
@@ -1152,8 +1214,10 @@ TrackResult SkeletonTracker::Run(const std::vector<SeedMarker>& seed,
   // the runs between those are filled again.
   std::vector<uint8_t> filled(result.points.size(), 0);
   std::vector<uint8_t> snapped(result.points.size(), 0);
+  const std::optional<FloorPlane> floor = controller.floor();
   L.stats.gap_fill = FillPlacedRuns(options_.gap_fill, capture_.cameras, capture_.frames,
-                                    &result, segment_rotation, &filled, &snapped);
+                                    &result, segment_rotation, &filled, &snapped,
+                                    floor ? &*floor : nullptr, report_.floor_frame);
   for (size_t at = 0; at < filled.size(); ++at) {
     if (filled[at]) L.stats.flags[at] |= kFlagGapFilled;
     if (snapped[at]) L.stats.flags[at] |= kFlagRaySnapped;

@@ -693,6 +693,35 @@ TEST(SkeletonTrackerRealDataTest, VgaCamerasTightenTheirPixelTolerances) {
   EXPECT_GT(now.accuracy, 0.97);
 }
 
+TEST(SkeletonTrackerRealDataTest, HdmShinyFloorsMirrorImagesTakeNoLabel) {
+  // HDM05 mm frames 2600-3799 (walking and squatting) with the model of its
+  // frames 0-2399, 8 cameras, over a shiny floor: 70 % of the markers within
+  // 300 mm of it show their mirror image to each camera above it. Without
+  // the floor the toes' and metatarsals' labels went onto their mirror
+  // images, which triangulate as well as they do, for hundreds of frames.
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kHdmSquat;
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  SimulatorOptions shiny;
+  shiny.floor_reflections = 0.7;
+  const RealCase c = MakeRealCase(trial_path, trial_path, 2600, 1200, 8, 1, 1, shiny);
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  SkeletonTracker tracker(c.sim.capture, DefaultSkeleton(), c.calibration.model, {});
+  const TrackResult result = tracker.Run(c.sim.seed);
+  const Evaluation now =
+      Evaluate(result, c.sim.truth_markers, &c.sim.truth_centroids, &c.sim.capture, {});
+  EXPECT_GE(tracker.report().floor_frame, 0);
+  EXPECT_LT(tracker.report().floor_frame, 100);
+  EXPECT_NEAR(tracker.report().floor_height_mm, 0.0, 3.0);
+  SkeletonTrackerOptions no_floor;
+  no_floor.controller.reconstruction.floor_margin_mm = 0.0;
+  const Evaluation before = TrackAndScore(c, no_floor);
+  ShowRuns({"skeleton", "no floor"}, {now, before});
+  // Measured 98.66 % / 65 swap / 279 ghost label-frames against 97.65 % / 0 /
+  // 1014 without the floor.
+  EXPECT_LT(2 * now.overall.ghost, before.overall.ghost);
+  EXPECT_GT(now.accuracy, before.accuracy + 0.005);
+}
+
 TEST(SkeletonTrackerRealDataTest, KaratesPlacedRunsMeetTheirMeasuredFrames) {
   // CMU 135_02 frames 3000-4199, 6 cameras, rig and corruption draw 2: the
   // left hand's markers are placed by the fitted skeleton for runs of up to

@@ -1,6 +1,7 @@
 skeltrack_add_library(reconstruction
   SOURCES
     epipolar_index.cc
+    floor.cc
     frame_observations.cc
     reconstructed_point.cc
     reconstructor.cc
@@ -24,6 +25,7 @@ skeltrack_add_library(synthetic_scene
 skeltrack_add_test(reconstruction_test
   SOURCES
     epipolar_index_test.cc
+    floor_test.cc
     reconstructor_test.cc
     static_reflections_test.cc
   DEPS skeltrack::reconstruction skeltrack::synthetic_scene)

@@ -52,6 +52,10 @@ const OptionRegistry<ReconstructionOptions>& ReconstructionOptions::Registry() {
        "or "
        "more other cameras is dropped (0: off)",
        "px", &O::foreign_pair_px, 0.0, 100.0},
+      {"floor-margin",
+       "A point this far below a shiny floor found by its mirror images is a floor "
+       "reflection (0: no floor test)",
+       "mm", &O::floor_margin_mm, 0.0, 1e5},
       {"tolerance-focal",
        "A camera of a shorter focal length has its pixel tolerances scaled by focal / "
        "this, to half at most (0: off)",
@@ -176,6 +180,10 @@ std::optional<ReconstructedPoint> Reconstructor::TriangulateWithWorst(
     }
   }
   ReconstructedPoint result;
+  if (floor_ && options_.floor_margin_mm > 0.0 &&
+      point.dot(floor_->up) < floor_->height_mm - options_.floor_margin_mm) {
+    return std::nullopt;  // a mirror image in the floor
+  }
   result.position_in_world_mm = point;
   result.centroids = refs;
   SortByCamera(&result.centroids);

@@ -8,6 +8,7 @@
 
 #include "core/geometry/camera.h"
 #include "core/reconstruction/epipolar_index.h"
+#include "core/reconstruction/floor.h"
 #include "core/reconstruction/frame_observations.h"
 #include "core/reconstruction/reconstructed_point.h"
 #include "core/util/option_registry.h"
@@ -34,6 +35,11 @@ struct ReconstructionOptions {
   // of a point of three or more cameras that does not use that camera is a
   // false match (DropForeignPairs). px, 0 = off.
   double foreign_pair_px = 2.0;
+  // Once a shiny floor is found (FloorLearner: markers' mirror images below
+  // it), a point lower than this below it is a mirror image, not a marker (a
+  // marker's centre is at least its radius above the floor). mm, 0 = no
+  // floor test.
+  double floor_margin_mm = 10.0;
   // The pixel tolerances above are for cameras of this focal length or
   // longer (1.3 MP sensors over a few metres: 700-900 px). A camera with a
   // shorter one (a 640 x 480 sensor: ~400 px) sees the same spacing of
@@ -68,6 +74,7 @@ class Reconstructor {
   const std::vector<Camera>& cameras() const { return cameras_; }
   const ReconstructionOptions& options() const { return options_; }
   int NumCameras() const { return static_cast<int>(cameras_.size()); }
+  const Camera& camera(int c) const { return cameras_[c]; }
 
   // N-view linear triangulation of the given centroids (>= 2, one per camera)
   // in normalised coordinates, reweighted by depth so that it minimises
@@ -132,6 +139,10 @@ class Reconstructor {
 
   // Focal length of a camera (mean of fx, fy), px.
   double FocalPx(int camera) const { return focal_px_[camera]; }
+  // Points lower than floor_margin_mm below `floor` are not reconstructed
+  // (nullopt: no floor test).
+  void SetFloor(std::optional<FloorPlane> floor) { floor_ = floor; }
+  const std::optional<FloorPlane>& floor() const { return floor_; }
   // The factor, in (0.5, 1], of a camera's pixel tolerances
   // (tolerance_focal_px).
   double ToleranceScale(int camera) const { return tolerance_scale_[camera]; }
@@ -168,6 +179,7 @@ class Reconstructor {
   ReconstructionOptions options_;
   std::vector<double> focal_px_;
   std::vector<double> tolerance_scale_;
+  std::optional<FloorPlane> floor_;
   std::vector<CameraPairGeometry> pairs_;  // a < b
 };
 

@@ -477,6 +477,44 @@ TEST(Simulator, RealCmuKarateTrialHasPlausibleVisibility) {
   }
 }
 
+// A shiny floor: the markers up to floor_reflection_height_mm above the
+// trial's ground plane (z = 0 here) show their mirror images, below it, to
+// the cameras; the rest of the capture is as without it.
+TEST(Simulator, AShinyFloorMirrorsTheMarkersNearIt) {
+  const std::filesystem::path trial_path =
+      std::filesystem::path(SKELTRACK_SHARED_DATA_DIR) / "mocaprecovery_numediart" /
+      "135_02.c3d";
+  if (!std::filesystem::exists(trial_path))
+    GTEST_SKIP() << "no shared data: " << trial_path;
+  MarkerSet set = CmuMarkerSet();
+  const MarkerTrajectories markers =
+      SelectTrialMarkers(ReadTrajectories(trial_path), &set, 0, 40);
+  const Eigen::Vector3d up = DetectUpAxis(markers, &set);
+  const std::vector<Camera> cameras =
+      GenerateRig(ComputeMotionVolume(markers, up), RigOptions{});
+  SimulatorOptions options = CleanOptions();
+  const Simulation matte = Simulate(markers, set, cameras, options);
+  options.floor_reflections = 1.0;
+  const Simulation shiny = Simulate(markers, set, cameras, options);
+  EXPECT_EQ(matte.stats.ghost_centroids, 0);
+  EXPECT_GT(shiny.stats.ghost_centroids, 40 * 4);
+  EXPECT_EQ(shiny.stats.seen, matte.stats.seen);
+  for (const TruthCentroid& row : shiny.truth_centroids.rows) {
+    if (row.label != "ghost") continue;
+    // The image of a marker near the floor, mirrored in it.
+    double best = 1e9;
+    for (int m = 0; m < markers.NumMarkers(); ++m) {
+      if (!markers.Valid(row.frame, m)) continue;
+      Eigen::Vector3d p = markers.Position(row.frame, m);
+      if (p.z() > options.floor_reflection_height_mm) continue;
+      p.z() = -p.z();
+      if (const auto px = cameras[row.camera].Project(p))
+        best = std::min(best, (*px - row.position_px).norm());
+    }
+    EXPECT_LT(best, 1e-6) << "frame " << row.frame << " camera " << row.camera;
+  }
+}
+
 TEST(Simulator, YUpTrcTrialIsFilmedAroundItsVerticalAxis) {
   const std::filesystem::path trial_path =
       std::filesystem::path(SKELTRACK_SHARED_DATA_DIR) / "btkdata" / "TRCSamples" /

@@ -56,6 +56,12 @@ const OptionRegistry<SimulatorOptions>& SimulatorOptions::Registry() {
        &O::dropout_probability, 0.0, 1.0},
       {"random-ghosts", "mean number of random ghost reflections per camera per frame",
        "", &O::random_ghosts_per_frame, 0.0, 100.0},
+      {"floor-reflections",
+       "probability that a marker near a shiny floor shows its mirror image to a camera "
+       "in one frame",
+       "", &O::floor_reflections, 0.0, 1.0},
+      {"floor-reflection-height", "markers up to this high above the floor mirror in it",
+       "mm", &O::floor_reflection_height_mm, 0.0, 1e5},
       {"static-ghosts", "number of fixed reflective spots in the room (triangulate)", "",
        &O::static_ghosts, 0, 1000},
       {"static-ghost-visibility", "probability that a static ghost is in a camera's view",
@@ -256,6 +262,16 @@ Simulation Simulate(const MarkerTrajectories& markers, const MarkerSet& marker_s
 
   std::vector<Eigen::Vector3d> camera_centers(num_cameras);
   for (int c = 0; c < num_cameras; ++c) camera_centers[c] = cameras[c].CenterInWorld();
+  // The shiny floor's plane: up . x = floor_height.
+  double floor_height = 0.0;
+  if (options.floor_reflections > 0.0) {
+    for (int f = 0; f < num_frames; ++f) {
+      for (int m = 0; m < num_markers; ++m) {
+        if (markers.Valid(f, m))
+          floor_height = std::min(floor_height, markers.Position(f, m).dot(up) - 10.0);
+      }
+    }
+  }
   const double cos_max_view = std::cos(options.max_view_angle_deg * M_PI / 180.0);
 
   SimulationStats& stats = sim.stats;
@@ -274,11 +290,14 @@ Simulation Simulate(const MarkerTrajectories& markers, const MarkerSet& marker_s
   int64_t seen_camera_sum = 0;
   int64_t seen1 = 0, seen2 = 0, seen3 = 0;
 
+  // Per camera, this frame's images of markers mirrored in the floor.
+  std::vector<std::vector<Eigen::Vector2d>> reflections(num_cameras);
   for (int f = 0; f < num_frames; ++f) {
     SimRandom random(static_cast<uint64_t>(options.seed), static_cast<uint64_t>(f) + 1,
                      1);
     BuildOccluders(parts, *joints, f, &solids);
     for (auto& b : blobs) b.clear();
+    for (auto& r : reflections) r.clear();
     merged_groups.clear();
     for (int m = 0; m < num_markers; ++m) {
       if (!markers.Valid(f, m)) continue;
@@ -342,6 +361,19 @@ Simulation Simulate(const MarkerTrajectories& markers, const MarkerSet& marker_s
         }
         ++stats.seen;
         blobs[c].push_back({*px, m});
+      }
+      if (options.floor_reflections > 0.0) {
+        const double height = p.dot(up) - floor_height;
+        if (height >= 0.0 && height <= options.floor_reflection_height_mm) {
+          const Eigen::Vector3d mirrored = p - 2.0 * height * up;
+          for (int c = 0; c < num_cameras; ++c) {
+            if (camera_centers[c].dot(up) <= floor_height) continue;
+            if (!random.Bernoulli(options.floor_reflections)) continue;
+            const std::optional<Eigen::Vector2d> px = cameras[c].Project(mirrored);
+            if (!px || !cameras[c].InImage(*px, options.image_margin_px)) continue;
+            reflections[c].push_back(*px);
+          }
+        }
       }
     }
 
@@ -417,6 +449,13 @@ Simulation Simulate(const MarkerTrajectories& markers, const MarkerSet& marker_s
             cameras[c].Project(sim.static_ghosts_in_world[g]);
         if (!px || !cameras[c].InImage(*px, options.image_margin_px)) continue;
         Eigen::Vector2d noisy = *px;
+        noisy.x() += random.Normal(0.0, options.centroid_noise_px);
+        noisy.y() += random.Normal(0.0, options.centroid_noise_px);
+        out.push_back({noisy, kGhostBlob});
+        ++stats.ghost_centroids;
+      }
+      for (const Eigen::Vector2d& px : reflections[c]) {
+        Eigen::Vector2d noisy = px;
         noisy.x() += random.Normal(0.0, options.centroid_noise_px);
         noisy.y() += random.Normal(0.0, options.centroid_noise_px);
         out.push_back({noisy, kGhostBlob});

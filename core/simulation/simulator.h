@@ -35,6 +35,14 @@ struct SimulatorOptions {
   double static_ghost_visibility = 0.6;
   // Probability that a static ghost flickers off in one frame, [0, 1].
   double static_ghost_flicker = 0.05;
+  // A shiny floor: probability that a marker within floor_reflection_height_mm
+  // of the floor shows its mirror image (below the floor, where it
+  // triangulates consistently) to a camera above the floor in one frame,
+  // [0, 1]; 0: a matte floor. The floor is the world's plane through the
+  // origin across the trial's up axis (a lab's ground plane), or the lowest
+  // marker's height when markers go below it.
+  double floor_reflections = 0.0;
+  double floor_reflection_height_mm = 300.0;
   // Blobs whose images come closer than this merge into one centroid at their
   // mean (truth label merged:A+B), px.
   double merge_distance_px = 2.0;

@@ -141,6 +141,14 @@ TrackResult TrackController::Run(const std::vector<SeedMarker>& seed,
   const int num_labels = static_cast<int>(labels_.size());
   Tracker3d tracker_3d(num_labels, options_.tracking_3d);
 
+  // A shiny floor mirrors the markers near it: once their mirror images
+  // give its height, points below it are not reconstructed.
+  reconstructor_.SetFloor(std::nullopt);
+  std::optional<FloorLearner> floor_learner;
+  if (options_.reconstruction.floor_margin_mm > 0.0) {
+    if (const std::optional<Eigen::Vector3d> up = WorldUpFromCameras(capture_.cameras))
+      floor_learner.emplace(*up);
+  }
   report_ = TrackReport{};
   report_.mode = "no-skeleton";
   report_.num_frames = num_frames;
@@ -202,6 +210,16 @@ TrackResult TrackController::Run(const std::vector<SeedMarker>& seed,
       if (current->flagged[label] || current->points[p].NumCameras() < 3) ++flagged;
     }
     for (int label : tracker_3d.EndFrame(f)) report_.lost.emplace_back(labels_[label], f);
+    if (floor_learner && !floor_learner->Floor()) {
+      floor_learner->Observe(current->points);
+      if (const std::optional<FloorPlane>& floor = floor_learner->Floor()) {
+        reconstructor_.SetFloor(floor);
+        report_.floor_frame = f;
+        report_.floor_height_mm = floor->height_mm;
+        LOG(INFO) << "frame " << f << ": a shiny floor at " << floor->height_mm
+                  << " mm mirrors markers; points below it are left out";
+      }
+    }
     report_.counts.push_back(std::move(counts));
     report_.centroids.push_back(current->observations.TotalCentroids());
     report_.points.push_back(static_cast<int>(current->points.size()));

@@ -119,6 +119,8 @@ class TrackController {
   // Replaces the steps (default: MakeBaselineSteps()).
   void SetSteps(std::vector<std::unique_ptr<TrackStep>> steps);
 
+  // The shiny floor the last Run found (TrackReport::floor_frame), or nullopt.
+  const std::optional<FloorPlane>& floor() const { return reconstructor_.floor(); }
   // Runs the trial; `seed` labels frame 0. `stop` may be null.
   TrackResult Run(const std::vector<SeedMarker>& seed,
                   const TrackProgressCallback& progress = {},

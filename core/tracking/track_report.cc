@@ -37,6 +37,12 @@ void WriteTrackReportJson(const std::filesystem::path& path, const TrackReport& 
     lost.push_back({{"label", label}, {"frame", frame}});
   }
   json["lost"] = lost;
+  if (report.floor_frame >= 0) {
+    json["shiny_floor"] = {{"found_at_frame", report.floor_frame},
+                           {"height_mm", report.floor_height_mm}};
+  } else {
+    json["shiny_floor"] = nullptr;
+  }
   nlohmann::ordered_json totals, seconds;
   for (size_t s = 0; s < report.step_names.size(); ++s) {
     totals[report.step_names[s]] = report.Total(report.step_names[s]);

@@ -23,6 +23,10 @@ struct TrackReport {
   std::vector<std::string> seeds_not_found;  // seed labels with no point near
   std::vector<std::string> labels_not_seeded;  // marker-set labels absent from the seed
   std::vector<std::pair<std::string, int>> lost;  // label, frame it was lost for good
+  // A shiny floor found by its mirror images (FloorLearner): the frame and
+  // its height along the world's up axis; floor_frame -1 when none.
+  int floor_frame = -1;
+  double floor_height_mm = 0.0;
   std::vector<std::pair<std::string, std::string>> settings;  // option name, value
   int num_frames = 0;                                         // frames of the trial
   int frames_processed = 0;  // frames done (fewer when stopped)

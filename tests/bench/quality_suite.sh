@@ -4,7 +4,8 @@
 # lab and marker set (the OptiTrack Plug-in-Gait tennis serve), 2 of a
 # sparse rig (4 cameras), 4 at half the rate (60 Hz: every other frame of
 # the 120 Hz trials), 2 on VGA cameras (640 x 480) and 4 walks of two more
-# labs and marker sets (OptiTrack's 36 markers, Vicon Plug-in-Gait), simulated from the labelled trials of ../shared/data
+# labs and marker sets (OptiTrack's 36 markers, Vicon Plug-in-Gait) and 2
+# over a shiny floor (the markers near it mirrored in it), simulated from the labelled trials of ../shared/data
 # with the project's simulator.
 #
 #   tests/bench/quality_suite.sh make [WORK]         models and captures (once)
@@ -93,6 +94,8 @@ m36_8|gait|m36|--trial $mocap36 --cameras 8
 m36_6|gait|m36|--trial $mocap36 --cameras 6 --rig-seed 2 --seed 2
 pig_8|gait|pig|--trial $pig_walk --cameras 8
 pig_6|gait|pig|--trial $pig_walk --cameras 6 --rig-seed 2 --seed 2
+mm_8floor|floor|mm|$mm --cameras 8 --floor-reflections 0.7
+cmu_8floor|floor|cmu|$cmu $part --cameras 8 --floor-reflections 0.7
 EOF
 }
 
@@ -177,7 +180,7 @@ def cell(r):
     return f"{100 * float(r['accuracy']):.2f} % / {r['swaps']} / {r['ghosts']}"
 for name in names:
     print(f"{name:16s} " + " | ".join(f"{cell(i[name]):22s}" if name in i else "-" for i in index))
-for suite in ("tuned", "other", "lab", "sparse", "rate", "vga", "gait"):
+for suite in ("tuned", "other", "lab", "sparse", "rate", "vga", "gait", "floor"):
     line = []
     for i in index:
         rows = [r for r in i.values() if r["suite"] == suite]
