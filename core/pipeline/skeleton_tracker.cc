@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <functional>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -388,6 +389,39 @@ class ForeignPairStep : public TrackStep {
   }
 };
 
+// Takes `images` (reflections' images) out of the frame: the two-camera
+// points they made are dropped (their count added to `points_dropped`, may
+// be null) and the free ones are held (kReflectionOwner) from the rays of
+// the inventory's later steps; returns the images held, which `on_held`
+// (may be empty) sees one by one.
+int HoldReflectionImages(const std::vector<CentroidRef>& images, FrameState* current,
+                         int64_t* points_dropped,
+                         const std::function<void(const CentroidRef&)>& on_held = {}) {
+  std::vector<uint8_t> on_reflection;
+  for (const CentroidRef& ref : images) {
+    const int owner = current->owners[ref.camera][ref.index];
+    if (owner < 0 || current->points[owner].centroids.size() != 2) continue;
+    on_reflection.resize(current->points.size(), 0);
+    on_reflection[owner] = 1;
+  }
+  if (!on_reflection.empty()) {
+    std::vector<int> old_to_new;
+    const int dropped =
+        RemovePoints(on_reflection, &current->points, &current->owners, &old_to_new);
+    if (points_dropped != nullptr) *points_dropped += dropped;
+    current->RemapPoints(old_to_new);
+  }
+  int held = 0;
+  for (const CentroidRef& ref : images) {
+    int& owner = current->owners[ref.camera][ref.index];
+    if (owner != -1) continue;
+    owner = kReflectionOwner;
+    ++held;
+    if (on_held) on_held(ref);
+  }
+  return held;
+}
+
 // Beyond the paper: the images of static reflections (StaticReflections)
 // leave the two-camera points they made and are held from the rays of the
 // inventory's later steps; the labels of the frame before tell which spots a
@@ -418,28 +452,11 @@ class StaticReflectionStep : public TrackStep {
     }
     const std::vector<CentroidRef>& images = reflections_.ReflectionImages();
     ReflectionMaskCounts& counts = loop_.stats.reflections;
-    std::vector<uint8_t> on_reflection;
-    for (const CentroidRef& ref : images) {
-      const int owner = current.owners[ref.camera][ref.index];
-      if (owner < 0 || current.points[owner].centroids.size() != 2) continue;
-      on_reflection.resize(current.points.size(), 0);
-      on_reflection[owner] = 1;
-    }
-    if (!on_reflection.empty()) {
-      std::vector<int> old_to_new;
-      counts.points_dropped +=
-          RemovePoints(on_reflection, &current.points, &current.owners, &old_to_new);
-      current.RemapPoints(old_to_new);
-    }
-    int held = 0;
-    for (const CentroidRef& ref : images) {
-      int& owner = current.owners[ref.camera][ref.index];
-      if (owner != -1) continue;
-      owner = kReflectionOwner;
-      ++held;
-      if (loop_.TruthMarker(current.frame, ref.camera, ref.index) >= 0)
-        ++counts.marker_images_held;
-    }
+    const int held = HoldReflectionImages(
+        images, &current, &counts.points_dropped, [&](const CentroidRef& ref) {
+          if (loop_.TruthMarker(current.frame, ref.camera, ref.index) >= 0)
+            ++counts.marker_images_held;
+        });
     counts.images_held += held;
     return held;
   }
@@ -541,27 +558,7 @@ class FloorMirrorStep : public TrackStep {
         if (j >= 0) mirrors.push_back({c, j});
       }
     }
-    if (mirrors.empty()) return 0;
-    std::vector<uint8_t> on_mirror;
-    for (const CentroidRef& ref : mirrors) {
-      const int owner = current.owners[ref.camera][ref.index];
-      if (owner < 0 || current.points[owner].centroids.size() != 2) continue;
-      on_mirror.resize(current.points.size(), 0);
-      on_mirror[owner] = 1;
-    }
-    if (!on_mirror.empty()) {
-      std::vector<int> old_to_new;
-      RemovePoints(on_mirror, &current.points, &current.owners, &old_to_new);
-      current.RemapPoints(old_to_new);
-    }
-    int held = 0;
-    for (const CentroidRef& ref : mirrors) {
-      int& owner = current.owners[ref.camera][ref.index];
-      if (owner != -1) continue;
-      owner = kReflectionOwner;
-      ++held;
-    }
-    return held;
+    return HoldReflectionImages(mirrors, &current, nullptr);
   }
 };
 

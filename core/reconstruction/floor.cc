@@ -9,22 +9,14 @@ namespace skeltrack {
 std::optional<Eigen::Vector3d> WorldUpFromCameras(const std::vector<Camera>& cameras) {
   if (cameras.empty()) return std::nullopt;
   Eigen::Vector3d image_up = Eigen::Vector3d::Zero();
-  Eigen::Vector3d centres = Eigen::Vector3d::Zero();
-  for (const Camera& camera : cameras) {
+  for (const Camera& camera : cameras)
     image_up += camera.cam_from_world_rotation.transpose() * Eigen::Vector3d(0, -1, 0);
-    centres += camera.CenterInWorld();
-  }
   if (image_up.norm() < 1e-9) return std::nullopt;
   image_up.normalize();
   int axis = 0;
   image_up.cwiseAbs().maxCoeff(&axis);
   if (std::abs(image_up[axis]) < std::cos(30.0 * M_PI / 180.0)) return std::nullopt;
-  const Eigen::Vector3d up =
-      Eigen::Vector3d::Unit(axis) * (image_up[axis] > 0.0 ? 1.0 : -1.0);
-  // The cameras look at the volume from above it, or level with it: not
-  // from below the floor.
-  (void)centres;
-  return up;
+  return Eigen::Vector3d::Unit(axis) * (image_up[axis] > 0.0 ? 1.0 : -1.0);
 }
 
 FloorLearner::FloorLearner(const Eigen::Vector3d& up) : up_(up.normalized()) {

@@ -17,8 +17,8 @@ struct FloorPlane {
 
 // The world's up direction as the rig has it: the world axis (+-x, +-y or
 // +-z) the cameras' image "up" directions agree on (their mean within 30 deg
-// of it), the cameras above the volume on average (Vicon and Qualisys worlds
-// are z up, OptiTrack's y up). nullopt when they do not agree.
+// of it; Vicon and Qualisys worlds are z up, OptiTrack's y up). nullopt when
+// they do not agree.
 std::optional<Eigen::Vector3d> WorldUpFromCameras(const std::vector<Camera>& cameras);
 
 // Beyond the paper: a shiny floor mirrors the markers near it, and each
