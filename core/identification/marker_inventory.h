@@ -359,8 +359,8 @@ class MarkerInventory {
   MarkerInventory(std::vector<Camera> cameras, const InventoryOptions& options);
 
   const InventoryOptions& options() const { return options_; }
-  // A shiny floor (FloorLearner): no label goes onto a camera's ray below it
-  // (its mirror image's ray). nullopt: no floor.
+  // A shiny floor (FloorLearner): no label goes onto a camera's ray at a
+  // point lower than 3 mm above it (a mirror image's ray). nullopt: no floor.
   void SetFloor(const std::optional<FloorPlane>& floor) { floor_ = floor; }
 
   // Where a label is expected in this frame: its kinematic prediction from
@@ -644,7 +644,8 @@ class MarkerInventory {
   static bool Reliable(const LabelEstimate& estimate);
 
  private:
-  // Whether a point lies below the floor by more than kBelowFloorMm.
+  // Whether a point lies lower than 3 mm above the floor (a marker's centre
+  // is its radius above it).
   bool BelowFloor(const Eigen::Vector3d& p) const;
   std::optional<FloorPlane> floor_;
   // SegmentFilled in place of `position` (ModelPosition's; `carried_local`:

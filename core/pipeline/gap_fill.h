@@ -115,7 +115,7 @@ GapFillStats FillPlacedGaps(const GapFillOptions& options, TrackResult* result,
 // camera order; `snapped`, when given (one per result point), marks the
 // points moved. Returns the frames moved.
 // With `floor` (may be null), from frame `floor_from` on no frame moves to a
-// point more than 10 mm below it (a mirror image's ray).
+// point lower than 3 mm above it (a mirror image's ray).
 int64_t SnapPlacedToRays(const GapFillOptions& options,
                          const std::vector<Camera>& cameras,
                          const std::vector<std::vector<CameraCentroids>>& frames,

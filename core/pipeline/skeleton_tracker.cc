@@ -524,13 +524,16 @@ class StaticReflectionStep : public TrackStep {
 
 // Beyond the paper: once a shiny floor is known (FloorLearner, in the
 // controller), the mirror images of the markers near it: each point of two
-// or more cameras up to 300 mm above the floor, mirrored below it, projects
-// near its image in a camera that sees the reflection; that centroid leaves
+// or more cameras up to 300 mm above the floor, and each label's kinematic
+// prediction there (the markers no two cameras reconstruct now), mirrored
+// below it, projects near its image (2 and 3 px) in a camera that sees the
+// reflection; that centroid leaves
 // the two-camera point it made and is held from the rays of the inventory's
 // later steps (a toe's label went onto its reflection's ray). Count:
 // centroids held.
 class FloorMirrorStep : public TrackStep {
  public:
+  explicit FloorMirrorStep(Loop& loop) : loop_(loop) {}
   std::string_view Name() const override { return "floor_mirrors"; }
   int Run(TrackContext& context) override {
     const std::optional<FloorPlane>& floor = context.reconstructor.floor();
@@ -540,26 +543,40 @@ class FloorMirrorStep : public TrackStep {
     constexpr double kNearFloorMm = 300.0;
     constexpr int kMinCameras = 2;
     constexpr double kImagePx = 2.0;
+    // A label's kinematic prediction is further off than a point: its
+    // mirror's image is looked for this much wider.
+    constexpr double kPredictedImagePx = 3.0;
     std::vector<CentroidRef> mirrors;
-    for (const ReconstructedPoint& point : current.points) {
-      if (point.NumCameras() < kMinCameras) continue;
-      const double height = point.position_in_world_mm.dot(floor->up) - floor->height_mm;
-      if (height <= 0.0 || height > kNearFloorMm) continue;
-      const Eigen::Vector3d mirrored =
-          point.position_in_world_mm - 2.0 * height * floor->up;
+    auto mirror = [&](const Eigen::Vector3d& p, double image_px) {
+      const double height = p.dot(floor->up) - floor->height_mm;
+      if (height <= 0.0 || height > kNearFloorMm) return;
+      const Eigen::Vector3d mirrored = p - 2.0 * height * floor->up;
       for (int c = 0; c < obs.NumCameras() && c < context.reconstructor.NumCameras();
            ++c) {
         const std::optional<Eigen::Vector2d> pixel =
             context.reconstructor.camera(c).Project(mirrored);
         if (!pixel) continue;
-        const double radius = kImagePx * context.reconstructor.ToleranceScale(c);
+        const double radius = image_px * context.reconstructor.ToleranceScale(c);
         const int j =
             obs.pixel_index[c].Nearest(*pixel, radius, [](int) { return true; });
         if (j >= 0) mirrors.push_back({c, j});
       }
+    };
+    for (const ReconstructedPoint& point : current.points) {
+      if (point.NumCameras() >= kMinCameras) mirror(point.position_in_world_mm, kImagePx);
+    }
+    // The markers no two cameras reconstruct now: where their labels go.
+    const LabelHistory& history = loop_.history;
+    for (int l = 0; l < history.NumLabels(); ++l) {
+      if (history.Depth(l) < 2) continue;
+      if (const std::optional<Eigen::Vector3d> predicted = history.Predict(l))
+        mirror(*predicted, kPredictedImagePx);
     }
     return HoldReflectionImages(mirrors, &current, nullptr);
   }
+
+ private:
+  Loop& loop_;
 };
 
 // Takes the labels tracking gave into the inventory and drops those off the
@@ -1125,7 +1142,7 @@ TrackResult SkeletonTracker::Run(const std::vector<SeedMarker>& seed,
   steps.push_back(std::make_unique<MergeDuplicatesStep>());
   steps.push_back(std::make_unique<ForeignPairStep>());
   steps.push_back(std::make_unique<StaticReflectionStep>(L));
-  steps.push_back(std::make_unique<FloorMirrorStep>());
+  steps.push_back(std::make_unique<FloorMirrorStep>(L));
   steps.push_back(std::make_unique<SeedStep>());
   steps.push_back(std::make_unique<IdentifyStep>(1));
   steps.push_back(std::make_unique<IdentifyStep>(2));

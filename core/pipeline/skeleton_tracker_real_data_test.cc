@@ -716,7 +716,7 @@ TEST(SkeletonTrackerRealDataTest, HdmShinyFloorsMirrorImagesTakeNoLabel) {
   no_floor.controller.reconstruction.floor_margin_mm = 0.0;
   const Evaluation before = TrackAndScore(c, no_floor);
   ShowRuns({"skeleton", "no floor"}, {now, before});
-  // Measured 98.66 % / 65 swap / 279 ghost label-frames against 97.65 % / 0 /
+  // Measured 98.99 % / 6 swap / 199 ghost label-frames against 97.65 % / 0 /
   // 1014 without the floor.
   EXPECT_LT(2 * now.overall.ghost, before.overall.ghost);
   EXPECT_GT(now.accuracy, before.accuracy + 0.005);
