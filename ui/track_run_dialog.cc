@@ -1,7 +1,5 @@
 #include "ui/track_run_dialog.h"
 
-#include <glog/logging.h>
-
 #include <QDialogButtonBox>
 #include <QFileDialog>
 #include <QFormLayout>
@@ -47,7 +45,7 @@ TrackRunOutcome RunTrackJob(std::shared_ptr<const CaptureSnapshot> capture,
     std::string seed_note;
     const std::vector<SeedMarker> seed =
         LoadSeedForCapture(request.seed, capture->capture.mm_per_unit, &seed_note);
-    if (!seed_note.empty()) LOG(WARNING) << seed_note;
+    if (!seed_note.empty()) outcome.log += QString::fromStdString(seed_note) + "\n";
     std::vector<std::string> labels;
     for (const MarkerDefinition& m : set.markers) labels.push_back(m.label);
     TrackController controller(capture->capture, labels, request.options);

@@ -406,10 +406,7 @@ MarkerInventory::MarkerInventory(std::vector<Camera> cameras,
 }
 
 bool MarkerInventory::BelowFloor(const Eigen::Vector3d& p) const {
-  // A marker's centre is its radius (7 mm or more) above the floor; a ray's
-  // point nearer than this is a mirror image's (its depth is the placement's).
-  constexpr double kMinHeightMm = 3.0;
-  return floor_ && p.dot(floor_->up) < floor_->height_mm + kMinHeightMm;
+  return floor_ && floor_->TooLowForAMarker(p);
 }
 
 bool MarkerInventory::Reliable(const LabelEstimate& estimate) {

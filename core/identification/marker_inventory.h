@@ -644,8 +644,7 @@ class MarkerInventory {
   static bool Reliable(const LabelEstimate& estimate);
 
  private:
-  // Whether a point lies lower than 3 mm above the floor (a marker's centre
-  // is its radius above it).
+  // FloorPlane::TooLowForAMarker of the floor, if any.
   bool BelowFloor(const Eigen::Vector3d& p) const;
   std::optional<FloorPlane> floor_;
   // SegmentFilled in place of `position` (ModelPosition's; `carried_local`:

@@ -352,9 +352,7 @@ int64_t SnapPlacedToRays(const GapFillOptions& options,
         taken[l].resize(1);
         p = nearest(1);
       }
-      constexpr double kMinHeightMm = 3.0;  // as MarkerInventory's rays
-      if (floor != nullptr && f >= floor_from &&
-          p.dot(floor->up) < floor->height_mm + kMinHeightMm)
+      if (floor != nullptr && f >= floor_from && floor->TooLowForAMarker(p))
         continue;  // a mirror image's ray
       point.position_mm = p;
       point.source = MarkerSource::kMonocular;

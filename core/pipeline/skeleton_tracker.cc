@@ -548,9 +548,9 @@ class FloorMirrorStep : public TrackStep {
     constexpr double kPredictedImagePx = 3.0;
     std::vector<CentroidRef> mirrors;
     auto mirror = [&](const Eigen::Vector3d& p, double image_px) {
-      const double height = p.dot(floor->up) - floor->height_mm;
+      const double height = floor->HeightOf(p);
       if (height <= 0.0 || height > kNearFloorMm) return;
-      const Eigen::Vector3d mirrored = p - 2.0 * height * floor->up;
+      const Eigen::Vector3d mirrored = floor->Mirror(p);
       for (int c = 0; c < obs.NumCameras() && c < context.reconstructor.NumCameras();
            ++c) {
         const std::optional<Eigen::Vector2d> pixel =

@@ -718,7 +718,7 @@ TEST(SkeletonTrackerRealDataTest, HdmShinyFloorsMirrorImagesTakeNoLabel) {
   ShowRuns({"skeleton", "no floor"}, {now, before});
   // Measured 98.99 % / 6 swap / 199 ghost label-frames against 97.65 % / 0 /
   // 1014 without the floor.
-  EXPECT_LT(2 * now.overall.ghost, before.overall.ghost);
+  EXPECT_LT(4 * now.overall.ghost, before.overall.ghost);
   EXPECT_GT(now.accuracy, before.accuracy + 0.005);
 }
 

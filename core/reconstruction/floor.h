@@ -13,6 +13,19 @@ namespace skeltrack {
 struct FloorPlane {
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   double height_mm = 0.0;
+
+  // A marker's centre is its radius (7 mm or more) above the floor: a point a
+  // camera's ray gives (its depth along the ray a placement's) lower than
+  // this above it is a mirror image's.
+  static constexpr double kMinMarkerHeightMm = 3.0;
+
+  double HeightOf(const Eigen::Vector3d& p) const { return p.dot(up) - height_mm; }
+  Eigen::Vector3d Mirror(const Eigen::Vector3d& p) const {
+    return p - 2.0 * HeightOf(p) * up;
+  }
+  bool TooLowForAMarker(const Eigen::Vector3d& p) const {
+    return HeightOf(p) < kMinMarkerHeightMm;
+  }
 };
 
 // The world's up direction as the rig has it: the world axis (+-x, +-y or

@@ -17,6 +17,15 @@ ReconstructedPoint PointAt(const Eigen::Vector3d& x) {
   return p;
 }
 
+TEST(FloorTest, APlaneMirrorsAndBoundsTheMarkers) {
+  const FloorPlane floor{Eigen::Vector3d::UnitY(), 20.0};
+  EXPECT_DOUBLE_EQ(floor.HeightOf(Eigen::Vector3d(5, 70, 9)), 50.0);
+  EXPECT_LT((floor.Mirror(Eigen::Vector3d(5, 70, 9)) - Eigen::Vector3d(5, -30, 9)).norm(),
+            1e-12);
+  EXPECT_TRUE(floor.TooLowForAMarker(Eigen::Vector3d(0, 22, 0)));
+  EXPECT_FALSE(floor.TooLowForAMarker(Eigen::Vector3d(0, 24, 0)));
+}
+
 TEST(FloorTest, TheRigSaysWhichWayIsUp) {
   const std::optional<Eigen::Vector3d> up = WorldUpFromCameras(MakeCameraRing(6));
   ASSERT_TRUE(up.has_value());

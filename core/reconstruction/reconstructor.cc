@@ -181,7 +181,7 @@ std::optional<ReconstructedPoint> Reconstructor::TriangulateWithWorst(
   }
   ReconstructedPoint result;
   if (floor_ && options_.floor_margin_mm > 0.0 &&
-      point.dot(floor_->up) < floor_->height_mm - options_.floor_margin_mm) {
+      floor_->HeightOf(point) < -options_.floor_margin_mm) {
     return std::nullopt;  // a mirror image in the floor
   }
   result.position_in_world_mm = point;

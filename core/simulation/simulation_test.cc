@@ -440,10 +440,14 @@ MarkerSet CmuMarkerSet() {
                            : ResourceDir() / "subject" / "default_markerset.toml");
 }
 
+// CMU 135_02 (karate) in ../shared/data.
+std::filesystem::path CmuKarateTrial() {
+  return std::filesystem::path(SKELTRACK_SHARED_DATA_DIR) / "mocaprecovery_numediart" /
+         "135_02.c3d";
+}
+
 TEST(Simulator, RealCmuKarateTrialHasPlausibleVisibility) {
-  const std::filesystem::path trial_path =
-      std::filesystem::path(SKELTRACK_SHARED_DATA_DIR) / "mocaprecovery_numediart" /
-      "135_02.c3d";
+  const std::filesystem::path trial_path = CmuKarateTrial();
   if (!std::filesystem::exists(trial_path))
     GTEST_SKIP() << "no shared data: " << trial_path;
   MarkerSet set = CmuMarkerSet();
@@ -481,9 +485,7 @@ TEST(Simulator, RealCmuKarateTrialHasPlausibleVisibility) {
 // trial's ground plane (z = 0 here) show their mirror images, below it, to
 // the cameras; the rest of the capture is as without it.
 TEST(Simulator, AShinyFloorMirrorsTheMarkersNearIt) {
-  const std::filesystem::path trial_path =
-      std::filesystem::path(SKELTRACK_SHARED_DATA_DIR) / "mocaprecovery_numediart" /
-      "135_02.c3d";
+  const std::filesystem::path trial_path = CmuKarateTrial();
   if (!std::filesystem::exists(trial_path))
     GTEST_SKIP() << "no shared data: " << trial_path;
   MarkerSet set = CmuMarkerSet();
