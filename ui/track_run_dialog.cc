@@ -73,6 +73,8 @@ TrackRunOutcome RunTrackJob(std::shared_ptr<const CaptureSnapshot> capture,
           QStringLiteral("seed %1: no reconstructed marker near it in frame 0\n")
               .arg(QString::fromStdString(label));
     }
+    for (const std::string& note : SuspectCameraNotes(report))
+      outcome.log += QString::fromStdString(note) + QLatin1Char('\n');
     for (const auto& [label, frame] : report.lost) {
       outcome.log += QStringLiteral("%1 lost at frame %2\n")
                          .arg(QString::fromStdString(label))

@@ -131,6 +131,8 @@ int RunTrack(const TrackCommandOptions& options, std::ostream& out, std::ostream
           "starts as missing\n",
           label, options.tracking.seed_tolerance_mm);
     }
+    for (const std::string& note : SuspectCameraNotes(report))
+      err << "skeltrack track: warning: " << note << "\n";
     const std::filesystem::path dir(options.output);
     std::filesystem::create_directories(dir);
     WriteMarkersCsv(dir / "markers.csv", result);

@@ -84,6 +84,8 @@ int RunTrackWithModel(const TrackCommandOptions& options, std::ostream& out,
         label, tracker_options.controller.seed_tolerance_mm);
   }
 
+  for (const std::string& note : SuspectCameraNotes(report))
+    err << "skeltrack track: warning: " << note << "\n";
   for (const SkeletonTrackStats::Discovered& d : stats.discovered) {
     err << fmt::format(
         "skeltrack track: {} (in no seed, never measured by calibration) found in frame "

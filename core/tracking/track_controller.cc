@@ -3,6 +3,8 @@
 #include <glog/logging.h>
 
 #include <fmt/format.h>
+#include <Eigen/Cholesky>
+#include <algorithm>
 #include <chrono>
 
 #include "core/tracking/track_steps.h"
@@ -133,6 +135,71 @@ void TrackController::WriteFrame(const FrameState& state, TrackResult* result) c
   }
 }
 
+void TrackController::SampleResiduals(const FrameState& state,
+                                      std::vector<std::vector<float>>* samples) const {
+  // Leave one out: each camera of a point against the point the others make
+  // (a camera off by a few pixels still joins points, and within the point
+  // its own error is shared out among the cameras).
+  struct Line {
+    int camera, index;
+    Eigen::Matrix3d across;  // I - d d^T
+    Eigen::Vector3d pull;    // across * origin
+  };
+  std::vector<Line> lines;
+  for (size_t p = 0; p < state.points.size(); ++p) {
+    const ReconstructedPoint& point = state.points[p];
+    if (point.NumCameras() < 3 || p >= state.label_of_point.size() ||
+        state.label_of_point[p] < 0)
+      continue;
+    lines.clear();
+    Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    for (const CentroidRef& ref : point.centroids) {
+      const Camera& camera = capture_.cameras[ref.camera];
+      const Eigen::Vector2d& n = state.observations.normalized[ref.camera][ref.index];
+      const Eigen::Vector3d d = (camera.cam_from_world_rotation.transpose() *
+                                 Eigen::Vector3d(n.x(), n.y(), 1.0))
+                                    .normalized();
+      Line line{ref.camera, ref.index, Eigen::Matrix3d::Identity() - d * d.transpose(),
+                Eigen::Vector3d::Zero()};
+      line.pull = line.across * camera.CenterInWorld();
+      a += line.across;
+      b += line.pull;
+      lines.push_back(line);
+    }
+    // A camera the point does not use but whose nearest image lies close to
+    // its projection: too far off to join points (a camera moved by more
+    // than the tolerances) it would otherwise show nothing.
+    for (int c = 0; c < static_cast<int>(capture_.cameras.size()); ++c) {
+      std::vector<float>& of = (*samples)[c];
+      if (of.size() >= kMaxResidualSamples ||
+          std::any_of(point.centroids.begin(), point.centroids.end(),
+                      [c](const CentroidRef& r) { return r.camera == c; }))
+        continue;
+      const std::optional<Eigen::Vector2d> at =
+          capture_.cameras[c].Project(point.position_in_world_mm);
+      if (!at || !capture_.cameras[c].InImage(*at)) continue;
+      const int nearest = state.observations.pixel_index[c].Nearest(
+          *at, kUnusedImagePx, [](int) { return true; });
+      if (nearest >= 0) {
+        of.push_back(
+            static_cast<float>((*at - state.observations.pixels[c][nearest]).norm()));
+      }
+    }
+    for (const Line& left_out : lines) {
+      std::vector<float>& of = (*samples)[left_out.camera];
+      if (of.size() >= kMaxResidualSamples) continue;
+      const Eigen::Vector3d x = (a - left_out.across).ldlt().solve(b - left_out.pull);
+      const std::optional<Eigen::Vector2d> at =
+          capture_.cameras[left_out.camera].Project(x);
+      if (at && at->allFinite()) {
+        of.push_back(static_cast<float>(
+            (*at - state.observations.pixels[left_out.camera][left_out.index]).norm()));
+      }
+    }
+  }
+}
+
 TrackResult TrackController::Run(const std::vector<SeedMarker>& seed,
                                  const TrackProgressCallback& progress,
                                  const std::atomic<bool>* stop) {
@@ -173,6 +240,7 @@ TrackResult TrackController::Run(const std::vector<SeedMarker>& seed,
   result.Resize(num_frames);
 
   // The window: f-2, f-1, f and the look-ahead f+1 (observations only).
+  std::vector<std::vector<float>> residual_samples(capture_.cameras.size());
   std::unique_ptr<FrameState> before_previous, previous;
   std::unique_ptr<FrameObservations> next;
   int done = 0;
@@ -220,6 +288,7 @@ TrackResult TrackController::Run(const std::vector<SeedMarker>& seed,
                   << " mm mirrors markers; points below it are left out";
       }
     }
+    if (f % kResidualSampleFrames == 0) SampleResiduals(*current, &residual_samples);
     report_.counts.push_back(std::move(counts));
     report_.centroids.push_back(current->observations.TotalCentroids());
     report_.points.push_back(static_cast<int>(current->points.size()));
@@ -232,6 +301,12 @@ TrackResult TrackController::Run(const std::vector<SeedMarker>& seed,
     if (progress) progress(done, num_frames);
   }
   report_.frames_processed = done;
+  {
+    std::vector<std::string> names;
+    for (const Camera& camera : capture_.cameras) names.push_back(camera.name);
+    report_.camera_residuals = SummariseCameraResiduals(names, &residual_samples);
+    for (const std::string& note : SuspectCameraNotes(report_)) LOG(WARNING) << note;
+  }
   if (done < num_frames) {
     // Keep only what was done.
     result.num_frames = done;

@@ -131,6 +131,18 @@ class TrackController {
  private:
   FrameState MakeFrameState(int frame, FrameObservations observations) const;
   void WriteFrame(const FrameState& state, TrackResult* result) const;
+  // Appends to samples[camera] the reprojection distances (px) of the
+  // frame's labelled points of three or more cameras (TrackReport::
+  // camera_residuals): of each camera's image from the point the others
+  // make, and of the nearest image of a camera the point does not use; at
+  // most kMaxResidualSamples per camera.
+  void SampleResiduals(const FrameState& state,
+                       std::vector<std::vector<float>>* samples) const;
+  static constexpr int kResidualSampleFrames = 20;
+  static constexpr size_t kMaxResidualSamples = 2000;
+  // ... and, for a camera the point does not use, its nearest image within
+  // this of the point's projection. px.
+  static constexpr double kUnusedImagePx = 6.0;
 
   const Capture& capture_;
   std::vector<std::string> labels_;

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -292,6 +295,76 @@ TEST(TrackControllerTest, WritesReportJson) {
   EXPECT_EQ(json["per_frame"]["identified"][9], 10);
   EXPECT_EQ(json["step_totals"]["seeded"], 10);
   EXPECT_EQ(json["settings"]["epipolar-band"], "2 px");
+  ASSERT_EQ(json["camera_residuals"].size(), 6u);
+  EXPECT_EQ(json["camera_residuals"][0]["camera"], s.rendered.capture.cameras[0].name);
+  EXPECT_FALSE(json["camera_residuals"][0]["suspect"]);
+}
+
+TEST(TrackControllerTest, ACameraMovedSinceCalibrationIsNamed) {
+  RenderOptions render;
+  render.noise_px = 0.2;
+  Scene s = MakeScene(12, 6, 200, render, 23);
+  TrackController agreeing(s.rendered.capture, s.labels, {});
+  agreeing.Run(s.seed);
+  ASSERT_EQ(agreeing.report().camera_residuals.size(), 6u);
+  for (const TrackReport::CameraResidual& r : agreeing.report().camera_residuals) {
+    EXPECT_GE(r.samples, 50) << r.camera;
+    EXPECT_LT(r.median_px, 0.5) << r.camera;
+    EXPECT_FALSE(r.suspect) << r.camera;
+  }
+  EXPECT_TRUE(SuspectCameraNotes(agreeing.report()).empty());
+
+  // Camera 2 tilted by 0.15 degrees about its own x axis after the
+  // calibration was written: its images move by ~2-3 px.
+  Camera& moved = s.rendered.capture.cameras[2];
+  const Eigen::Matrix3d tilt =
+      Eigen::AngleAxisd(0.15 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Vector3d centre = moved.CenterInWorld();
+  moved.cam_from_world_rotation = tilt.transpose() * moved.cam_from_world_rotation;
+  moved.cam_from_world_translation_mm = -moved.cam_from_world_rotation * centre;
+  TrackController controller(s.rendered.capture, s.labels, {});
+  controller.Run(s.seed);
+  const std::vector<TrackReport::CameraResidual>& residuals =
+      controller.report().camera_residuals;
+  ASSERT_EQ(residuals.size(), 6u);
+  for (int c = 0; c < 6; ++c) {
+    EXPECT_EQ(residuals[c].suspect, c == 2) << residuals[c].camera;
+  }
+  EXPECT_GT(residuals[2].median_px, 1.0);
+  const std::vector<std::string> notes = SuspectCameraNotes(controller.report());
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find(residuals[2].camera), std::string::npos) << notes[0];
+}
+
+TEST(TrackReportTest, CameraResidualsNeedARigToCompareWith) {
+  std::vector<std::vector<float>> samples(4);
+  for (int i = 0; i < 100; ++i) {
+    for (int c = 0; c < 3; ++c) samples[c].push_back(0.2f + 0.002f * i);
+    samples[3].push_back(1.5f + 0.01f * i);
+  }
+  const std::vector<TrackReport::CameraResidual> r =
+      SummariseCameraResiduals({"a", "b", "c", "d"}, &samples);
+  ASSERT_EQ(r.size(), 4u);
+  EXPECT_NEAR(r[0].median_px, 0.3, 0.01);
+  EXPECT_NEAR(r[3].median_px, 2.0, 0.02);
+  EXPECT_NEAR(r[3].p90_px, 2.4, 0.02);
+  EXPECT_TRUE(r[3].suspect);
+  EXPECT_FALSE(r[0].suspect);
+  // Too few samples, or too few cameras: nothing is judged.
+  std::vector<std::vector<float>> few = {{0.2f}, {0.2f}, {0.2f}, {3.0f}};
+  for (const TrackReport::CameraResidual& c :
+       SummariseCameraResiduals({"a", "b", "c", "d"}, &few))
+    EXPECT_FALSE(c.suspect);
+  std::vector<std::vector<float>> two(2, std::vector<float>(60, 0.2f));
+  two[1].assign(60, 3.0f);
+  for (const TrackReport::CameraResidual& c : SummariseCameraResiduals({"a", "b"}, &two))
+    EXPECT_FALSE(c.suspect);
+  // A camera that saw nothing has no samples and no figures.
+  std::vector<std::vector<float>> none(1);
+  const std::vector<TrackReport::CameraResidual> empty =
+      SummariseCameraResiduals({"blind"}, &none);
+  EXPECT_EQ(empty[0].samples, 0);
+  EXPECT_FALSE(empty[0].suspect);
 }
 
 }  // namespace

@@ -1,5 +1,8 @@
 #include "core/tracking/track_report.h"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "core/util/atomic_file.h"
@@ -19,6 +22,64 @@ long long TrackReport::Total(const std::string& name) const {
   long long total = 0;
   for (const std::vector<int>& frame_counts : counts) total += frame_counts[s];
   return total;
+}
+
+std::vector<TrackReport::CameraResidual> SummariseCameraResiduals(
+    const std::vector<std::string>& names, std::vector<std::vector<float>>* samples) {
+  constexpr int kMinSamples = 50;
+  constexpr double kSuspectRatio = 2.0;
+  constexpr double kSuspectMinPx = 0.5;
+  std::vector<TrackReport::CameraResidual> out(names.size());
+  auto quantile = [](std::vector<float>* v, double q) {
+    const size_t k = std::min(v->size() - 1, static_cast<size_t>(q * v->size()));
+    std::nth_element(v->begin(), v->begin() + k, v->end());
+    return static_cast<double>((*v)[k]);
+  };
+  std::vector<double> medians;
+  for (size_t c = 0; c < names.size(); ++c) {
+    out[c].camera = names[c];
+    if (c >= samples->size() || (*samples)[c].empty()) continue;
+    std::vector<float>& v = (*samples)[c];
+    out[c].samples = static_cast<int>(v.size());
+    out[c].p90_px = quantile(&v, 0.9);
+    out[c].median_px = quantile(&v, 0.5);
+    if (out[c].samples >= kMinSamples) medians.push_back(out[c].median_px);
+  }
+  if (medians.size() < 3) return out;
+  std::nth_element(medians.begin(), medians.begin() + medians.size() / 2, medians.end());
+  const double rig = medians[medians.size() / 2];
+  for (TrackReport::CameraResidual& r : out) {
+    r.suspect = r.samples >= kMinSamples && r.median_px > kSuspectRatio * rig &&
+                r.median_px > kSuspectMinPx;
+  }
+  return out;
+}
+
+std::vector<std::string> SuspectCameraNotes(const TrackReport& report) {
+  std::vector<double> others;
+  for (const TrackReport::CameraResidual& r : report.camera_residuals) {
+    if (!r.suspect && r.samples > 0) others.push_back(r.median_px);
+  }
+  std::sort(others.begin(), others.end());
+  const double rig = others.empty() ? 0.0 : others[others.size() / 2];
+  std::vector<std::string> notes;
+  // The whole rig off: centroids far noisier than a calibrated system's, or
+  // a calibration that no longer fits (the tolerances are set for ~0.3 px).
+  constexpr double kRigHighPx = 1.0;
+  if (rig > kRigHighPx) {
+    notes.push_back(fmt::format(
+        "the cameras' images lie {:.2f} px (median) from the points the others "
+        "reconstruct: noisy centroids or a calibration that no longer fits the rig",
+        rig));
+  }
+  for (const TrackReport::CameraResidual& r : report.camera_residuals) {
+    if (!r.suspect) continue;
+    notes.push_back(fmt::format(
+        "camera {}: its images lie {:.2f} px (median of {}) from the points the rig "
+        "reconstructs, the other cameras' {:.2f} px: its calibration may have moved",
+        r.camera, r.median_px, r.samples, rig));
+  }
+  return notes;
 }
 
 void WriteTrackReportJson(const std::filesystem::path& path, const TrackReport& report) {
@@ -43,6 +104,15 @@ void WriteTrackReportJson(const std::filesystem::path& path, const TrackReport& 
   } else {
     json["shiny_floor"] = nullptr;
   }
+  nlohmann::ordered_json residuals = nlohmann::ordered_json::array();
+  for (const TrackReport::CameraResidual& r : report.camera_residuals) {
+    residuals.push_back({{"camera", r.camera},
+                         {"samples", r.samples},
+                         {"median_px", r.median_px},
+                         {"p90_px", r.p90_px},
+                         {"suspect", r.suspect}});
+  }
+  json["camera_residuals"] = residuals;
   nlohmann::ordered_json totals, seconds;
   for (size_t s = 0; s < report.step_names.size(); ++s) {
     totals[report.step_names[s]] = report.Total(report.step_names[s]);

@@ -27,6 +27,17 @@ struct TrackReport {
   // its height along the world's up axis; floor_frame -1 when none.
   int floor_frame = -1;
   double floor_height_mm = 0.0;
+  // Per camera, how far its images of the labelled points of three or more
+  // cameras lie from where those points project (sampled frames): a camera
+  // whose calibration moved stands out from the rig (SummariseCameraResiduals).
+  struct CameraResidual {
+    std::string camera;
+    int samples = 0;
+    double median_px = 0.0;
+    double p90_px = 0.0;
+    bool suspect = false;
+  };
+  std::vector<CameraResidual> camera_residuals;
   std::vector<std::pair<std::string, std::string>> settings;  // option name, value
   int num_frames = 0;                                         // frames of the trial
   int frames_processed = 0;  // frames done (fewer when stopped)
@@ -38,6 +49,18 @@ struct TrackReport {
   // Sum of a step's counts over all frames (0 for an unknown step).
   long long Total(const std::string& name) const;
 };
+
+// Per camera (names and residual samples in px, parallel), the median and
+// 90th percentile; a camera is suspect when it has at least 50 samples and
+// its median is over twice the median of the cameras' medians and over
+// 0.5 px (a rig calibrated well reprojects within a few tenths of a pixel;
+// a camera bumped after calibration by a tenth of a degree lies 1-3 px off).
+// `samples` is reordered.
+std::vector<TrackReport::CameraResidual> SummariseCameraResiduals(
+    const std::vector<std::string>& names, std::vector<std::vector<float>>* samples);
+
+// A note per suspect camera for the user (none when the rig agrees).
+std::vector<std::string> SuspectCameraNotes(const TrackReport& report);
 
 // Writes report.json (atomically).
 void WriteTrackReportJson(const std::filesystem::path& path, const TrackReport& report);
