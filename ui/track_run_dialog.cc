@@ -48,7 +48,13 @@ TrackRunOutcome RunTrackJob(std::shared_ptr<const CaptureSnapshot> capture,
     if (!seed_note.empty()) outcome.log += QString::fromStdString(seed_note) + "\n";
     std::vector<std::string> labels;
     for (const MarkerDefinition& m : set.markers) labels.push_back(m.label);
-    TrackController controller(capture->capture, labels, request.options);
+    // The cameras' poses refined from the markers (a copy: the studio's
+    // capture keeps the calibration it loaded).
+    Capture refined = capture->capture;
+    const CameraRefinement refinement = RefineCaptureCameras(request.options, &refined);
+    for (const std::string& note : CameraRefinementNotes(refinement, refined.cameras))
+      outcome.log += QString::fromStdString(note) + QLatin1Char('\n');
+    TrackController controller(refined, labels, request.options);
     auto last_report = start;
     auto result = std::make_shared<const TrackResult>(controller.Run(
         seed,
@@ -61,7 +67,8 @@ TrackRunOutcome RunTrackJob(std::shared_ptr<const CaptureSnapshot> capture,
             progress({done, total, s > 0 ? done / s : 0.0, QStringLiteral("tracking")});
         },
         stop));
-    const TrackReport& report = controller.report();
+    TrackReport report = controller.report();
+    report.camera_refinement = refinement;
     fs::create_directories(request.output_dir);
     WriteMarkersCsv(request.output_dir / "markers.csv", *result);
     WriteC3d(request.output_dir / "labelled.c3d", TrajectoriesFromTrackResult(*result));
@@ -341,6 +348,8 @@ TrackRunDialog::TrackRunDialog(std::shared_ptr<const CaptureSnapshot> capture,
                 &request_.options.tracking_2d);
   AddOptionRows(form, QStringLiteral("3-D tracking"), Tracking3dOptions::Registry(),
                 &request_.options.tracking_3d);
+  AddOptionRows(form, QStringLiteral("Camera refinement"),
+                CameraRefinementOptions::Registry(), &request_.options.camera_refinement);
   auto* scroll = new QScrollArea(this);
   scroll->setWidget(options_widget);
   scroll->setWidgetResizable(true);

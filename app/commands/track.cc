@@ -73,6 +73,13 @@ std::string TrackCommandOptions::Check() const {
   return tracking.Check();
 }
 
+void WriteRefinedCalibration(const std::filesystem::path& dir, const Capture& capture) {
+  std::vector<Camera> cameras = capture.cameras;
+  for (Camera& camera : cameras)
+    camera.cam_from_world_translation_mm /= capture.mm_per_unit;
+  WriteCalibration(dir / "calibration_refined.toml", cameras);
+}
+
 int RunTrack(const TrackCommandOptions& options, std::ostream& out, std::ostream& err,
              const std::atomic<bool>* stop) {
   return RunGuarded("track", err, [&]() -> int {
@@ -90,7 +97,7 @@ int RunTrack(const TrackCommandOptions& options, std::ostream& out, std::ostream
       if (show && code == 130) line.Finish();
       return code;
     }
-    const Capture capture = LoadCapture(options.capture);
+    Capture capture = LoadCapture(options.capture);
     const MarkerSet markerset = LoadMarkerSet(options.markerset);
     std::string seed_note;
     std::vector<SeedMarker> seed =
@@ -113,6 +120,9 @@ int RunTrack(const TrackCommandOptions& options, std::ostream& out, std::ostream
       throw InputError(options.capture, 0, "centroids", "the capture has no frames");
     }
 
+    const CameraRefinement refinement = RefineCaptureCameras(options.tracking, &capture);
+    for (const std::string& note : CameraRefinementNotes(refinement, capture.cameras))
+      err << "skeltrack track: " << note << "\n";
     TrackController controller(capture, labels, options.tracking);
     const bool show_progress =
         options.progress > 0 || (options.progress < 0 && isatty(fileno(stderr)) != 0);
@@ -122,7 +132,8 @@ int RunTrack(const TrackCommandOptions& options, std::ostream& out, std::ostream
       progress = [&](int done, int total) { progress_line.Update(done, total); };
     }
     const TrackResult result = controller.Run(seed, progress, stop);
-    const TrackReport& report = controller.report();
+    TrackReport report = controller.report();
+    report.camera_refinement = refinement;
     if (show_progress && report.stopped) progress_line.Finish();
 
     for (const std::string& label : report.seeds_not_found) {
@@ -138,6 +149,7 @@ int RunTrack(const TrackCommandOptions& options, std::ostream& out, std::ostream
     WriteMarkersCsv(dir / "markers.csv", result);
     WriteC3d(dir / "labelled.c3d", TrajectoriesFromTrackResult(result));
     WriteTrackReportJson(dir / "report.json", report);
+    if (refinement.applied) WriteRefinedCalibration(dir, capture);
 
     long long identified = 0;
     for (int n : report.identified) identified += n;
@@ -191,6 +203,8 @@ void AddTrackCommand(CLI::App& app, int* exit_code) {
                      "2-D tracking");
   AddRegistryOptions(sub, Tracking3dOptions::Registry(), &options->tracking.tracking_3d,
                      "3-D tracking");
+  AddRegistryOptions(sub, CameraRefinementOptions::Registry(),
+                     &options->tracking.camera_refinement, "Camera refinement");
   AddSkeletonTrackOptions(sub, &options->skeleton);
   sub->callback([options, exit_code] {
     g_interrupted.store(false);

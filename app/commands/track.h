@@ -2,9 +2,11 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <filesystem>
 #include <iosfwd>
 #include <string>
 
+#include "core/io/capture.h"
 #include "core/pipeline/skeleton_tracker.h"
 #include "core/tracking/track_controller.h"
 
@@ -32,6 +34,11 @@ struct TrackCommandOptions {
   // "" when valid, otherwise a readable message.
   std::string Check() const;
 };
+
+// Writes DIR/calibration_refined.toml: `capture`'s cameras as refined before
+// tracking (RefineCaptureCameras), in the capture's units, for the next
+// capture on the same rig.
+void WriteRefinedCalibration(const std::filesystem::path& dir, const Capture& capture);
 
 // Runs the command: summary on `out`, seeds not found and errors on `err`.
 // `stop` (may be null) ends the run between frames, writing what was done.

@@ -28,7 +28,7 @@ int RunTrackWithModel(const TrackCommandOptions& options, std::ostream& out,
   if (model.marker_model.NumMarkers() == 0) {
     throw InputError(options.model, 0, "markers", "the model has no markers");
   }
-  const Capture capture = LoadCapture(options.capture);
+  Capture capture = LoadCapture(options.capture);
   if (capture.NumFrames() == 0) {
     throw InputError(options.capture, 0, "centroids", "the capture has no frames");
   }
@@ -37,6 +37,9 @@ int RunTrackWithModel(const TrackCommandOptions& options, std::ostream& out,
   if (const std::string problem = tracker_options.Check(); !problem.empty()) {
     throw InputError("", 0, "", problem);
   }
+  const CameraRefinement refinement = RefineCaptureCameras(options.tracking, &capture);
+  for (const std::string& note : CameraRefinementNotes(refinement, capture.cameras))
+    err << "skeltrack track: " << note << "\n";
   SkeletonTracker tracker(capture, skeleton, model, tracker_options);
   const std::vector<std::string>& labels = tracker.labels();
   // A simulated capture's truth scores the stereo matches (Herda et al.
@@ -75,7 +78,8 @@ int RunTrackWithModel(const TrackCommandOptions& options, std::ostream& out,
   }
 
   const TrackResult result = tracker.Run(seed, progress, stop);
-  const TrackReport& report = tracker.report();
+  TrackReport report = tracker.report();
+  report.camera_refinement = refinement;
   const SkeletonTrackStats& stats = tracker.stats();
   for (const std::string& label : report.seeds_not_found) {
     err << fmt::format(
@@ -98,6 +102,7 @@ int RunTrackWithModel(const TrackCommandOptions& options, std::ostream& out,
   WriteMarkersCsv(dir / "markers.csv", result);
   WriteC3d(dir / "labelled.c3d", TrajectoriesFromTrackResult(result));
   WriteSkeletonTrackReportJson(dir / "report.json", report, stats, labels);
+  if (refinement.applied) WriteRefinedCalibration(dir, capture);
   // The fitted motion; frames before the first fit hold the first fitted posture.
   std::vector<Eigen::VectorXd> motion = stats.dofs;
   Eigen::VectorXd first;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -126,6 +128,86 @@ TEST(TrackCommandTest, ASeedInMetresIsReadInMetres) {
   const nlohmann::json report = nlohmann::json::parse(in);
   EXPECT_EQ(report["seeds_not_found"], nlohmann::json::array());
   EXPECT_EQ(report["per_frame"]["identified"][10], 25);
+}
+
+// Right within 5 mm, over every label and frame of a run's markers.csv.
+int RightWithin5mm(const DiskScene& s, const fs::path& out) {
+  const TrackResult result = ReadMarkersCsv(out / "markers.csv");
+  int right = 0;
+  for (int f = 0; f < result.num_frames; ++f) {
+    for (size_t m = 0; m < s.labels.size(); ++m) {
+      const LabelledPoint& p = result.At(f, result.FindLabel(s.labels[m]));
+      right += p.source != MarkerSource::kMissing &&
+               (p.position_mm - s.truth[f][m]).norm() < 5.0;
+    }
+  }
+  return right;
+}
+
+// Label-frames of a run's markers.csv whose point used the camera named so.
+int UsingCamera(const fs::path& out, const std::string& camera) {
+  const TrackResult result = ReadMarkersCsv(out / "markers.csv");
+  const auto named =
+      std::find(result.camera_names.begin(), result.camera_names.end(), camera);
+  if (named == result.camera_names.end()) return 0;
+  const int index = static_cast<int>(named - result.camera_names.begin());
+  int n = 0;
+  for (const LabelledPoint& p : result.points)
+    n += std::count(p.cameras.begin(), p.cameras.end(), index) > 0;
+  return n;
+}
+
+// A camera turned by 0.2 degrees since its calibration was written: its
+// images lie pixels off, and without the refinement its matches are lost.
+// The refined poses are used, named on stderr, in report.json and written
+// to calibration_refined.toml (which reads back and agrees with the images).
+TEST(TrackCommandTest, ACameraTurnedSinceCalibrationIsRefined) {
+  const DiskScene s = WriteScene("camera_turned", 25, 200, {});
+  const fs::path calibration = s.dir / "capture" / "calibration.toml";
+  const std::vector<Camera> made = LoadCalibration(calibration);
+  std::vector<Camera> written = made;
+  Camera& turned = written[3];
+  const Eigen::Vector3d centre = turned.CenterInWorld();
+  turned.cam_from_world_rotation =
+      Eigen::AngleAxisd(0.2 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+      turned.cam_from_world_rotation;
+  turned.cam_from_world_translation_mm = -turned.cam_from_world_rotation * centre;
+  WriteCalibration(calibration, written);
+
+  TrackCommandOptions refined = Options(s);
+  std::ostringstream out, err;
+  ASSERT_EQ(RunTrack(refined, out, err), 0) << err.str();
+  EXPECT_NE(err.str().find("camera " + made[3].name + ": pose refined"),
+            std::string::npos)
+      << err.str();
+  std::ifstream in(s.dir / "out" / "report.json");
+  const nlohmann::json report = nlohmann::json::parse(in);
+  EXPECT_EQ(report["camera_refinement"]["applied"], true);
+  EXPECT_GT(report["camera_refinement"]["cameras"][3]["before_px"], 1.5);
+  EXPECT_LT(report["camera_refinement"]["cameras"][3]["after_px"], 0.6);
+  const std::vector<Camera> back =
+      LoadCalibration(s.dir / "out" / "calibration_refined.toml");
+  ASSERT_EQ(back.size(), made.size());
+  const Eigen::Vector3d x = s.truth[100][7];
+  EXPECT_LT((*back[3].Project(x) - *made[3].Project(x)).norm(), 0.5);
+  EXPECT_GT((*written[3].Project(x) - *made[3].Project(x)).norm(), 2.0);
+
+  TrackCommandOptions kept = Options(s);
+  kept.output = (s.dir / "out_kept").string();
+  kept.tracking.camera_refinement.enabled = false;
+  std::ostringstream out_kept, err_kept;
+  ASSERT_EQ(RunTrack(kept, out_kept, err_kept), 0) << err_kept.str();
+  EXPECT_FALSE(fs::exists(s.dir / "out_kept" / "calibration_refined.toml"));
+  const int with = RightWithin5mm(s, s.dir / "out");
+  const int without = RightWithin5mm(s, s.dir / "out_kept");
+  EXPECT_GE(with, 25 * 200 * 99 / 100);
+  EXPECT_GE(with, without);
+  // The turned camera's images: in the points again (the seven others kept
+  // every marker here, but with it ignored).
+  const int used = UsingCamera(s.dir / "out", made[3].name);
+  const int ignored = UsingCamera(s.dir / "out_kept", made[3].name);
+  EXPECT_GT(used, 2 * ignored) << used << " " << ignored;
+  EXPECT_GT(used, 25 * 200 / 4);
 }
 
 // A stop request (as Ctrl-C sets) ends the run with what was done written.

@@ -4,12 +4,14 @@ skeltrack_add_library(reconstruction
     floor.cc
     frame_observations.cc
     reconstructed_point.cc
+    camera_refinement.cc
     reconstructor.cc
     static_reflections.cc
   DEPS
     skeltrack::geometry
     skeltrack::util
     Eigen3::Eigen
+    fmt::fmt
     glog::glog)
 
 # Synthetic rigs and scenes for the tests and benchmarks of reconstruction and
@@ -24,6 +26,7 @@ skeltrack_add_library(synthetic_scene
 
 skeltrack_add_test(reconstruction_test
   SOURCES
+    camera_refinement_test.cc
     epipolar_index_test.cc
     floor_test.cc
     reconstructor_test.cc

@@ -20,9 +20,19 @@ double SecondsSince(Clock::time_point start) {
 
 }  // namespace
 
+CameraRefinement RefineCaptureCameras(const TrackControllerOptions& options,
+                                      Capture* capture) {
+  CameraRefinement refinement =
+      RefineCameraPoses(capture->cameras, capture->frames, options.reconstruction,
+                        options.camera_refinement);
+  if (refinement.applied) capture->cameras = refinement.cameras;
+  return refinement;
+}
+
 std::string TrackControllerOptions::Check() const {
-  for (const std::string& problem : {Registry().Check(*this), reconstruction.Check(),
-                                     tracking_2d.Check(), tracking_3d.Check()}) {
+  for (const std::string& problem :
+       {Registry().Check(*this), reconstruction.Check(), tracking_2d.Check(),
+        tracking_3d.Check(), camera_refinement.Check()}) {
     if (!problem.empty()) return problem;
   }
   return "";
@@ -217,6 +227,8 @@ TrackResult TrackController::Run(const std::vector<SeedMarker>& seed,
       floor_learner.emplace(*up);
   }
   report_ = TrackReport{};
+  for (const Camera& camera : capture_.cameras)
+    report_.camera_names.push_back(camera.name);
   report_.mode = "no-skeleton";
   report_.num_frames = num_frames;
   for (const auto& step : steps_) report_.step_names.emplace_back(step->Name());
@@ -226,6 +238,8 @@ TrackResult TrackController::Run(const std::vector<SeedMarker>& seed,
                  &report_.settings);
   AppendSettings(Tracking2dOptions::Registry(), options_.tracking_2d, &report_.settings);
   AppendSettings(Tracking3dOptions::Registry(), options_.tracking_3d, &report_.settings);
+  AppendSettings(CameraRefinementOptions::Registry(), options_.camera_refinement,
+                 &report_.settings);
   for (const std::string& label : labels_) {
     bool seeded = false;
     for (const SeedMarker& s : seed) seeded = seeded || s.label == label;

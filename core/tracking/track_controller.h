@@ -10,6 +10,7 @@
 #include "core/io/capture.h"
 #include "core/io/markerset.h"
 #include "core/io/track_result.h"
+#include "core/reconstruction/camera_refinement.h"
 #include "core/reconstruction/frame_observations.h"
 #include "core/reconstruction/reconstructor.h"
 #include "core/tracking/track_report.h"
@@ -33,6 +34,9 @@ struct TrackControllerOptions {
   bool use_prediction = true;
   // Binocular reconstruction when the points are fewer than the markers worn.
   bool binocular_fallback = true;
+  // Before tracking, the cameras' poses refined from the capture's markers
+  // when their images lie off (RefineCaptureCameras).
+  CameraRefinementOptions camera_refinement;
 
   // Readable message naming the first bad field (here or in a sub-struct).
   std::string Check() const;
@@ -152,6 +156,13 @@ class TrackController {
   std::vector<std::unique_ptr<TrackStep>> steps_;
   TrackReport report_;
 };
+
+// Before tracking: refines the poses of `capture`'s cameras from its markers
+// (RefineCameraPoses with options.camera_refinement); when the refined poses
+// are kept they replace the capture's. Returns what was found (for
+// TrackReport::camera_refinement and the user's notes).
+CameraRefinement RefineCaptureCameras(const TrackControllerOptions& options,
+                                      Capture* capture);
 
 // Attaches each seed marker to the nearest free point within tolerance_mm,
 // greedily by distance, one point per seed (capture-format.md 2). Returns the

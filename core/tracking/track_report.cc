@@ -113,6 +113,24 @@ void WriteTrackReportJson(const std::filesystem::path& path, const TrackReport& 
                          {"suspect", r.suspect}});
   }
   json["camera_residuals"] = residuals;
+  const CameraRefinement& refinement = report.camera_refinement;
+  if (refinement.looked) {
+    nlohmann::ordered_json cameras = nlohmann::ordered_json::array();
+    for (size_t c = 0; c < refinement.before_px.size(); ++c) {
+      cameras.push_back(
+          {{"camera", c < report.camera_names.size() ? report.camera_names[c] : ""},
+           {"before_px", refinement.before_px[c]},
+           {"after_px", c < refinement.after_px.size() ? refinement.after_px[c] : 0.0},
+           {"turned_deg",
+            c < refinement.moved_deg.size() ? refinement.moved_deg[c] : 0.0},
+           {"moved_mm", c < refinement.moved_mm.size() ? refinement.moved_mm[c] : 0.0}});
+    }
+    json["camera_refinement"] = {{"applied", refinement.applied},
+                                 {"points", refinement.points},
+                                 {"cameras", cameras}};
+  } else {
+    json["camera_refinement"] = nullptr;
+  }
   nlohmann::ordered_json totals, seconds;
   for (size_t s = 0; s < report.step_names.size(); ++s) {
     totals[report.step_names[s]] = report.Total(report.step_names[s]);

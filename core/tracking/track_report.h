@@ -5,6 +5,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/reconstruction/camera_refinement.h"
+
 namespace skeltrack {
 
 // Statistics of a track run, written to report.json (capture-format.md 3):
@@ -38,6 +40,10 @@ struct TrackReport {
     bool suspect = false;
   };
   std::vector<CameraResidual> camera_residuals;
+  // What refining the cameras' poses before tracking found (set by the
+  // caller of RefineCaptureCameras; `looked` false when not run).
+  CameraRefinement camera_refinement;
+  std::vector<std::string> camera_names;  // the capture's, for the refinement
   std::vector<std::pair<std::string, std::string>> settings;  // option name, value
   int num_frames = 0;                                         // frames of the trial
   int frames_processed = 0;  // frames done (fewer when stopped)
