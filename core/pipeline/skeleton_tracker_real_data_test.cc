@@ -722,6 +722,37 @@ TEST(SkeletonTrackerRealDataTest, HdmShinyFloorsMirrorImagesTakeNoLabel) {
   EXPECT_GT(now.accuracy, before.accuracy + 0.005);
 }
 
+TEST(SkeletonTrackerRealDataTest, ARigBumpedSinceCalibrationIsRefinedFromItsMarkers) {
+  // CMU 135_02 frames 3000-4199 on 6 cameras, the calibration handed out
+  // with the capture off from the rig that filmed it (each camera turned by
+  // up to 0.15 degrees, moved by up to 3 mm: `simulate --calibration-error
+  // 0.15 --calibration-error-mm 3`), its images 1-3 px off the points the
+  // others make: the pixel tolerances lose matches and let wrong ones in.
+  const fs::path trial_path = fs::path(SKELTRACK_SHARED_DATA_DIR) / kKarate;
+  if (!fs::exists(trial_path)) GTEST_SKIP() << "no shared data at " << trial_path;
+  SimulatorOptions bumped;
+  bumped.calibration_error_deg = 0.15;
+  bumped.calibration_error_mm = 3.0;
+  RealCase c = MakeRealCase(trial_path, trial_path, 3000, 1200, 6, 1, 1, bumped);
+  ASSERT_FALSE(c.calibration.fit_frames.empty());
+  const Evaluation before = TrackAndScore(c, {});
+  const CameraRefinement refinement = RefineCaptureCameras({}, &c.sim.capture);
+  ASSERT_TRUE(refinement.applied);
+  double worst_before = 0.0;
+  for (size_t k = 0; k < refinement.before_px.size(); ++k) {
+    worst_before = std::max(worst_before, refinement.before_px[k]);
+    EXPECT_LT(refinement.after_px[k], 0.6) << k;
+  }
+  EXPECT_GT(worst_before, 1.5);
+  const Evaluation after = TrackAndScore(c, {});
+  ShowRuns({"refined", "as calibrated"}, {after, before});
+  // Measured 97.49 % / 53 swap label-frames against 94.95 % / 758 as
+  // calibrated (97.18 % / 108 on the exact calibration).
+  EXPECT_GT(after.accuracy, before.accuracy + 0.015);
+  EXPECT_GE(after.accuracy, 0.968);
+  EXPECT_LT(2 * after.overall.swap, before.overall.swap);
+}
+
 TEST(SkeletonTrackerRealDataTest, KaratesPlacedRunsMeetTheirMeasuredFrames) {
   // CMU 135_02 frames 3000-4199, 6 cameras, rig and corruption draw 2: the
   // left hand's markers are placed by the fitted skeleton for runs of up to

@@ -484,6 +484,43 @@ TEST(Simulator, RealCmuKarateTrialHasPlausibleVisibility) {
 // A shiny floor: the markers up to floor_reflection_height_mm above the
 // trial's ground plane (z = 0 here) show their mirror images, below it, to
 // the cameras; the rest of the capture is as without it.
+// The calibration written with the capture may be off from the rig that
+// filmed it: the images are those of the true cameras, the calibration's
+// cameras are each turned and moved within the bounds, lenses untouched.
+TEST(Simulator, ACalibrationOffFromTheRigKeepsTheImages) {
+  const Scene scene = MakeScene(MotionKind::kWalk, 1.0);
+  const MarkerTrajectories& markers = scene.motion.markers;
+  const std::vector<Camera> cameras =
+      GenerateRig(ComputeMotionVolume(markers, Eigen::Vector3d::UnitZ()), RigOptions{});
+  SimulatorOptions options = CleanOptions();
+  const Simulation exact = Simulate(markers, scene.marker_set, cameras, options);
+  options.calibration_error_deg = 0.2;
+  options.calibration_error_mm = 5.0;
+  const Simulation off = Simulate(markers, scene.marker_set, cameras, options);
+  ASSERT_EQ(off.capture.frames.size(), exact.capture.frames.size());
+  EXPECT_EQ(off.capture.frames, exact.capture.frames);
+  ASSERT_EQ(off.capture.cameras.size(), cameras.size());
+  double largest_shift_px = 0.0;
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    const Camera& given = off.capture.cameras[c];
+    EXPECT_EQ(exact.capture.cameras[c].cam_from_world_rotation,
+              cameras[c].cam_from_world_rotation);
+    EXPECT_EQ(given.K, cameras[c].K);
+    EXPECT_EQ(given.name, cameras[c].name);
+    EXPECT_LE((given.CenterInWorld() - cameras[c].CenterInWorld()).norm(), 5.0 + 1e-9);
+    const Eigen::AngleAxisd turn(given.cam_from_world_rotation *
+                                 cameras[c].cam_from_world_rotation.transpose());
+    EXPECT_LE(turn.angle(), 0.2 * M_PI / 180.0 + 1e-12);
+    for (int m = 0; m < markers.NumMarkers(); ++m) {
+      if (!markers.Valid(0, m)) continue;
+      const auto a = given.Project(markers.Position(0, m));
+      const auto b = cameras[c].Project(markers.Position(0, m));
+      if (a && b) largest_shift_px = std::max(largest_shift_px, (*a - *b).norm());
+    }
+  }
+  EXPECT_GT(largest_shift_px, 0.5);
+}
+
 TEST(Simulator, AShinyFloorMirrorsTheMarkersNearIt) {
   const std::filesystem::path trial_path = CmuKarateTrial();
   if (!std::filesystem::exists(trial_path))

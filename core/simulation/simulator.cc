@@ -62,6 +62,11 @@ const OptionRegistry<SimulatorOptions>& SimulatorOptions::Registry() {
        "", &O::floor_reflections, 0.0, 1.0},
       {"floor-reflection-height", "markers up to this high above the floor mirror in it",
        "mm", &O::floor_reflection_height_mm, 0.0, 1e5},
+      {"calibration-error",
+       "the calibration written is off: each camera turned by up to this since", "deg",
+       &O::calibration_error_deg, 0.0, 10.0},
+      {"calibration-error-mm", "... and moved by up to this", "mm",
+       &O::calibration_error_mm, 0.0, 1000.0},
       {"static-ghosts", "number of fixed reflective spots in the room (triangulate)", "",
        &O::static_ghosts, 0, 1000},
       {"static-ghost-visibility", "probability that a static ghost is in a camera's view",
@@ -523,6 +528,31 @@ Simulation Simulate(const MarkerTrajectories& markers, const MarkerSet& marker_s
     if (marker_valid_frames[m] > 0) {
       stats.marker_seen_by_2[m] =
           static_cast<double>(marker_seen2_frames[m]) / marker_valid_frames[m];
+    }
+  }
+  // The calibration handed out with the capture, off from the rig that
+  // filmed it when asked.
+  if (options.calibration_error_deg > 0.0 || options.calibration_error_mm > 0.0) {
+    SimRandom calibration_random(static_cast<uint64_t>(options.seed), 0xca11b);
+    auto direction = [&]() {
+      Eigen::Vector3d v;
+      do {
+        v = {calibration_random.Normal(), calibration_random.Normal(),
+             calibration_random.Normal()};
+      } while (v.norm() < 1e-9);
+      return v.normalized();
+    };
+    for (Camera& camera : sim.capture.cameras) {
+      const Eigen::Vector3d centre = camera.CenterInWorld();
+      const double angle =
+          calibration_random.Uniform(0.0, options.calibration_error_deg) * M_PI / 180.0;
+      const Eigen::Vector3d axis = direction();
+      const Eigen::Vector3d moved =
+          centre +
+          calibration_random.Uniform(0.0, options.calibration_error_mm) * direction();
+      camera.cam_from_world_rotation = Eigen::AngleAxisd(angle, axis).toRotationMatrix() *
+                                       camera.cam_from_world_rotation;
+      camera.cam_from_world_translation_mm = -camera.cam_from_world_rotation * moved;
     }
   }
   return sim;

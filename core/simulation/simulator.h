@@ -43,6 +43,13 @@ struct SimulatorOptions {
   // marker's height when markers go below it.
   double floor_reflections = 0.0;
   double floor_reflection_height_mm = 300.0;
+  // The calibration written with the capture is off from the cameras that
+  // made its images (a rig bumped or drifted since it was calibrated): each
+  // camera turned about a random axis through its centre by a uniform angle
+  // up to calibration_error_deg and moved in a random direction by up to
+  // calibration_error_mm. 0: the calibration is exact. deg, mm (>= 0).
+  double calibration_error_deg = 0.0;
+  double calibration_error_mm = 0.0;
   // Blobs whose images come closer than this merge into one centroid at their
   // mean (truth label merged:A+B), px.
   double merge_distance_px = 2.0;

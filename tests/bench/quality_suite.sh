@@ -5,8 +5,10 @@
 # sparse rig (4 cameras), 4 at half the rate (60 Hz: every other frame of
 # the 120 Hz trials), 2 on VGA cameras (640 x 480) and 4 walks of two more
 # labs and marker sets (OptiTrack's 36 markers, Vicon Plug-in-Gait) and 2
-# over a shiny floor (the markers near it mirrored in it), simulated from the labelled trials of ../shared/data
-# with the project's simulator.
+# over a shiny floor (the markers near it mirrored in it) and 3 with a
+# calibration off from the rig that filmed them (each camera turned by up to
+# 0.15 degrees and moved by up to 3 mm since), simulated from the labelled
+# trials of ../shared/data with the project's simulator.
 #
 #   tests/bench/quality_suite.sh make [WORK]         models and captures (once)
 #   tests/bench/quality_suite.sh run TAG [WORK] [-- TRACK_ARGS...]
@@ -47,6 +49,7 @@ captures() {
   noisy+=" --random-ghosts 0.2"
   local part="--start 3000 --frames 1200"
   local half="--start 3000 --frames 2400 --stride 2"
+  local calerr="--calibration-error 0.15 --calibration-error-mm 3"
   cat <<EOF
 bd_8|tuned|bd|$bd $part --cameras 8
 bd_6|tuned|bd|$bd $part --cameras 6
@@ -96,6 +99,9 @@ pig_8|gait|pig|--trial $pig_walk --cameras 8
 pig_6|gait|pig|--trial $pig_walk --cameras 6 --rig-seed 2 --seed 2
 mm_8floor|floor|mm|$mm --cameras 8 --floor-reflections 0.7
 cmu_8floor|floor|cmu|$cmu $part --cameras 8 --floor-reflections 0.7
+cmu_6cal|calib|cmu|$cmu $part --cameras 6 $calerr
+bd_8cal|calib|bd|$bd $part --cameras 8 $calerr
+s85_6cal|calib|s85|$s85 --cameras 6 $calerr
 EOF
 }
 
@@ -180,7 +186,7 @@ def cell(r):
     return f"{100 * float(r['accuracy']):.2f} % / {r['swaps']} / {r['ghosts']}"
 for name in names:
     print(f"{name:16s} " + " | ".join(f"{cell(i[name]):22s}" if name in i else "-" for i in index))
-for suite in ("tuned", "other", "lab", "sparse", "rate", "vga", "gait", "floor"):
+for suite in ("tuned", "other", "lab", "sparse", "rate", "vga", "gait", "floor", "calib"):
     line = []
     for i in index:
         rows = [r for r in i.values() if r["suite"] == suite]
