@@ -7,9 +7,12 @@
 // dropouts and ghosts.
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <map>
 #include <memory>
 
+#include "core/reconstruction/camera_refinement.h"
 #include "core/reconstruction/reconstructor.h"
 #include "core/reconstruction/synthetic_scene.h"
 #include "core/tracking/track_controller.h"
@@ -118,6 +121,41 @@ BENCHMARK(BM_TrackFrame)
     ->Args({41, 8, 0})
     ->Args({80, 16, 1})
     ->Args({80, 16, 0})
+    ->Unit(benchmark::kMillisecond);
+
+// Refining the poses of a rig with one camera turned by 0.15 degrees since
+// its calibration (RefineCameraPoses over the default 150 sampled frames of
+// a 1200-frame capture of 41 markers; arg 0: the rig as calibrated, so only
+// the check runs).
+void BM_RefineCameraPoses(benchmark::State& state) {
+  const int cameras = static_cast<int>(state.range(0));
+  const std::vector<std::vector<Eigen::Vector3d>> motion =
+      MakeSmoothMotion(41, 1200, 100.0, 3);
+  const std::vector<Camera> rig = MakeCameraRing(cameras);
+  const RenderedScene rendered = RenderCentroids(rig, motion, 100.0, RenderOptions{});
+  std::vector<Camera> calibration = rig;
+  if (state.range(1) != 0) {
+    Camera& turned = calibration[1];
+    const Eigen::Vector3d centre = turned.CenterInWorld();
+    turned.cam_from_world_rotation =
+        Eigen::AngleAxisd(0.15 * M_PI / 180.0, Eigen::Vector3d::UnitX())
+            .toRotationMatrix() *
+        turned.cam_from_world_rotation;
+    turned.cam_from_world_translation_mm = -turned.cam_from_world_rotation * centre;
+  }
+  bool applied = false;
+  for (auto _ : state) {
+    const CameraRefinement r =
+        RefineCameraPoses(calibration, rendered.capture.frames, {}, {});
+    applied = r.applied;
+    benchmark::DoNotOptimize(r.after_px.data());
+  }
+  state.counters["applied"] = applied ? 1.0 : 0.0;
+}
+BENCHMARK(BM_RefineCameraPoses)
+    ->ArgNames({"cameras", "turned"})
+    ->Args({8, 1})
+    ->Args({8, 0})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
