@@ -37,7 +37,17 @@ Evaluation EvaluateResult(const fs::path& capture_dir, const fs::path& result_pa
   const fs::path truth_dir = capture_dir / "truth";
   const TrackResult result = ReadMarkersCsv(result_path);
   const MarkerTrajectories truth = ReadTruthMarkers(truth_dir / "markers.csv");
-  const Capture capture = LoadCapture(capture_dir);
+  Capture capture = LoadCapture(capture_dir);
+  // The rig the run tracked with: its refined poses when it refined them
+  // (the ghost test projects the result's points into the cameras).
+  const fs::path refined = result_path.parent_path() / "calibration_refined.toml";
+  if (fs::exists(refined)) {
+    std::vector<Camera> cameras = LoadCalibration(refined, capture.mm_per_unit);
+    bool same = cameras.size() == capture.cameras.size();
+    for (size_t c = 0; same && c < cameras.size(); ++c)
+      same = cameras[c].name == capture.cameras[c].name;
+    if (same) capture.cameras = std::move(cameras);
+  }
   std::optional<TruthCentroids> centroids;
   if (fs::exists(truth_dir / "centroids.csv")) {
     std::vector<std::string> names;

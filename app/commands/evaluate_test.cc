@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "app/commands/simulate.h"
+#include "core/io/capture.h"
 #include "core/io/track_result.h"
 #include "core/io/truth.h"
 #include "core/util/atomic_file.h"
@@ -109,6 +112,72 @@ TEST(EvaluateCommand, ShowsTwoRunsSideBySidePerMarker) {
   EXPECT_DOUBLE_EQ(a["accuracy"].get<double>(), 1.0);
   EXPECT_EQ(b["overall"]["swap"].get<int>(), 20);
   EXPECT_EQ(b["overall"]["missing"].get<int>(), 5);
+}
+
+// A run that refined the cameras' poses (OUT/calibration_refined.toml) is
+// scored with them: the ghost test projects its points into the rig it
+// tracked with, not the stale calibration beside the capture.
+TEST(EvaluateCommand, ARunsRefinedCalibrationJudgesItsGhosts) {
+  const fs::path dir = testing_support::TestScratchDir("evaluate_refined_rig");
+  fs::remove_all(dir / "run");
+  SimulateCommandOptions simulate;
+  simulate.subject = "default";
+  simulate.motion = "jump";
+  simulate.num_frames = kFrames;
+  simulate.rig.num_cameras = 6;
+  simulate.simulator.random_ghosts_per_frame = 2.0;
+  simulate.output = (dir / "capture").string();
+  std::ostringstream sim_out, sim_err;
+  ASSERT_EQ(RunSimulate(simulate, sim_out, sim_err), 0) << sim_err.str();
+  const fs::path stale = dir / "capture";
+  const std::vector<Camera> rig = LoadCalibration(stale / "calibration.toml");
+  std::vector<std::string> names;
+  for (const Camera& c : rig) names.push_back(c.name);
+  const TruthCentroids centroids =
+      ReadTruthCentroids(stale / "truth" / "centroids.csv", names);
+  const TruthCentroid* ghost = nullptr;
+  for (const TruthCentroid& row : centroids.rows) {
+    if (row.label == "ghost" && row.frame > 5) {
+      ghost = &row;
+      break;
+    }
+  }
+  ASSERT_NE(ghost, nullptr);
+  // Label 0, in the ghost's frame, 3 m down the ghost's ray of the camera
+  // that filmed it.
+  const Ray3 ray = rig[ghost->camera].BackProject(ghost->position_px);
+  const MarkerTrajectories truth = ReadTruthMarkers(stale / "truth" / "markers.csv");
+  TrackResult run = TruthAsResult(truth);
+  run.camera_names = names;
+  LabelledPoint& on_ghost = run.At(ghost->frame, 0);
+  on_ghost.position_mm = ray.origin_in_world + 3000.0 * ray.direction_in_world;
+  on_ghost.cameras = {ghost->camera};
+  fs::create_directories(dir / "run");
+  WriteMarkersCsv(dir / "run" / "markers.csv", run);
+  // The calibration beside the capture goes stale: the ghost's camera turned
+  // by half a degree about its own x axis (~10 px).
+  std::vector<Camera> turned = rig;
+  Camera& camera = turned[ghost->camera];
+  const Eigen::Vector3d centre = camera.CenterInWorld();
+  camera.cam_from_world_rotation =
+      Eigen::AngleAxisd(0.5 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+      camera.cam_from_world_rotation;
+  camera.cam_from_world_translation_mm = -camera.cam_from_world_rotation * centre;
+  WriteCalibration(stale / "calibration.toml", turned);
+  auto ghosts = [&]() {
+    EvaluateCommandOptions options;
+    options.capture = stale.string();
+    options.output = (dir / "run").string();
+    options.evaluation.ghost_min_cameras = 1;
+    std::ostringstream out, err;
+    EXPECT_EQ(RunEvaluate(options, out, err), 0) << err.str();
+    const nlohmann::json json =
+        nlohmann::json::parse(ReadFileToString(dir / "run" / "evaluation.json"));
+    return json["overall"]["ghost"].get<int>();
+  };
+  EXPECT_EQ(ghosts(), 0);  // the stale calibration projects it pixels away
+  WriteCalibration(dir / "run" / "calibration_refined.toml", rig);
+  EXPECT_EQ(ghosts(), 1);
 }
 
 TEST(EvaluateCommand, SideBySideRejectsSingleRunOptionsAndMissingResults) {

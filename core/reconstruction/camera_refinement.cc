@@ -245,6 +245,7 @@ CameraRefinement RefineCameraPoses(
   // others make as they are now: moving all at once against the others'
   // last points overshoots and diverges).
   constexpr int kRounds = 4;
+  constexpr size_t kMaxImagesPerCamera = 3000;
   std::vector<Eigen::Matrix<double, 6, 1>> state(num_cameras,
                                                  Eigen::Matrix<double, 6, 1>::Zero());
   std::vector<Pose> poses = calibrated;
@@ -258,6 +259,15 @@ CameraRefinement RefineCameraPoses(
           const std::optional<Eigen::Vector3d> x = Triangulate(images, poses, c);
           if (x) seen.push_back({*x, image.pixel});
         }
+      }
+      // At most kMaxImagesPerCamera of its images, spread over the capture
+      // (a large rig's refinement stays a fraction of a second a camera).
+      if (seen.size() > kMaxImagesPerCamera) {
+        const size_t stride =
+            (seen.size() + kMaxImagesPerCamera - 1) / kMaxImagesPerCamera;
+        size_t kept = 0;
+        for (size_t i = 0; i < seen.size(); i += stride) seen[kept++] = seen[i];
+        seen.resize(kept);
       }
       FitPose(cameras[c], calibrated[c], seen, &state[c]);
       const Eigen::Vector3d w = state[c].head<3>();

@@ -94,7 +94,9 @@ TEST(CameraRefinementTest, BumpedCamerasComeBackToTheirImages) {
     EXPECT_EQ(r.cameras[c].K, calibration[c].K);
   }
   EXPECT_GT(r.moved_deg[2], 0.1);
-  EXPECT_GT(r.moved_mm[4], 6.0);
+  // (A shift across the line of sight is nearly a turn for markers metres
+  // away: part of camera 4's comes back as one.)
+  EXPECT_GT(r.moved_mm[4] + 4500.0 * r.moved_deg[4] * M_PI / 180.0, 8.0);
   EXPECT_EQ(CameraRefinementNotes(r, calibration).size(), 6u);
 }
 
