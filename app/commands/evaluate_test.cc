@@ -157,12 +157,9 @@ TEST(EvaluateCommand, ARunsRefinedCalibrationJudgesItsGhosts) {
   // The calibration beside the capture goes stale: the ghost's camera turned
   // by half a degree about its own x axis (~10 px).
   std::vector<Camera> turned = rig;
-  Camera& camera = turned[ghost->camera];
-  const Eigen::Vector3d centre = camera.CenterInWorld();
-  camera.cam_from_world_rotation =
-      Eigen::AngleAxisd(0.5 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix() *
-      camera.cam_from_world_rotation;
-  camera.cam_from_world_translation_mm = -camera.cam_from_world_rotation * centre;
+  turned[ghost->camera] = TurnedAndMoved(
+      rig[ghost->camera],
+      Eigen::AngleAxisd(0.5 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix());
   WriteCalibration(stale / "calibration.toml", turned);
   auto ghosts = [&]() {
     EvaluateCommandOptions options;

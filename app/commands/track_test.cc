@@ -166,12 +166,9 @@ TEST(TrackCommandTest, ACameraTurnedSinceCalibrationIsRefined) {
   const fs::path calibration = s.dir / "capture" / "calibration.toml";
   const std::vector<Camera> made = LoadCalibration(calibration);
   std::vector<Camera> written = made;
-  Camera& turned = written[3];
-  const Eigen::Vector3d centre = turned.CenterInWorld();
-  turned.cam_from_world_rotation =
-      Eigen::AngleAxisd(0.2 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix() *
-      turned.cam_from_world_rotation;
-  turned.cam_from_world_translation_mm = -turned.cam_from_world_rotation * centre;
+  written[3] = TurnedAndMoved(
+      written[3],
+      Eigen::AngleAxisd(0.2 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix());
   WriteCalibration(calibration, written);
 
   TrackCommandOptions refined = Options(s);

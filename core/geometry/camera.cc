@@ -26,6 +26,15 @@ Eigen::Vector3d Camera::CenterInWorld() const {
   return -cam_from_world_rotation.transpose() * cam_from_world_translation_mm;
 }
 
+Camera TurnedAndMoved(const Camera& camera, const Eigen::Matrix3d& turn,
+                      const Eigen::Vector3d& shift_in_world_mm) {
+  Camera out = camera;
+  const Eigen::Vector3d centre = camera.CenterInWorld() + shift_in_world_mm;
+  out.cam_from_world_rotation = turn * camera.cam_from_world_rotation;
+  out.cam_from_world_translation_mm = -out.cam_from_world_rotation * centre;
+  return out;
+}
+
 Eigen::Vector3d Camera::WorldToCamera(const Eigen::Vector3d& point_in_world) const {
   return cam_from_world_rotation * point_in_world + cam_from_world_translation_mm;
 }

@@ -62,6 +62,14 @@ struct Camera {
   Eigen::Matrix2d DistortJacobian(const Eigen::Vector2d& normalized) const;
 };
 
+// `camera` turned about its own centre by `turn` (acting in the camera's
+// frame: the new world-to-camera rotation is turn * R) and its centre moved
+// by `shift_in_world_mm`; lens and image unchanged. A rig bumped since its
+// calibration (the simulator's calibration error, the tests of the pose
+// refinement).
+Camera TurnedAndMoved(const Camera& camera, const Eigen::Matrix3d& turn,
+                      const Eigen::Vector3d& shift_in_world_mm = Eigen::Vector3d::Zero());
+
 // Rodrigues vector (axis * angle, rad) <-> rotation matrix, as cv::Rodrigues.
 Eigen::Matrix3d RotationFromRodrigues(const Eigen::Vector3d& rodrigues_rad);
 Eigen::Vector3d RodriguesFromRotation(const Eigen::Matrix3d& rotation);

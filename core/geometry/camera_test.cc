@@ -49,6 +49,35 @@ Eigen::Matrix3d RowMajor(const double* values) {
   return m;
 }
 
+// A camera turned about its centre and moved: its centre moves by the shift
+// alone, its rotation is the turn's times the old one, and a point straight
+// ahead of it before lies off its axis by the turn's angle after.
+TEST(CameraTest, TurnedAndMovedAboutItsOwnCentre) {
+  Camera camera;
+  camera.K << 1000, 0, 640, 0, 1000, 512, 0, 0, 1;
+  camera.cam_from_world_rotation =
+      Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1.0, -0.1).normalized())
+          .toRotationMatrix();
+  camera.cam_from_world_translation_mm = Eigen::Vector3d(10.0, -20.0, 3000.0);
+  const Eigen::Matrix3d turn =
+      Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Vector3d shift(4.0, -2.0, 1.0);
+  const Camera moved = TurnedAndMoved(camera, turn, shift);
+  EXPECT_LT((moved.CenterInWorld() - camera.CenterInWorld() - shift).norm(), 1e-9);
+  EXPECT_LT(
+      (moved.cam_from_world_rotation - turn * camera.cam_from_world_rotation).norm(),
+      1e-12);
+  EXPECT_EQ(moved.K, camera.K);
+  const Camera turned = TurnedAndMoved(camera, turn);
+  EXPECT_LT((turned.CenterInWorld() - camera.CenterInWorld()).norm(), 1e-9);
+  // 3 m straight ahead: the principal point before, 10 px (1000 px x 0.01 rad) off after.
+  const Eigen::Vector3d ahead =
+      camera.CenterInWorld() +
+      camera.cam_from_world_rotation.transpose() * Eigen::Vector3d(0.0, 0.0, 3000.0);
+  EXPECT_NEAR((*camera.Project(ahead) - Eigen::Vector2d(640, 512)).norm(), 0.0, 1e-6);
+  EXPECT_NEAR((*turned.Project(ahead) - Eigen::Vector2d(640, 512)).norm(), 10.0, 0.01);
+}
+
 TEST(RodriguesTest, MatchesOpenCv) {
   for (const RodriguesCase& c : kRodriguesCases) {
     const Eigen::Matrix3d expected = RowMajor(c.rotation);

@@ -12,17 +12,14 @@
 namespace skeltrack {
 namespace {
 
-// A camera turned about its own x axis by `degrees`, its centre kept, then
-// moved by `shift_mm` (world).
+// A camera turned about its own x axis by `degrees`, then moved by
+// `shift_mm` (world).
 Camera Bumped(const Camera& camera, double degrees, const Eigen::Vector3d& shift_mm) {
-  Camera out = camera;
-  const Eigen::Vector3d centre = camera.CenterInWorld() + shift_mm;
-  const Eigen::Matrix3d tilt =
+  return TurnedAndMoved(
+      camera,
       Eigen::AngleAxisd(degrees * M_PI / 180.0, Eigen::Vector3d::UnitX())
-          .toRotationMatrix();
-  out.cam_from_world_rotation = tilt * camera.cam_from_world_rotation;
-  out.cam_from_world_translation_mm = -out.cam_from_world_rotation * centre;
-  return out;
+          .toRotationMatrix(),
+      shift_mm);
 }
 
 // Median distance (px) between where two versions of a camera put the points.

@@ -543,16 +543,16 @@ Simulation Simulate(const MarkerTrajectories& markers, const MarkerSet& marker_s
       return v.normalized();
     };
     for (Camera& camera : sim.capture.cameras) {
-      const Eigen::Vector3d centre = camera.CenterInWorld();
       const double angle =
           calibration_random.Uniform(0.0, options.calibration_error_deg) * M_PI / 180.0;
       const Eigen::Vector3d axis = direction();
-      const Eigen::Vector3d moved =
-          centre +
-          calibration_random.Uniform(0.0, options.calibration_error_mm) * direction();
-      camera.cam_from_world_rotation = Eigen::AngleAxisd(angle, axis).toRotationMatrix() *
-                                       camera.cam_from_world_rotation;
-      camera.cam_from_world_translation_mm = -camera.cam_from_world_rotation * moved;
+      // (Drawn in this order, one after the other: the same capture on every
+      // compiler.)
+      const Eigen::Vector3d along = direction();
+      const double distance =
+          calibration_random.Uniform(0.0, options.calibration_error_mm);
+      camera = TurnedAndMoved(camera, Eigen::AngleAxisd(angle, axis).toRotationMatrix(),
+                              distance * along);
     }
   }
   return sim;

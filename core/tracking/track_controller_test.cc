@@ -317,11 +317,9 @@ TEST(TrackControllerTest, ACameraMovedSinceCalibrationIsNamed) {
   // Camera 2 tilted by 0.15 degrees about its own x axis after the
   // calibration was written: its images move by ~2-3 px.
   Camera& moved = s.rendered.capture.cameras[2];
-  const Eigen::Matrix3d tilt =
-      Eigen::AngleAxisd(0.15 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  const Eigen::Vector3d centre = moved.CenterInWorld();
-  moved.cam_from_world_rotation = tilt.transpose() * moved.cam_from_world_rotation;
-  moved.cam_from_world_translation_mm = -moved.cam_from_world_rotation * centre;
+  moved = TurnedAndMoved(moved,
+                         Eigen::AngleAxisd(-0.15 * M_PI / 180.0, Eigen::Vector3d::UnitX())
+                             .toRotationMatrix());
   TrackController controller(s.rendered.capture, s.labels, {});
   controller.Run(s.seed);
   const std::vector<TrackReport::CameraResidual>& residuals =

@@ -135,13 +135,9 @@ void BM_RefineCameraPoses(benchmark::State& state) {
   const RenderedScene rendered = RenderCentroids(rig, motion, 100.0, RenderOptions{});
   std::vector<Camera> calibration = rig;
   if (state.range(1) != 0) {
-    Camera& turned = calibration[1];
-    const Eigen::Vector3d centre = turned.CenterInWorld();
-    turned.cam_from_world_rotation =
-        Eigen::AngleAxisd(0.15 * M_PI / 180.0, Eigen::Vector3d::UnitX())
-            .toRotationMatrix() *
-        turned.cam_from_world_rotation;
-    turned.cam_from_world_translation_mm = -turned.cam_from_world_rotation * centre;
+    calibration[1] = TurnedAndMoved(
+        rig[1], Eigen::AngleAxisd(0.15 * M_PI / 180.0, Eigen::Vector3d::UnitX())
+                    .toRotationMatrix());
   }
   bool applied = false;
   for (auto _ : state) {
