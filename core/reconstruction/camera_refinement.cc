@@ -78,8 +78,8 @@ std::optional<Eigen::Vector3d> Triangulate(const MarkerImages& images,
     ++rays;
   }
   if (rays < 2) return std::nullopt;
-  // Two rays meeting at under three degrees fix no depth (their matrix's
-  // determinant is the sine of their angle, squared).
+  // Two rays meeting at under about two degrees fix no depth (their matrix's
+  // determinant is twice the sine of their angle, squared).
   constexpr double kMinDeterminant = 0.0027;
   if (!(a.determinant() > kMinDeterminant)) return std::nullopt;
   return a.ldlt().solve(b);
