@@ -229,10 +229,12 @@ CameraRefinement RefineCameraPoses(
   std::vector<std::vector<double>> before = LeaveOneOut(markers, cameras, calibrated);
   out.looked = true;
   out.before_px.resize(num_cameras);
+  out.images.resize(num_cameras);
   double worst = 0.0;
   std::vector<double> all_before;
   for (int c = 0; c < num_cameras; ++c) {
     out.before_px[c] = Median(before[c]);
+    out.images[c] = static_cast<int>(before[c].size());
     if (before[c].size() >= 20) worst = std::max(worst, out.before_px[c]);
     all_before.insert(all_before.end(), before[c].begin(), before[c].end());
   }
@@ -313,16 +315,20 @@ CameraRefinement RefineCameraPoses(
 std::vector<std::string> CameraRefinementNotes(const CameraRefinement& refinement,
                                                const std::vector<Camera>& cameras) {
   std::vector<std::string> notes;
-  if (!refinement.looked) return notes;
+  if (!refinement.applied) return notes;
   for (size_t c = 0; c < cameras.size() && c < refinement.before_px.size(); ++c) {
-    if (refinement.applied) {
-      notes.push_back(
-          fmt::format("camera {}: pose refined from the capture's markers ({:.2f} -> "
-                      "{:.2f} px median, "
-                      "turned {:.3f} deg, moved {:.1f} mm)",
-                      cameras[c].name, refinement.before_px[c], refinement.after_px[c],
-                      refinement.moved_deg[c], refinement.moved_mm[c]));
+    if (c < refinement.images.size() && refinement.images[c] == 0) {
+      notes.push_back(fmt::format(
+          "camera {}: no marker images to refine its pose by (kept in the refined rig's "
+          "frame: turned {:.3f} deg, moved {:.1f} mm)",
+          cameras[c].name, refinement.moved_deg[c], refinement.moved_mm[c]));
+      continue;
     }
+    notes.push_back(fmt::format(
+        "camera {}: pose refined from the capture's markers ({:.2f} -> {:.2f} px median, "
+        "turned {:.3f} deg, moved {:.1f} mm)",
+        cameras[c].name, refinement.before_px[c], refinement.after_px[c],
+        refinement.moved_deg[c], refinement.moved_mm[c]));
   }
   return notes;
 }

@@ -37,6 +37,7 @@ struct CameraRefinement {
   bool looked = false;   // enough points to judge the rig
   bool applied = false;  // the refined poses replaced the calibration's
   std::vector<double> before_px, after_px;  // per camera: median distance
+  std::vector<int> images;                  // per camera: images judged
   std::vector<double> moved_deg, moved_mm;  // per camera: rotation, centre shift
   int points = 0;                           // marker points used
   std::vector<Camera> cameras;              // the refined cameras (when applied)

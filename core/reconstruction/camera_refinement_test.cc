@@ -117,6 +117,26 @@ TEST(CameraRefinementTest, AWholeRigOffIsRefinedTooAndSwitchable) {
   EXPECT_FALSE(none.applied);
 }
 
+TEST(CameraRefinementTest, ABlindCameraIsKeptInTheRefinedRigsFrame) {
+  Rig rig = MakeRig(6);
+  for (auto& frame : rig.rendered.capture.frames) frame[5].clear();
+  std::vector<Camera> calibration = rig.cameras;
+  calibration[2] = Bumped(rig.cameras[2], 0.15, Eigen::Vector3d::Zero());
+  const CameraRefinement r =
+      RefineCameraPoses(calibration, rig.rendered.capture.frames, {}, {});
+  ASSERT_TRUE(r.applied);
+  EXPECT_EQ(r.images[5], 0);
+  EXPECT_GT(r.images[2], 100);
+  EXPECT_LT(MedianDisagreement(r.cameras[2], rig.cameras[2], rig.truth), 0.5);
+  // The blind camera follows the rig's frame only (no image moved it): the
+  // similarity that keeps the world the calibration's turns it a little.
+  EXPECT_LT(MedianDisagreement(r.cameras[5], rig.cameras[5], rig.truth), 1.0);
+  const std::vector<std::string> notes = CameraRefinementNotes(r, calibration);
+  ASSERT_EQ(notes.size(), 6u);
+  EXPECT_NE(notes[5].find("no marker images"), std::string::npos) << notes[5];
+  EXPECT_NE(notes[2].find("pose refined"), std::string::npos) << notes[2];
+}
+
 TEST(CameraRefinementTest, TooFewMarkersOrCamerasLookAtNothing) {
   const Rig rig = MakeRig(6);
   std::vector<std::vector<std::vector<Eigen::Vector2d>>> empty(

@@ -119,6 +119,7 @@ void WriteTrackReportJson(const std::filesystem::path& path, const TrackReport& 
     for (size_t c = 0; c < refinement.before_px.size(); ++c) {
       cameras.push_back(
           {{"camera", c < report.camera_names.size() ? report.camera_names[c] : ""},
+           {"images", c < refinement.images.size() ? refinement.images[c] : 0},
            {"before_px", refinement.before_px[c]},
            {"after_px", c < refinement.after_px.size() ? refinement.after_px[c] : 0.0},
            {"turned_deg",
