@@ -111,6 +111,19 @@ std::vector<std::vector<double>> LeaveOneOut(const std::vector<MarkerImages>& ma
   return out;
 }
 
+// `pose0` turned by exp(w) and its centre moved by dc, (w, dc) = `deviation`
+// (rad, mm).
+Pose Deviated(const Pose& pose0, const Eigen::Matrix<double, 6, 1>& deviation) {
+  const Eigen::Vector3d w = deviation.head<3>();
+  const double angle = w.norm();
+  Pose p;
+  p.rotation = (angle > 0.0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
+                            : Eigen::Matrix3d::Identity()) *
+               pose0.rotation;
+  p.centre = pose0.centre + deviation.tail<3>();
+  return p;
+}
+
 // The pose of a camera (rotation exp(w) R0, centre C0 + dc from the
 // calibration's pose0) that best re-projects the points onto its images:
 // Gauss-Newton with Huber weights and a prior holding (w, dc) near zero.
@@ -122,21 +135,10 @@ void FitPose(const Camera& camera, const Pose& pose0,
   constexpr double kPriorRad = 0.5 * M_PI / 180.0;
   constexpr double kPriorMm = 30.0;
   constexpr int kIterations = 4;
-  auto pose_of = [&](const Eigen::Matrix<double, 6, 1>& s) {
-    Pose p;
-    const Eigen::Vector3d w = s.head<3>();
-    const double angle = w.norm();
-    const Eigen::Matrix3d exp =
-        angle > 0.0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
-                    : Eigen::Matrix3d::Identity();
-    p.rotation = exp * pose0.rotation;
-    p.centre = pose0.centre + s.tail<3>();
-    return p;
-  };
   Eigen::Matrix<double, 6, 1> prior_scale;
   prior_scale << kPriorRad, kPriorRad, kPriorRad, kPriorMm, kPriorMm, kPriorMm;
   for (int iteration = 0; iteration < kIterations; ++iteration) {
-    const Camera now = WithPose(camera, pose_of(*state));
+    const Camera now = WithPose(camera, Deviated(pose0, *state));
     Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
     for (int k = 0; k < 6; ++k) {
@@ -149,9 +151,9 @@ void FitPose(const Camera& camera, const Pose& pose0,
       const double h = k < 3 ? 1e-6 : 1e-3;
       Eigen::Matrix<double, 6, 1> s = *state;
       s[k] += h;
-      shifted[2 * k] = WithPose(camera, pose_of(s));
+      shifted[2 * k] = WithPose(camera, Deviated(pose0, s));
       s[k] -= 2.0 * h;
-      shifted[2 * k + 1] = WithPose(camera, pose_of(s));
+      shifted[2 * k + 1] = WithPose(camera, Deviated(pose0, s));
     }
     int used = 0;
     for (const auto& [x, pixel] : seen) {
@@ -272,13 +274,7 @@ CameraRefinement RefineCameraPoses(
         seen.resize(kept);
       }
       FitPose(cameras[c], calibrated[c], seen, &state[c]);
-      const Eigen::Vector3d w = state[c].head<3>();
-      const double angle = w.norm();
-      poses[c].rotation =
-          (angle > 0.0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
-                       : Eigen::Matrix3d::Identity()) *
-          calibrated[c].rotation;
-      poses[c].centre = calibrated[c].centre + state[c].tail<3>();
+      poses[c] = Deviated(calibrated[c], state[c]);
     }
   }
   // The world stays the calibration's: the similarity that takes the refined
