@@ -15,6 +15,7 @@
 #include <QVBoxLayout>
 #include <QtConcurrent/QtConcurrent>
 #include <chrono>
+#include <optional>
 
 #include <sstream>
 
@@ -48,13 +49,22 @@ TrackRunOutcome RunTrackJob(std::shared_ptr<const CaptureSnapshot> capture,
     if (!seed_note.empty()) outcome.log += QString::fromStdString(seed_note) + "\n";
     std::vector<std::string> labels;
     for (const MarkerDefinition& m : set.markers) labels.push_back(m.label);
-    // The cameras' poses refined from the markers (a copy: the studio's
-    // capture keeps the calibration it loaded).
-    Capture refined = capture->capture;
-    const CameraRefinement refinement = RefineCaptureCameras(request.options, &refined);
-    for (const std::string& note : CameraRefinementNotes(refinement, refined.cameras))
+    // The cameras' poses refined from the markers; when they are kept, a
+    // copy of the capture carries them (the studio's keeps the calibration
+    // it loaded).
+    const CameraRefinement refinement = RefineCameraPoses(
+        capture->capture.cameras, capture->capture.frames, request.options.reconstruction,
+        request.options.camera_refinement);
+    for (const std::string& note :
+         CameraRefinementNotes(refinement, capture->capture.cameras))
       outcome.log += QString::fromStdString(note) + QLatin1Char('\n');
-    TrackController controller(refined, labels, request.options);
+    std::optional<Capture> refined;
+    if (refinement.applied) {
+      refined = capture->capture;
+      refined->cameras = refinement.cameras;
+    }
+    TrackController controller(refined ? *refined : capture->capture, labels,
+                               request.options);
     auto last_report = start;
     auto result = std::make_shared<const TrackResult>(controller.Run(
         seed,
